@@ -1,0 +1,93 @@
+#pragma once
+// Every parameter of every stage, with defaults for a 0.1 m map. Each field is also reachable by
+// its dotted key ("ground.th_dist") through set_parameter / parameter_table, which is how YAML
+// files and `relief detect --set key=value` reach it; docs/configuration.md lists them all.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "relief/sensor_model.hpp"
+
+namespace relief {
+
+struct MapConfig {
+  double resolution = 0.1;            // m per cell
+  double length = 20.0;               // m, side of the square map
+  double max_cells = 25e6;            // refuse maps larger than this (memory guard)
+};
+
+struct MapperConfig {
+  double mahalanobis_gate = 3.0;      // a scan's cell estimate beyond this many σ is an outlier
+  double top_band_sigmas = 5.0;       // within a scan, points this many σ below a cell's top join it
+  double min_variance = 1e-6;         // m², floor of a cell's variance
+  double max_variance = 1.0;          // m², cap of a cell's variance (the cell is kept, not erased)
+  double movement_update_period = 0;  // s between movement updates (eq. 5); 0 = every frame
+  double free_margin = 0.05;          // m; rays are traced where they pass this far below the base
+};
+
+struct GroundConfig {
+  double tile_size = 1.0;       // m, side of one plane segment (Zermas' N_segs, in 2-D)
+  int n_iter = 3;               // GPF refinement iterations per segment
+  int n_lpr = 20;               // cells averaged for the lowest point representative
+  double th_seeds = 0.08;       // m above the LPR that a seed may lie
+  double th_dist = 0.05;        // m from the plane that a cell is ground
+  double seed_band = 0.2;       // m around the predicted ground a seed must lie in
+  double max_grade = 0.2;       // extra seed band per metre away from supported ground
+  double above_threshold = 0.1; // m over the ground that a cell is an obstacle
+  double below_threshold = 0.1; // m under the ground that a cell is a hole
+  int min_support = 8;          // ground cells a segment needs for a plane of its own
+};
+
+struct ClusterConfig {
+  double radius = 0.25;   // m, centre distance that connects two obstacle cells
+  int min_cells = 3;      // smaller clusters are dropped as noise
+};
+
+struct NegativeConfig {
+  double detection_radius = 8.0;  // m from the robot (Th_dist of section 3.4)
+  double blind_radius = 0.0;      // m around the robot never searched (0: from the sensor model)
+  int min_cells = 4;              // hole cells a negative obstacle needs
+  double hole_depth = 0.1;        // m below the base that a ray must prove for an unseen hole
+  double th_height = 0.1;         // m, Th of the type confirmation (far side at base height ± Th)
+  int trench_min_cells = 5;       // N of the type confirmation
+  double max_trench_span = 1.5;   // m beyond the edge that the far side of a trench may lie
+};
+
+struct RobotConfig {
+  double sensor_height = 0.8;     // m, sensor origin above the ground under the robot
+  double wheelbase = 0.6;         // m
+  double track_width = 0.5;       // m
+  double wheel_radius = 0.15;     // m
+  double ground_clearance = 0.15; // m
+  double max_step_height = 0.15;  // m
+  double max_gap = 0.3;           // m
+  double max_drop = 0.15;         // m
+};
+
+struct Config {
+  MapConfig map;
+  MapperConfig mapper;
+  SensorModel sensor;
+  GroundConfig ground;
+  ClusterConfig cluster;
+  NegativeConfig negative;
+  RobotConfig robot;
+  std::string backend = "cpu";  // cpu | opencl | auto
+};
+
+struct ParameterInfo {
+  std::string key;
+  std::string default_value;
+  std::string description;
+};
+
+// Every parameter with its default and meaning, in a stable order.
+std::vector<ParameterInfo> parameter_table();
+// Sets one parameter from text. Throws relief::Error naming the key when it is unknown, when the
+// value does not parse, or when it is out of range.
+void set_parameter(Config& config, std::string_view key, std::string_view value);
+std::string get_parameter(const Config& config, std::string_view key);
+// Checks ranges and the consistency of the whole configuration; throws relief::Error naming the key.
+void validate(const Config& config);
+
+}  // namespace relief

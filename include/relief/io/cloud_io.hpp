@@ -1,0 +1,43 @@
+#pragma once
+// Point-cloud files: PCD (ascii, binary, binary_compressed), PLY (ascii, binary little/big
+// endian, any extra properties) and KITTI .bin. Part of relief::io, not of the core library.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "relief/point_cloud.hpp"
+
+namespace relief::io {
+
+// Points as interleaved floats: x y z first, then any extra fields the file had, in file order.
+struct Cloud {
+  std::vector<std::string> fields{"x", "y", "z"};
+  std::vector<float> data;  // size() * fields.size() floats
+
+  std::size_t channels() const { return fields.size(); }
+  std::size_t size() const { return fields.empty() ? 0 : data.size() / fields.size(); }
+  PointCloudView view() const { return {data.data(), size(), channels() * sizeof(float)}; }
+};
+
+// Reads by extension (.pcd, .ply, .bin). Throws relief::Error naming the file and the position
+// (line or byte offset) of any problem; never allocates from a size the file declares before
+// checking it against the file's real size.
+Cloud read_cloud(const std::filesystem::path& path);
+Cloud read_pcd(const std::filesystem::path& path);
+Cloud read_ply(const std::filesystem::path& path);
+Cloud read_kitti_bin(const std::filesystem::path& path);  // float32 x y z intensity
+
+enum class PcdEncoding { ascii, binary, binary_compressed };
+void write_pcd(const std::filesystem::path& path, const Cloud& cloud,
+               PcdEncoding encoding = PcdEncoding::binary);
+void write_ply(const std::filesystem::path& path, const Cloud& cloud, bool binary = true);
+// Writes x y z and the "intensity" field (0 where the cloud has none).
+void write_kitti_bin(const std::filesystem::path& path, const Cloud& cloud);
+
+// Parsers over memory, used by the file readers and by the fuzz targets. `name` is used in
+// error messages.
+Cloud parse_pcd(const std::string& bytes, const std::string& name);
+Cloud parse_ply(const std::string& bytes, const std::string& name);
+Cloud parse_kitti_bin(const std::string& bytes, const std::string& name);
+
+}  // namespace relief::io

@@ -1,0 +1,64 @@
+#pragma once
+// The mapping stage (paper section 3.1): movement update (eq. 5) and measurement update
+// (eqs. 3-4 and a 1-D Kalman fusion per cell), on the CPU with OpenMP.
+#include <cstdint>
+#include <memory>
+
+#include "relief/config.hpp"
+#include "relief/elevation_map.hpp"
+#include "relief/point_cloud.hpp"
+#include "relief/pose.hpp"
+
+namespace relief {
+
+struct IntegrateStats {
+  std::int64_t points_in = 0;
+  std::int64_t points_used = 0;
+  std::int64_t rejected_nonfinite = 0;  // NaN or Inf coordinates
+  std::int64_t rejected_range = 0;      // outside [min_range, max_range]
+  std::int64_t rejected_outside = 0;    // outside the map
+  std::int64_t cells_fused = 0;         // Kalman-fused with the previous estimate
+  std::int64_t cells_reset = 0;         // new, or a surface above the estimate (box appeared)
+  std::int64_t cells_ignored_below = 0; // a surface below the estimate (sides under a top)
+  std::int64_t rays_traced = 0;         // rays that proved free space below the base
+  std::int64_t cells_cleared = 0;       // left the map when it recentred
+};
+
+// The height and variance of one point in the map frame: eq. 3 and eq. 4 with its Jacobians.
+struct PointMeasurement {
+  double height;
+  double variance;
+};
+PointMeasurement measure_point(const Eigen::Vector3d& p_sensor, const Pose& pose,
+                               const SensorModel& sensor);
+
+class Mapper {
+ public:
+  // Throws relief::Error naming the key of an invalid configuration. Allocates every buffer a
+  // scan needs up to `reserve_points`; larger scans grow them once.
+  explicit Mapper(const Config& config, std::size_t reserve_points = 1 << 17);
+  ~Mapper();
+  Mapper(Mapper&&) noexcept;
+  Mapper& operator=(Mapper&&) noexcept;
+
+  // Movement update, recentring, then the measurement update of one scan (sensor frame).
+  // Invalid points are skipped and counted. Throws relief::Error for an invalid pose, before the
+  // map is touched.
+  IntegrateStats integrate(const PointCloudView& cloud, const Pose& pose);
+
+  const ElevationMap& map() const { return map_; }
+  ElevationMap& map() { return map_; }
+  const Config& config() const { return config_; }
+
+ private:
+  struct Scratch;
+  void movement_update(const Pose& pose);
+  Config config_;
+  ElevationMap map_;
+  std::unique_ptr<Scratch> scratch_;
+  bool has_last_pose_ = false;
+  Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
+  double last_movement_stamp_ = 0;
+};
+
+}  // namespace relief

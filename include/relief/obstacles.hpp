@@ -1,0 +1,52 @@
+#pragma once
+// What relief reports: positive obstacles as boxes, negative obstacles with depth, trenches with
+// span. World frame, metres, radians. The simulator's ground truth uses the same types.
+#include <array>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+namespace relief {
+
+struct Crossing {
+  bool crossable = false;
+  std::string reason;  // the limiting rule, e.g. "height 0.32 m > max_step_height 0.15 m"
+};
+
+struct PositiveObstacle {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // box centre (z: half-way up from the ground)
+  double length = 0, width = 0, height = 0;           // length >= width
+  double yaw = 0;                                     // of the length axis, in [-pi/2, pi/2)
+  std::array<Eigen::Vector2d, 4> footprint{};         // corners, counter-clockwise
+  double ground_height = 0;                           // m, ground under the box
+  int cells = 0;
+  Crossing crossing;
+};
+
+// Common to negative obstacles and trenches: the near edge seen from the robot (paper eq. 9).
+struct HoleEdge {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // C
+  std::array<Eigen::Vector2d, 2> ends{};             // v1, v2
+  double normal_yaw = 0;  // heading of the edge normal, pointing from the robot into the hole
+  double width = 0;       // |v1 v2|
+  double base_height = 0; // m, ground height at the edge
+};
+
+struct NegativeObstacle {
+  HoleEdge edge;
+  double depth = 0;                  // m below the base height
+  bool depth_is_lower_bound = false; // the floor was not seen; depth is what the rays prove
+  int cells = 0;
+  Crossing crossing;
+};
+
+struct Trench {
+  HoleEdge edge;
+  double span = 0;                   // m across, near edge to far edge
+  std::optional<double> depth;       // m, when the bottom was seen or proven
+  int cells = 0;
+  Crossing crossing;
+};
+
+}  // namespace relief

@@ -1,0 +1,59 @@
+#pragma once
+// One frame end to end: mapping, ground, clustering, positive obstacles, negative obstacles and
+// trenches, crossing assessment.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "relief/config.hpp"
+#include "relief/elevation_map.hpp"
+#include "relief/mapper.hpp"
+#include "relief/obstacles.hpp"
+
+namespace relief {
+
+enum class CellClass : std::uint8_t { unknown = 0, ground = 1, above = 2, below = 3 };
+
+// Per-cell outputs of the detection stages, unwrapped row-major (index iy * size + ix) over the
+// map at the time of the frame.
+struct DetectionLayers {
+  int size = 0;
+  Eigen::Vector2i origin_index{0, 0};
+  std::vector<float> ground;          // m, ground height (model) under every cell
+  std::vector<CellClass> cls;
+  std::vector<std::int32_t> label;    // cluster label of obstacle cells (-1: none)
+};
+
+struct FrameResult {
+  std::vector<PositiveObstacle> positives;
+  std::vector<NegativeObstacle> negatives;
+  std::vector<Trench> trenches;
+  std::vector<std::pair<std::string, double>> timing_ms;     // per stage, then "total"
+  std::vector<std::pair<std::string, std::int64_t>> counters;
+};
+
+class Pipeline {
+ public:
+  // Throws relief::Error for an invalid configuration (naming the key) or an unavailable backend.
+  explicit Pipeline(const Config& config);
+  ~Pipeline();
+  Pipeline(Pipeline&&) noexcept;
+  Pipeline& operator=(Pipeline&&) noexcept;
+
+  // Integrates one scan and detects obstacles in the updated map.
+  FrameResult process(const PointCloudView& cloud, const Pose& pose);
+  // Runs only the detection stages on the current map, as seen from `pose`.
+  FrameResult detect(const Pose& pose);
+
+  const ElevationMap& map() const;
+  const DetectionLayers& layers() const;
+  const Config& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace relief

@@ -1,0 +1,21 @@
+#pragma once
+// Noise model of a spinning lidar: Σ_S of the paper's eq. 4, in the sensor frame.
+#include <string>
+#include <vector>
+
+namespace relief {
+
+struct SensorModel {
+  std::string name = "generic";
+  double range_sigma = 0.02;        // m, 1-σ range noise along the beam
+  double beam_divergence = 0.003;   // rad, 1-σ angular spread across the beam
+  double min_range = 0.3;           // m; closer returns are skipped (self hits)
+  double max_range = 100.0;         // m; farther returns are skipped
+
+  // Presets for common sensors (datasheet figures): "vlp16", "hdl32", "os1-64", "os1-128".
+  // Throws relief::Error listing the known names for an unknown one.
+  static SensorModel preset(const std::string& name);
+  static std::vector<std::string> preset_names();
+};
+
+}  // namespace relief

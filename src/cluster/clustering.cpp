@@ -1,0 +1,57 @@
+#include "cluster/clustering.hpp"
+
+#include <cmath>
+#include <numeric>
+
+namespace relief {
+
+namespace {
+std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
+  while (parent[i] != i) {
+    parent[i] = parent[parent[i]];  // path halving
+    i = parent[i];
+  }
+  return i;
+}
+}  // namespace
+
+std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std::uint8_t>& member,
+                                        double radius, int min_cells, std::vector<std::int32_t>& label) {
+  const int n = grid.size;
+  const std::size_t cells = std::size_t(n) * n;
+  // Offsets within the radius, half of them: the other half is seen from the other cell.
+  const double r_cells = radius / grid.resolution + 1e-9;
+  const int reach = int(std::floor(r_cells));
+  std::vector<Eigen::Vector2i> offsets;
+  for (int dy = 0; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx)
+      if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r_cells * r_cells) offsets.emplace_back(dx, dy);
+
+  // Union-find whose root is always the smallest index: the canonical label.
+  std::vector<std::int32_t>& parent = label;
+  parent.resize(cells);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int iy = 0; iy < n; ++iy)
+    for (int ix = 0; ix < n; ++ix) {
+      const int i = grid.index(ix, iy);
+      if (!member[i]) continue;
+      for (const Eigen::Vector2i& o : offsets) {
+        const int jx = ix + o.x(), jy = iy + o.y();
+        if (!grid.contains(jx, jy) || !member[grid.index(jx, jy)]) continue;
+        const std::int32_t a = find_root(parent, i), b = find_root(parent, grid.index(jx, jy));
+        if (a < b) parent[b] = a;
+        else if (b < a) parent[a] = b;
+      }
+    }
+  std::vector<std::int32_t> root(cells, -1), size(cells, 0);
+  for (std::size_t i = 0; i < cells; ++i)
+    if (member[i]) ++size[root[i] = find_root(parent, std::int32_t(i))];
+  std::vector<std::int32_t> kept;
+  for (std::size_t i = 0; i < cells; ++i) {
+    label[i] = member[i] && size[root[i]] >= min_cells ? root[i] : -1;
+    if (label[i] == std::int32_t(i)) kept.push_back(std::int32_t(i));
+  }
+  return kept;
+}
+
+}  // namespace relief

@@ -1,0 +1,102 @@
+#include "geometry/convex_hull.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace relief {
+
+namespace {
+double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+}  // namespace
+
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
+  if (points.size() < 2) return points;
+  // Work relative to the pivot so huge world coordinates keep their precision.
+  const auto pivot_it = std::min_element(points.begin(), points.end(), [](const auto& a, const auto& b) {
+    return a.y() < b.y() || (a.y() == b.y() && a.x() < b.x());
+  });
+  const Eigen::Vector2d pivot = *pivot_it;
+  for (auto& p : points) p -= pivot;
+  std::iter_swap(points.begin(), pivot_it);
+  const Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  // Graham scan: sort by polar angle about the pivot, nearer first on ties.
+  std::sort(points.begin() + 1, points.end(), [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    const double c = cross(origin, a, b);
+    if (c != 0) return c > 0;
+    return a.squaredNorm() < b.squaredNorm();
+  });
+  std::vector<Eigen::Vector2d> hull;
+  for (const auto& p : points) {
+    if (!hull.empty() && p == hull.back()) continue;
+    while (hull.size() >= 2 && cross(hull[hull.size() - 2], hull.back(), p) <= 0) hull.pop_back();
+    hull.push_back(p);
+  }
+  // Collinear input collapses to its two ends.
+  if (hull.size() == 2 && hull[1] == origin) hull.pop_back();
+  for (auto& p : hull) p += pivot;
+  return hull;
+}
+
+double normalize_axis_yaw(double yaw) {
+  const double pi = std::numbers::pi;
+  yaw = std::fmod(yaw + pi / 2, pi);
+  if (yaw < 0) yaw += pi;
+  yaw -= pi / 2;
+  return yaw >= pi / 2 ? yaw - pi : yaw;
+}
+
+Rectangle min_area_rectangle(const std::vector<Eigen::Vector2d>& hull) {
+  Rectangle best;
+  const int h = int(hull.size());
+  if (h == 0) return best;
+  if (h == 1) {
+    best.center = hull[0];
+    best.corners.fill(hull[0]);
+    return best;
+  }
+  const Eigen::Vector2d ref = hull[0];  // local origin for precision
+  std::vector<Eigen::Vector2d> p(hull.size());
+  for (int i = 0; i < h; ++i) p[i] = hull[i] - ref;
+  double best_area = std::numeric_limits<double>::infinity();
+  int j = 1, k = 1, m = 1;  // farthest along the edge, farthest from it, farthest back
+  for (int i = 0; i < h; ++i) {
+    const Eigen::Vector2d& a = p[i];
+    const Eigen::Vector2d edge = p[(i + 1) % h] - a;
+    const double len = edge.norm();
+    if (len == 0) continue;
+    const Eigen::Vector2d e = edge / len, n(-e.y(), e.x());  // n points into the hull
+    const auto proj = [&](int q) { return (p[q % h] - a).dot(e); };  // eq. 6: projection on l1
+    const auto dist = [&](int q) { return (p[q % h] - a).dot(n); };
+    if (i == 0) j = 1;
+    for (int guard = 0; guard < h && proj(j + 1) > proj(j); ++guard) j = (j + 1) % h;
+    if (i == 0) k = j;
+    for (int guard = 0; guard < h && dist(k + 1) > dist(k); ++guard) k = (k + 1) % h;
+    if (i == 0) m = k;
+    for (int guard = 0; guard < h && proj(m + 1) < proj(m); ++guard) m = (m + 1) % h;
+    const double lo = std::min(0.0, proj(m)), hi = std::max(len, proj(j)), wide = std::max(0.0, dist(k));
+    const double area = (hi - lo) * wide;
+    if (area < best_area - 1e-12 * (1 + std::abs(best_area)) || (h == 2 && i == 0)) {
+      best_area = area;
+      // p and q are the feet of the extreme points on l1, m the foot of the farthest one;
+      // the centre is the mean of the four corners (eq. 8).
+      const Eigen::Vector2d pf = a + lo * e, qf = a + hi * e, up = wide * n;
+      best.corners = {pf + ref, qf + ref, qf + up + ref, pf + up + ref};
+      best.center = (pf + qf + (pf + up) + (qf + up)) / 4.0 + ref;
+      double length = hi - lo, width = wide, axis = std::atan2(e.y(), e.x());
+      if (width > length) {
+        std::swap(length, width);
+        axis += std::numbers::pi / 2;
+      }
+      best.length = length;
+      best.width = width;
+      best.yaw = normalize_axis_yaw(axis);
+    }
+  }
+  return best;
+}
+
+}  // namespace relief

@@ -1,0 +1,190 @@
+#include "ground/ground_segmentation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+namespace relief {
+
+namespace {
+
+// z = a (x - robot_x) + b (y - robot_y) + c
+struct Plane {
+  double a = 0, b = 0, c = 0;
+  double at(const Eigen::Vector2d& xy, const Eigen::Vector2d& robot) const {
+    return a * (xy.x() - robot.x()) + b * (xy.y() - robot.y()) + c;
+  }
+};
+
+struct Tile {
+  Plane plane;
+  bool supported = false;  // fitted to ground cells of its own
+  bool anchored = false;   // it or a tile between it and the robot was supported
+};
+
+struct TileFit {
+  const GroundConfig& config;
+  const Grid& grid;
+  const float* height;
+  Eigen::Vector2d robot;
+  int cells_per_tile;
+
+  // Least squares z = a u + b v + c over the cells, pulled towards the predicted slope by a prior
+  // worth `min_support` cells spread over the tile: a segment with little ground keeps the slope
+  // of its neighbours instead of tilting on noise.
+  Plane fit(const std::vector<int>& cells, const Plane& predicted) const {
+    const double side = cells_per_tile * grid.resolution;
+    const double prior = config.min_support * side * side / 12.0;
+    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    const Eigen::Vector2d ref = grid.center(cells.front());
+    for (int i : cells) {
+      const Eigen::Vector2d d = grid.center(i) - ref;
+      const Eigen::Vector3d row(d.x(), d.y(), 1.0);
+      m += row * row.transpose();
+      rhs += row * double(height[i]);
+    }
+    m(0, 0) += prior;
+    m(1, 1) += prior;
+    rhs(0) += prior * predicted.a;
+    rhs(1) += prior * predicted.b;
+    const Eigen::Vector3d abc = m.ldlt().solve(rhs);
+    Plane p{abc(0), abc(1), abc(2)};
+    p.c -= p.a * (ref.x() - robot.x()) + p.b * (ref.y() - robot.y());
+    return p;
+  }
+
+  // GPF on one segment: seeds near the prediction and above the lowest point representative,
+  // then N_iter refits on the cells within Th_dist of the plane.
+  Tile run(int tx, int ty, const Plane& predicted, bool anchored) const {
+    const int n = grid.size;
+    const int x0 = tx * cells_per_tile, y0 = ty * cells_per_tile;
+    const int x1 = std::min(n, x0 + cells_per_tile), y1 = std::min(n, y0 + cells_per_tile);
+    const Eigen::Vector2d tile_center = 0.5 * (grid.center(x0, y0) + grid.center(x1 - 1, y1 - 1));
+    const double band =
+        config.seed_band + (anchored ? 0.0 : config.max_grade * (tile_center - robot).norm());
+    std::vector<int> candidates;
+    std::vector<double> residuals;
+    for (int iy = y0; iy < y1; ++iy)
+      for (int ix = x0; ix < x1; ++ix) {
+        const int i = grid.index(ix, iy);
+        if (height[i] != height[i]) continue;
+        const double r = height[i] - predicted.at(grid.center(ix, iy), robot);
+        if (std::abs(r) < band) {
+          candidates.push_back(i);
+          residuals.push_back(r);
+        }
+      }
+    Tile tile{predicted, false, anchored};
+    if (int(candidates.size()) < config.min_support) return tile;
+    std::vector<double> lowest = residuals;
+    const std::size_t k = std::min<std::size_t>(lowest.size(), std::size_t(config.n_lpr));
+    std::nth_element(lowest.begin(), lowest.begin() + (k - 1), lowest.end());
+    double lpr = 0;
+    for (std::size_t i = 0; i < k; ++i) lpr += lowest[i];
+    lpr /= double(k);
+    std::vector<int> ground;
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+      if (residuals[i] < lpr + config.th_seeds) ground.push_back(candidates[i]);
+    if (int(ground.size()) < config.min_support) return tile;
+    Plane plane = fit(ground, predicted);
+    for (int it = 0; it < config.n_iter; ++it) {
+      ground.clear();
+      for (int i : candidates)
+        if (std::abs(height[i] - plane.at(grid.center(i), robot)) < config.th_dist) ground.push_back(i);
+      if (int(ground.size()) < config.min_support) return tile;
+      plane = fit(ground, predicted);
+    }
+    return {plane, true, true};
+  }
+};
+
+}  // namespace
+
+void segment_ground(const GroundConfig& config, const Grid& grid, const float* height,
+                    const GroundPrior& prior, float* ground, CellClass* cls) {
+  const int n = grid.size;
+  const int t = std::max(3, int(std::lround(config.tile_size / grid.resolution)));
+  const int nt = (n + t - 1) / t;
+  const Eigen::Vector2i robot_cell = grid.cell_of(prior.robot_xy);
+  const int rtx = std::clamp(robot_cell.x() / t, 0, nt - 1);
+  const int rty = std::clamp(robot_cell.y() / t, 0, nt - 1);
+  const TileFit fitter{config, grid, height, prior.robot_xy, t};
+
+  std::vector<Tile> tiles(std::size_t(nt) * nt);
+  const Eigen::Vector3d up = prior.up.z() > 0.1 ? prior.up : Eigen::Vector3d::UnitZ();
+  const Plane robot_plane{-up.x() / up.z(), -up.y() / up.z(), prior.base_height};
+  tiles[std::size_t(rty) * nt + rtx] = fitter.run(rtx, rty, robot_plane, false);
+
+  // Rings of tiles around the robot's tile; each predicts from its neighbours one ring closer,
+  // so the ground follows the terrain outward and never jumps onto obstacles or into holes.
+  const int rings = std::max({rtx, rty, nt - 1 - rtx, nt - 1 - rty});
+  std::vector<Eigen::Vector2i> ring;
+  for (int k = 1; k <= rings; ++k) {
+    ring.clear();
+    for (int ty = rty - k; ty <= rty + k; ++ty)
+      for (int tx = rtx - k; tx <= rtx + k; ++tx)
+        if (std::max(std::abs(tx - rtx), std::abs(ty - rty)) == k && tx >= 0 && ty >= 0 &&
+            tx < nt && ty < nt)
+          ring.emplace_back(tx, ty);
+#pragma omp parallel for schedule(dynamic)
+    for (std::size_t r = 0; r < ring.size(); ++r) {
+      const int tx = ring[r].x(), ty = ring[r].y();
+      Plane sum_supported, sum_all;
+      int n_supported = 0, n_all = 0;
+      bool anchored = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = tx + dx, ny = ty + dy;
+          if (nx < 0 || ny < 0 || nx >= nt || ny >= nt) continue;
+          if (std::max(std::abs(nx - rtx), std::abs(ny - rty)) != k - 1) continue;
+          const Tile& nb = tiles[std::size_t(ny) * nt + nx];
+          Plane& sum = nb.supported ? sum_supported : sum_all;
+          sum.a += nb.plane.a;
+          sum.b += nb.plane.b;
+          sum.c += nb.plane.c;
+          (nb.supported ? n_supported : n_all)++;
+          anchored |= nb.anchored;
+        }
+      Plane predicted = n_supported ? sum_supported : sum_all;
+      const int used = n_supported ? n_supported : n_all;
+      predicted.a /= used;
+      predicted.b /= used;
+      predicted.c /= used;
+      tiles[std::size_t(ty) * nt + tx] = fitter.run(tx, ty, predicted, anchored);
+    }
+  }
+
+  // The ground under every cell: the planes of the four nearest segment centres, blended
+  // bilinearly so that no seam appears at segment borders.
+  const float above = float(config.above_threshold), below = float(config.below_threshold);
+#pragma omp parallel for schedule(static)
+  for (int iy = 0; iy < n; ++iy) {
+    const double fy = std::clamp((iy + 0.5) / t - 0.5, 0.0, double(nt - 1));
+    const int ty0 = std::min(int(fy), nt - 1), ty1 = std::min(ty0 + 1, nt - 1);
+    const double wy = fy - ty0;
+    for (int ix = 0; ix < n; ++ix) {
+      const double fx = std::clamp((ix + 0.5) / t - 0.5, 0.0, double(nt - 1));
+      const int tx0 = std::min(int(fx), nt - 1), tx1 = std::min(tx0 + 1, nt - 1);
+      const double wx = fx - tx0;
+      const Eigen::Vector2d xy = grid.center(ix, iy);
+      const auto z = [&](int tx, int ty) { return tiles[std::size_t(ty) * nt + tx].plane.at(xy, prior.robot_xy); };
+      const double g = (1 - wy) * ((1 - wx) * z(tx0, ty0) + wx * z(tx1, ty0)) +
+                       wy * ((1 - wx) * z(tx0, ty1) + wx * z(tx1, ty1));
+      const int i = grid.index(ix, iy);
+      ground[i] = float(g);
+      const float h = height[i];
+      if (h != h)
+        cls[i] = CellClass::unknown;
+      else if (h - float(g) > above)
+        cls[i] = CellClass::above;
+      else if (float(g) - h > below)
+        cls[i] = CellClass::below;
+      else
+        cls[i] = CellClass::ground;
+    }
+  }
+}
+
+}  // namespace relief

@@ -1,0 +1,25 @@
+#pragma once
+#include <vector>
+
+#include "map/grid.hpp"
+#include "relief/config.hpp"
+#include "relief/pipeline.hpp"
+
+namespace relief {
+
+// The robot's footing, from which the ground is grown (the paper's first change to GPF: seeds
+// are chosen relative to the robot's own height).
+struct GroundPrior {
+  Eigen::Vector2d robot_xy;
+  double base_height;     // m, world z of the ground under the robot
+  Eigen::Vector3d up;     // ground normal under the robot (the sensor's z axis)
+};
+
+// Ground plane fitting per segment (Zermas et al. 2017, GPF) on the map cells, with segments as
+// square tiles processed outward from the robot. Writes the ground model's height under every
+// cell (also under obstacles and unknown cells: the paper's second change) and the class of
+// every cell. `height` is the unwrapped height layer.
+void segment_ground(const GroundConfig& config, const Grid& grid, const float* height,
+                    const GroundPrior& prior, float* ground, CellClass* cls);
+
+}  // namespace relief

@@ -1,0 +1,176 @@
+// The parameter table: one entry per field of relief::Config, with its key, range and meaning.
+// YAML files, `--set key=value` and `relief config --dump` all go through it.
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <variant>
+
+#include "relief/config.hpp"
+#include "relief/error.hpp"
+
+namespace relief {
+
+namespace {
+
+using FieldRef = std::variant<double*, int*, std::string*>;
+
+struct Entry {
+  const char* key;
+  std::function<FieldRef(Config&)> field;
+  double min, max;  // inclusive range for numbers
+  const char* description;
+};
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+#define RELIEF_FIELD(member) [](Config& c) -> FieldRef { return &c.member; }
+
+const std::vector<Entry>& entries() {
+  static const std::vector<Entry> table = {
+      {"map.resolution", RELIEF_FIELD(map.resolution), 1e-3, 10, "m per cell"},
+      {"map.length", RELIEF_FIELD(map.length), 0.1, 1e4, "m, side of the square robot-centric map"},
+      {"map.max_cells", RELIEF_FIELD(map.max_cells), 1, 1e10, "largest map allowed, in cells (memory guard)"},
+      {"mapper.mahalanobis_gate", RELIEF_FIELD(mapper.mahalanobis_gate), 0.5, 100, "σ beyond which a scan's cell height is an outlier: higher resets the cell, lower is ignored"},
+      {"mapper.top_band_sigmas", RELIEF_FIELD(mapper.top_band_sigmas), 0.5, 100, "within one scan, points this many σ below a cell's highest point are fused with it"},
+      {"mapper.min_variance", RELIEF_FIELD(mapper.min_variance), 0, 1, "m², floor of a cell's variance"},
+      {"mapper.max_variance", RELIEF_FIELD(mapper.max_variance), 1e-9, 1e6, "m², cap of a cell's variance; the cell keeps its height"},
+      {"mapper.movement_update_period", RELIEF_FIELD(mapper.movement_update_period), 0, 1e6, "s between movement updates (eq. 5); 0 = every frame"},
+      {"mapper.free_margin", RELIEF_FIELD(mapper.free_margin), 0, 10, "m below the base height from which rays are traced as free space"},
+      {"sensor.name", RELIEF_FIELD(sensor.name), 0, 0, "sensor model name (informational; presets set the numbers)"},
+      {"sensor.range_sigma", RELIEF_FIELD(sensor.range_sigma), 1e-4, 10, "m, 1-σ range noise along the beam"},
+      {"sensor.beam_divergence", RELIEF_FIELD(sensor.beam_divergence), 0, 1, "rad, 1-σ angular spread of the beam"},
+      {"sensor.min_range", RELIEF_FIELD(sensor.min_range), 0, 1e4, "m, closer returns are skipped"},
+      {"sensor.max_range", RELIEF_FIELD(sensor.max_range), 0.01, 1e5, "m, farther returns are skipped"},
+      {"ground.tile_size", RELIEF_FIELD(ground.tile_size), 0.1, 100, "m, side of one ground-plane segment"},
+      {"ground.n_iter", RELIEF_FIELD(ground.n_iter), 1, 100, "GPF plane refinements per segment (N_iter)"},
+      {"ground.n_lpr", RELIEF_FIELD(ground.n_lpr), 1, 1e6, "cells averaged into the lowest point representative (N_LPR)"},
+      {"ground.th_seeds", RELIEF_FIELD(ground.th_seeds), 0, 10, "m above the LPR that a seed may lie (Th_seeds)"},
+      {"ground.th_dist", RELIEF_FIELD(ground.th_dist), 1e-3, 10, "m from the plane that a cell counts as ground (Th_dist)"},
+      {"ground.seed_band", RELIEF_FIELD(ground.seed_band), 1e-3, 10, "m around the predicted ground that seed candidates must lie in"},
+      {"ground.max_grade", RELIEF_FIELD(ground.max_grade), 0, 10, "extra seed band per metre of distance from ground already found"},
+      {"ground.above_threshold", RELIEF_FIELD(ground.above_threshold), 1e-3, 100, "m above the ground that a cell is an obstacle"},
+      {"ground.below_threshold", RELIEF_FIELD(ground.below_threshold), 1e-3, 100, "m below the ground that a cell is a hole"},
+      {"ground.min_support", RELIEF_FIELD(ground.min_support), 3, 1e6, "ground cells a segment needs to fit a plane of its own"},
+      {"cluster.radius", RELIEF_FIELD(cluster.radius), 1e-3, 100, "m between cell centres that joins two obstacle cells"},
+      {"cluster.min_cells", RELIEF_FIELD(cluster.min_cells), 1, 1e9, "smallest cluster reported as an obstacle"},
+      {"negative.detection_radius", RELIEF_FIELD(negative.detection_radius), 0.1, 1e4, "m from the robot searched for holes (Th_dist of section 3.4)"},
+      {"negative.blind_radius", RELIEF_FIELD(negative.blind_radius), 0, 1e4, "m around the robot never searched; 0 derives it from the data"},
+      {"negative.min_cells", RELIEF_FIELD(negative.min_cells), 1, 1e9, "hole cells a negative obstacle needs"},
+      {"negative.hole_depth", RELIEF_FIELD(negative.hole_depth), 1e-3, 100, "m below the base that a ray must prove before an unseen cell is a hole"},
+      {"negative.th_height", RELIEF_FIELD(negative.th_height), 1e-3, 100, "m, Th: far-side cells within base ± Th make a trench"},
+      {"negative.trench_min_cells", RELIEF_FIELD(negative.trench_min_cells), 1, 1e9, "N: far-side cells that confirm a trench"},
+      {"negative.max_trench_span", RELIEF_FIELD(negative.max_trench_span), 0.05, 100, "m beyond the edge that a trench's far side may lie"},
+      {"robot.sensor_height", RELIEF_FIELD(robot.sensor_height), 0.01, 100, "m, sensor origin above the ground under the robot (the base height)"},
+      {"robot.wheelbase", RELIEF_FIELD(robot.wheelbase), 0.01, 100, "m, front to rear axle"},
+      {"robot.track_width", RELIEF_FIELD(robot.track_width), 0.01, 100, "m, left to right wheel"},
+      {"robot.wheel_radius", RELIEF_FIELD(robot.wheel_radius), 0.001, 100, "m"},
+      {"robot.ground_clearance", RELIEF_FIELD(robot.ground_clearance), 0, 100, "m under the chassis"},
+      {"robot.max_step_height", RELIEF_FIELD(robot.max_step_height), 0, 100, "m, tallest step the robot climbs"},
+      {"robot.max_gap", RELIEF_FIELD(robot.max_gap), 0, 100, "m, widest gap the robot spans"},
+      {"robot.max_drop", RELIEF_FIELD(robot.max_drop), 0, 100, "m, deepest drop the robot drives down and out of"},
+      {"backend", RELIEF_FIELD(backend), 0, 0, "cpu | opencl | auto (env RELIEF_BACKEND overrides auto)"},
+  };
+  return table;
+}
+
+#undef RELIEF_FIELD
+
+const Entry& find(std::string_view key) {
+  for (const Entry& e : entries())
+    if (key == e.key) return e;
+  throw Error("unknown configuration key '" + std::string(key) + "' (see `relief config --dump`)");
+}
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(10);
+  s << v;
+  return s.str();
+}
+
+std::string to_text(const FieldRef& ref) {
+  if (auto d = std::get_if<double*>(&ref)) return format_number(**d);
+  if (auto i = std::get_if<int*>(&ref)) return std::to_string(**i);
+  return *std::get<std::string*>(ref);
+}
+
+void check_range(const Entry& e, double v) {
+  if (!std::isfinite(v) || v < e.min || v > e.max)
+    throw Error("configuration key '" + std::string(e.key) + "': value " + format_number(v) +
+                " is out of range [" + format_number(e.min) + ", " + format_number(e.max) + "]");
+}
+
+}  // namespace
+
+std::vector<ParameterInfo> parameter_table() {
+  Config defaults;
+  std::vector<ParameterInfo> out;
+  for (const Entry& e : entries()) out.push_back({e.key, to_text(e.field(defaults)), e.description});
+  return out;
+}
+
+void set_parameter(Config& config, std::string_view key, std::string_view value) {
+  const Entry& e = find(key);
+  const FieldRef ref = e.field(config);
+  const std::string text(value);
+  const auto bad_value = [&](const char* what) {
+    return Error("configuration key '" + std::string(key) + "': '" + text + "' is not " + what);
+  };
+  if (auto s = std::get_if<std::string*>(&ref)) {
+    if (key == "backend" && text != "cpu" && text != "opencl" && text != "auto")
+      throw Error("configuration key 'backend': '" + text + "' is not one of cpu, opencl, auto");
+    **s = text;
+    return;
+  }
+  if (auto i = std::get_if<int*>(&ref)) {
+    int v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (ec != std::errc() || end != text.data() + text.size()) throw bad_value("an integer");
+    check_range(e, v);
+    **i = v;
+    return;
+  }
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    throw bad_value("a number");
+  }
+  if (used != text.size()) throw bad_value("a number");
+  check_range(e, v);
+  *std::get<double*>(ref) = v;
+}
+
+std::string get_parameter(const Config& config, std::string_view key) {
+  return to_text(find(key).field(const_cast<Config&>(config)));
+}
+
+void validate(const Config& config) {
+  Config copy = config;
+  for (const Entry& e : entries()) {
+    const FieldRef ref = e.field(copy);
+    if (auto d = std::get_if<double*>(&ref)) check_range(e, **d);
+    if (auto i = std::get_if<int*>(&ref)) check_range(e, **i);
+  }
+  if (config.backend != "cpu" && config.backend != "opencl" && config.backend != "auto")
+    throw Error("configuration key 'backend': '" + config.backend + "' is not one of cpu, opencl, auto");
+  if (config.sensor.min_range >= config.sensor.max_range)
+    throw Error("configuration key 'sensor.min_range': " + format_number(config.sensor.min_range) +
+                " must be below sensor.max_range " + format_number(config.sensor.max_range));
+  const double cells_per_side = std::round(config.map.length / config.map.resolution);
+  if (cells_per_side * cells_per_side > config.map.max_cells)
+    throw Error("configuration key 'map.length': a " + format_number(config.map.length) + " m map at " +
+                format_number(config.map.resolution) + " m has " + format_number(cells_per_side * cells_per_side) +
+                " cells, more than map.max_cells = " + format_number(config.map.max_cells));
+  if (config.mapper.min_variance >= config.mapper.max_variance)
+    throw Error("configuration key 'mapper.min_variance' must be below mapper.max_variance");
+  if (config.ground.tile_size < 3 * config.map.resolution)
+    throw Error("configuration key 'ground.tile_size': must span at least 3 cells of map.resolution");
+  if (config.robot.ground_clearance > config.robot.sensor_height)
+    throw Error("configuration key 'robot.ground_clearance': larger than robot.sensor_height");
+}
+
+}  // namespace relief

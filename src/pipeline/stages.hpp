@@ -1,0 +1,42 @@
+#pragma once
+// The detection stages after mapping, on the unwrapped layers of one frame.
+#include <cstdint>
+#include <vector>
+
+#include "map/grid.hpp"
+#include "relief/config.hpp"
+#include "relief/obstacles.hpp"
+#include "relief/pipeline.hpp"
+
+namespace relief {
+
+struct FrameLayers {
+  Grid grid;
+  std::vector<float> height, free_height, offset_x, offset_y;  // from the map
+  std::vector<float> ground;                                    // from ground segmentation
+  std::vector<CellClass> cls;
+  Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
+  double base_height = 0;  // world z of the ground under the robot
+  double sensor_height = 0;
+
+  // Where the surface of a known cell ends towards its neighbour in direction `u` (a unit grid
+  // axis): its hits are spread over the part it covers, so the covered part reaches twice the
+  // centroid's offset past the far side. Returns the point on that boundary.
+  Eigen::Vector2d surface_end(int index, const Eigen::Vector2d& u) const;
+};
+
+// Paper section 3.4 (positive): per cluster, hull -> minimum-area rectangle -> box.
+std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
+                                                     const std::vector<std::int32_t>& label,
+                                                     const std::vector<std::int32_t>& roots);
+
+// Paper section 3.4 (negative and trench): discovery from absent or low cells proven by the line
+// of sight, edge by eq. 9, type confirmation beyond the edge.
+void detect_holes(const FrameLayers& frame, const NegativeConfig& negative, const RobotConfig& robot,
+                  double hole_growth_margin, std::vector<NegativeObstacle>& negatives,
+                  std::vector<Trench>& trenches);
+
+// The paper's condition analysis of obstacle crossing, against the robot's geometry.
+void assess_crossing(const RobotConfig& robot, FrameResult& result);
+
+}  // namespace relief

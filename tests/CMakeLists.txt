@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per area; each tests/<area>/*.cpp set becomes relief_test_<area>.
+function(relief_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  relief_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "RELIEF_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+file(GLOB CORE_TESTS CONFIGURE_DEPENDS core/*.cpp)
+relief_add_test(relief_test_core SOURCES ${CORE_TESTS} LIBS relief::relief OpenMP::OpenMP_CXX)
+
+file(GLOB IO_TESTS CONFIGURE_DEPENDS io/*.cpp)
+if(IO_TESTS AND TARGET relief_io)
+  relief_add_test(relief_test_io SOURCES ${IO_TESTS} LIBS relief::io)
+endif()
+
+file(GLOB SIM_TESTS CONFIGURE_DEPENDS sim/*.cpp)
+if(SIM_TESTS AND TARGET relief_sim)
+  relief_add_test(relief_test_sim SOURCES ${SIM_TESTS} LIBS relief::sim)
+endif()
+
+file(GLOB SCENE_TESTS CONFIGURE_DEPENDS scenes/*.cpp)
+if(SCENE_TESTS AND TARGET relief_sim)
+  relief_add_test(relief_test_scenes SOURCES ${SCENE_TESTS} LIBS relief::sim relief::relief)
+endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()
