@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "relief/elevation_map.hpp"
+#include "relief/error.hpp"
+
+using relief::ElevationMap;
+using relief::Layer;
+
+namespace {
+// Writes each cell's world index into the height layer so moves can be checked cell by cell.
+void stamp_world_index(ElevationMap& map) {
+  for (int iy = 0; iy < map.size(); ++iy)
+    for (int ix = 0; ix < map.size(); ++ix)
+      map.at(Layer::height, ix, iy) = float((map.origin_index().x() + ix) * 10000 + map.origin_index().y() + iy);
+}
+void expect_world_index_or_unknown(const ElevationMap& map, const Eigen::Vector2i& old_origin, int size) {
+  for (int iy = 0; iy < map.size(); ++iy)
+    for (int ix = 0; ix < map.size(); ++ix) {
+      const int gx = map.origin_index().x() + ix, gy = map.origin_index().y() + iy;
+      const bool stayed = gx >= old_origin.x() && gx < old_origin.x() + size && gy >= old_origin.y() &&
+                          gy < old_origin.y() + size;
+      const float h = map.at(Layer::height, ix, iy);
+      if (stayed)
+        EXPECT_EQ(h, float(gx * 10000 + gy)) << ix << "," << iy;
+      else
+        EXPECT_TRUE(std::isnan(h)) << ix << "," << iy;
+    }
+}
+}  // namespace
+
+TEST(ElevationMap, DefaultsAreTwentyMetresAtTenCentimetres) {
+  ElevationMap map;
+  EXPECT_EQ(map.size(), 200);
+  EXPECT_DOUBLE_EQ(map.resolution(), 0.1);
+  EXPECT_EQ(map.known_cells(), 0);
+}
+
+TEST(ElevationMap, RejectsBadGeometry) {
+  EXPECT_THROW(ElevationMap(0.0, 20.0), relief::Error);
+  EXPECT_THROW(ElevationMap(-0.1, 20.0), relief::Error);
+  EXPECT_THROW(ElevationMap(0.1, NAN), relief::Error);
+  EXPECT_THROW(ElevationMap(0.001, 1000.0, 1'000'000), relief::Error);
+}
+
+TEST(ElevationMap, IndexAndPositionAreInverse) {
+  ElevationMap map(0.1, 10.0);
+  map.move_to({3.27, -1.04});
+  for (int ix : {0, 17, 99})
+    for (int iy : {0, 45, 99}) {
+      const auto index = map.index_of(map.position_of(ix, iy));
+      ASSERT_TRUE(index);
+      EXPECT_EQ(index->x(), ix);
+      EXPECT_EQ(index->y(), iy);
+    }
+  EXPECT_FALSE(map.index_of({100.0, 0.0}));
+  EXPECT_FALSE(map.index_of({NAN, 0.0}));
+  // The robot's cell is the centre cell.
+  const auto centre = map.index_of({3.27, -1.04});
+  ASSERT_TRUE(centre);
+  EXPECT_EQ(centre->x(), 50);
+  EXPECT_EQ(centre->y(), 50);
+}
+
+TEST(ElevationMap, MovingByWholeCellsKeepsStayingCellsAndClearsLeavingOnes) {
+  ElevationMap map(0.1, 5.0);
+  for (const Eigen::Vector2d& step : {Eigen::Vector2d(0.3, 0.0), Eigen::Vector2d(-0.7, 1.2),
+                                     Eigen::Vector2d(2.0, -2.4), Eigen::Vector2d(0.0, 0.1)}) {
+    stamp_world_index(map);
+    const Eigen::Vector2i old_origin = map.origin_index();
+    const std::int64_t cleared = map.move_to(map.center() + step);
+    const Eigen::Vector2i shift = map.origin_index() - old_origin;
+    const int n = map.size();
+    EXPECT_EQ(cleared, std::int64_t(n) * n - std::int64_t(n - std::abs(shift.x())) * (n - std::abs(shift.y())));
+    expect_world_index_or_unknown(map, old_origin, n);
+  }
+}
+
+TEST(ElevationMap, FractionalMovesWithinACellChangeNothing) {
+  ElevationMap map(0.1, 4.0);
+  map.move_to({0.05, 0.05});
+  stamp_world_index(map);
+  const Eigen::Vector2i origin = map.origin_index();
+  EXPECT_EQ(map.move_to({0.01, 0.09}), 0);
+  EXPECT_EQ(map.origin_index(), origin);
+  EXPECT_EQ(map.known_cells(), std::int64_t(map.size()) * map.size());
+}
+
+TEST(ElevationMap, WrappingManyTimesAroundTheBufferStaysConsistent) {
+  ElevationMap map(0.1, 3.0);
+  Eigen::Vector2d position(0, 0);
+  for (int k = 0; k < 200; ++k) {
+    stamp_world_index(map);
+    const Eigen::Vector2i old_origin = map.origin_index();
+    position += Eigen::Vector2d(0.37, -0.23);  // 200 steps: the buffer wraps about 25 times
+    map.move_to(position);
+    expect_world_index_or_unknown(map, old_origin, map.size());
+    if (HasFailure()) break;
+  }
+}
+
+TEST(ElevationMap, JumpFartherThanTheMapClearsEverything) {
+  ElevationMap map(0.1, 2.0);
+  stamp_world_index(map);
+  EXPECT_EQ(map.move_to({50.0, 0.0}), 400);
+  EXPECT_EQ(map.known_cells(), 0);
+}
+
+TEST(ElevationMap, CopyLayerUnwraps) {
+  ElevationMap map(0.1, 2.0);
+  map.move_to({0.73, 0.41});
+  stamp_world_index(map);
+  const std::vector<float> out = map.layer(Layer::height);
+  for (int iy = 0; iy < map.size(); ++iy)
+    for (int ix = 0; ix < map.size(); ++ix)
+      EXPECT_EQ(out[std::size_t(iy) * map.size() + ix], map.at(Layer::height, ix, iy));
+}

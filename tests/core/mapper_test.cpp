@@ -1,0 +1,278 @@
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "relief/error.hpp"
+#include "relief/mapper.hpp"
+
+using namespace relief;
+
+namespace {
+
+Config small_config() {
+  Config c;
+  c.map.length = 12.0;
+  return c;
+}
+
+// A ray-cast of a flat plane at world height `ground` from a sensor at `pose`, with Gaussian range
+// noise: the points are in the sensor frame.
+std::vector<Eigen::Vector3f> flat_scan(const Pose& pose, double ground, double sigma, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  std::vector<Eigen::Vector3f> points;
+  const Eigen::Matrix3d r = pose.T_world_sensor.linear();
+  const Eigen::Vector3d o = pose.T_world_sensor.translation();
+  for (int beam = 0; beam < 32; ++beam) {
+    const double elevation = -0.05 - 0.012 * beam;
+    for (int col = 0; col < 512; ++col) {
+      const double azimuth = 2 * M_PI * col / 512;
+      const Eigen::Vector3d d_s(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                                std::sin(elevation));
+      const Eigen::Vector3d d_w = r * d_s;
+      if (d_w.z() >= -1e-6) continue;
+      const double range = (ground - o.z()) / d_w.z() + noise(rng);
+      points.push_back((d_s * range).cast<float>());
+    }
+  }
+  return points;
+}
+
+PointCloudView view(const std::vector<Eigen::Vector3f>& points) {
+  return {points.data(), points.size(), sizeof(Eigen::Vector3f)};
+}
+
+}  // namespace
+
+TEST(Mapper, KalmanFusionEqualsTheClosedFormOfAllMeasurements) {
+  Config config = small_config();
+  Mapper mapper(config);
+  Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0);
+  std::vector<double> heights, variances;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-0.01, 0.01);
+  for (int scan = 0; scan < 4; ++scan) {
+    std::vector<Eigen::Vector3f> points;
+    for (int k = 0; k < 7; ++k) {
+      const Eigen::Vector3d p(2.03 + 0.01 * k, 0.04, -0.8 + jitter(rng));
+      points.push_back(p.cast<float>());
+      const PointMeasurement m = measure_point(p.cast<float>().cast<double>(), pose, config.sensor);
+      heights.push_back(float(m.height));
+      variances.push_back(float(m.variance));
+    }
+    mapper.integrate(view(points), pose);
+  }
+  double w = 0, wz = 0;
+  for (std::size_t i = 0; i < heights.size(); ++i) {
+    w += 1 / variances[i];
+    wz += heights[i] / variances[i];
+  }
+  const auto cell = mapper.map().index_of({2.05, 0.04});
+  ASSERT_TRUE(cell);
+  EXPECT_NEAR(mapper.map().at(Layer::height, cell->x(), cell->y()), wz / w, 1e-6);
+  EXPECT_NEAR(mapper.map().at(Layer::variance, cell->x(), cell->y()), 1 / w, 1e-9);
+}
+
+TEST(Mapper, VarianceJacobiansMatchFiniteDifferencesOfEquation3) {
+  Config config;
+  config.sensor.range_sigma = 0.03;
+  config.sensor.beam_divergence = 0.002;
+  Pose pose = Pose::from_xyz_rpy(1.0, -2.0, 0.9, 0.1, -0.2, 0.7);
+  Eigen::Matrix<double, 6, 6> a = Eigen::Matrix<double, 6, 6>::Random() * 0.05;
+  pose.covariance = a * a.transpose();
+  const Eigen::Vector3d p(4.0, 1.5, -0.7);
+  const auto height = [&](const Eigen::Vector3d& point, const Eigen::Matrix<double, 6, 1>& x) {
+    return Pose::from_xyz_rpy(x(0), x(1), x(2), x(3), x(4), x(5)).T_world_sensor * point;
+  };
+  Eigen::Matrix<double, 6, 1> x;
+  x << 1.0, -2.0, 0.9, 0.1, -0.2, 0.7;
+  const double eps = 1e-6;
+  Eigen::Matrix<double, 1, 3> j_s;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d d = Eigen::Vector3d::Unit(k) * eps;
+    j_s(k) = (height(p + d, x).z() - height(p - d, x).z()) / (2 * eps);
+  }
+  Eigen::Matrix<double, 1, 6> j_pose;
+  for (int k = 0; k < 6; ++k) {
+    Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Zero();
+    d(k) = eps;
+    j_pose(k) = (height(p, x + d).z() - height(p, x - d).z()) / (2 * eps);
+  }
+  const Eigen::Vector3d u = p.normalized();
+  const double r = p.norm(), sd = config.sensor.beam_divergence * r;
+  const Eigen::Matrix3d sigma_s = config.sensor.range_sigma * config.sensor.range_sigma * u * u.transpose() +
+                                  sd * sd * (Eigen::Matrix3d::Identity() - u * u.transpose());
+  // Eq. 4 with the rotation and translation blocks of the pose covariance (no cross terms).
+  const double expected = (j_s * sigma_s * j_s.transpose())(0) +
+                          (j_pose.tail<3>() * pose.covariance.block<3, 3>(3, 3) * j_pose.tail<3>().transpose())(0) +
+                          (j_pose.head<3>() * pose.covariance.block<3, 3>(0, 0) * j_pose.head<3>().transpose())(0);
+  const PointMeasurement m = measure_point(p, pose, config.sensor);
+  EXPECT_NEAR(m.height, height(p, x).z(), 1e-12);
+  EXPECT_NEAR(m.variance, expected, 1e-9 * expected + 1e-12);
+  EXPECT_NEAR(j_pose(5), 0.0, 1e-9);  // yaw never moves a height
+}
+
+TEST(Mapper, MovementUpdateGrowsVarianceByDisplacementTimesPositionCovariance) {
+  Config config = small_config();
+  Mapper mapper(config);
+  Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0);
+  const std::vector<Eigen::Vector3f> points = {{2.05f, 0.05f, -0.8f}};
+  mapper.integrate(view(points), pose);
+  const auto cell = mapper.map().index_of({2.05, 0.05});
+  ASSERT_TRUE(cell);
+  const double before = mapper.map().at(Layer::variance, cell->x(), cell->y());
+  Pose moved = Pose::from_xyz_rpy(0.3, -0.2, 0.8, 0, 0, 0, 1.0);
+  moved.covariance(0, 0) = 0.01;
+  moved.covariance(1, 1) = 0.04;
+  mapper.integrate(PointCloudView(), moved);
+  const auto moved_cell = mapper.map().index_of({2.05, 0.05});
+  ASSERT_TRUE(moved_cell);
+  // Eq. 5: 0.3 * 0.01 + 0.2 * 0.04 = 0.011 m²; the height stays.
+  EXPECT_NEAR(mapper.map().at(Layer::variance, moved_cell->x(), moved_cell->y()), before + 0.011, 1e-7);
+  EXPECT_NEAR(mapper.map().at(Layer::height, moved_cell->x(), moved_cell->y()), 0.0, 1e-6);
+}
+
+TEST(Mapper, VarianceIsCappedButTheCellIsKept) {
+  Config config = small_config();
+  config.mapper.max_variance = 0.05;
+  Mapper mapper(config);
+  const std::vector<Eigen::Vector3f> points = {{2.05f, 0.05f, -0.8f}};
+  mapper.integrate(view(points), Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0));
+  Pose moved = Pose::from_xyz_rpy(1.0, 0, 0.8, 0, 0, 0, 1.0);
+  moved.covariance(0, 0) = 10.0;
+  mapper.integrate(PointCloudView(), moved);
+  const auto cell = mapper.map().index_of({2.05, 0.05});
+  ASSERT_TRUE(cell);
+  EXPECT_FLOAT_EQ(mapper.map().at(Layer::variance, cell->x(), cell->y()), 0.05f);
+  EXPECT_FALSE(std::isnan(mapper.map().at(Layer::height, cell->x(), cell->y())));
+}
+
+TEST(Mapper, FlatGroundIsMappedWithinFiveMillimetresAndVariancesShrink) {
+  Config config = small_config();
+  Mapper mapper(config);
+  const Pose pose = Pose::from_xyz_rpy(0.02, 0.03, 0.8 + 0.25, 0, 0, 0);
+  double previous_mean_variance = 1e9;
+  for (int scan = 0; scan < 4; ++scan) {
+    const auto points = flat_scan(pose, 0.25, 0.02, 100 + scan);
+    mapper.integrate(view(points), pose);
+    double error = 0, variance = 0;
+    int known = 0;
+    for (int iy = 0; iy < mapper.map().size(); ++iy)
+      for (int ix = 0; ix < mapper.map().size(); ++ix) {
+        if (!mapper.map().is_known(ix, iy)) continue;
+        error += std::abs(mapper.map().at(Layer::height, ix, iy) - 0.25);
+        variance += mapper.map().at(Layer::variance, ix, iy);
+        ++known;
+      }
+    ASSERT_GT(known, 1000);
+    EXPECT_LT(error / known, 0.005) << "scan " << scan;
+    EXPECT_LT(variance / known, previous_mean_variance) << "scan " << scan;
+    previous_mean_variance = variance / known;
+  }
+}
+
+TEST(Mapper, SameMapWhateverTheThreadCountAndPointOrder) {
+  Config config = small_config();
+  const Pose pose = Pose::from_xyz_rpy(0.0, 0.0, 0.8, 0.02, -0.01, 0.3);
+  std::vector<Eigen::Vector3f> points = flat_scan(pose, 0.0, 0.03, 7);
+  std::vector<float> reference;
+  for (int threads : {1, 2}) {
+    for (int shuffle = 0; shuffle < 2; ++shuffle) {
+      if (shuffle) std::shuffle(points.begin(), points.end(), std::mt19937(threads));
+      omp_set_num_threads(threads);
+      Mapper mapper(config);
+      mapper.integrate(view(points), pose);
+      std::vector<float> layers;
+      for (Layer l : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y}) {
+        const auto v = mapper.map().layer(l);
+        layers.insert(layers.end(), v.begin(), v.end());
+      }
+      if (reference.empty()) {
+        reference = layers;
+        continue;
+      }
+      ASSERT_EQ(layers.size(), reference.size());
+      for (std::size_t i = 0; i < layers.size(); ++i)
+        ASSERT_TRUE(layers[i] == reference[i] || (std::isnan(layers[i]) && std::isnan(reference[i])))
+            << "threads " << threads << " shuffle " << shuffle << " value " << i;
+    }
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+TEST(Mapper, InvalidPointsAreSkippedAndCounted) {
+  Config config = small_config();
+  Mapper mapper(config);
+  const float inf = std::numeric_limits<float>::infinity();
+  const std::vector<Eigen::Vector3f> points = {
+      {NAN, 0, 0}, {inf, 1, 0}, {0.1f, 0, 0}, {500, 0, 0}, {9, 0, -0.8f}, {2, 0, -0.8f}};
+  const IntegrateStats stats = mapper.integrate(view(points), Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0));
+  EXPECT_EQ(stats.rejected_nonfinite, 2);
+  EXPECT_EQ(stats.rejected_range, 2);
+  EXPECT_EQ(stats.rejected_outside, 1);
+  EXPECT_EQ(stats.points_used, 1);
+  EXPECT_EQ(mapper.map().known_cells(), 1);
+}
+
+TEST(Mapper, AnAppearingBoxIsMappedAtOnceAndItsTopWinsOverItsSides) {
+  Config config = small_config();
+  Mapper mapper(config);
+  const Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0);
+  std::vector<Eigen::Vector3f> ground;
+  for (int k = 0; k < 20; ++k) ground.emplace_back(3.05f, 0.05f, -0.8f + 0.001f * k);
+  for (int k = 0; k < 3; ++k) mapper.integrate(view(ground), pose);
+  const auto cell = *mapper.map().index_of({3.05, 0.05});
+  EXPECT_NEAR(mapper.map().at(Layer::height, cell.x(), cell.y()), 0.0095, 1e-3);
+  // A 0.5 m box appears: its top and side both fall in the cell.
+  std::vector<Eigen::Vector3f> box;
+  for (int k = 0; k < 10; ++k) box.emplace_back(3.05f, 0.05f, -0.3f);
+  for (int k = 0; k < 10; ++k) box.emplace_back(3.01f, 0.05f, -0.8f + 0.04f * k);
+  const IntegrateStats stats = mapper.integrate(view(box), pose);
+  EXPECT_EQ(stats.cells_reset, 1);
+  EXPECT_NEAR(mapper.map().at(Layer::height, cell.x(), cell.y()), 0.5, 1e-3);
+  // Later side hits alone do not pull the top down.
+  std::vector<Eigen::Vector3f> side(box.begin() + 10, box.end());
+  EXPECT_EQ(mapper.integrate(view(side), pose).cells_ignored_below, 1);
+  EXPECT_NEAR(mapper.map().at(Layer::height, cell.x(), cell.y()), 0.5, 1e-3);
+}
+
+TEST(Mapper, RejectedPoseLeavesTheMapUntouched) {
+  Config config = small_config();
+  Mapper mapper(config);
+  const std::vector<Eigen::Vector3f> points = {{2, 0, -0.8f}};
+  mapper.integrate(view(points), Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0, 5.0));
+  const auto before = mapper.map().layer(Layer::height);
+  Pose bad = Pose::from_xyz_rpy(3, 0, 0.8, 0, 0, 0, 6.0);
+  bad.T_world_sensor.linear()(0, 0) = 2.0;
+  EXPECT_THROW(mapper.integrate(view(points), bad), Error);
+  Pose nan_pose = Pose::from_xyz_rpy(NAN, 0, 0.8, 0, 0, 0, 6.0);
+  EXPECT_THROW(mapper.integrate(view(points), nan_pose), Error);
+  Pose backwards = Pose::from_xyz_rpy(3, 0, 0.8, 0, 0, 0, 1.0);
+  EXPECT_THROW(mapper.integrate(view(points), backwards), Error);
+  Pose negative_cov = Pose::from_xyz_rpy(3, 0, 0.8, 0, 0, 0, 6.0);
+  negative_cov.covariance(0, 0) = -1;
+  EXPECT_THROW(mapper.integrate(view(points), negative_cov), Error);
+  const auto after = mapper.map().layer(Layer::height);
+  for (std::size_t i = 0; i < before.size(); ++i)
+    ASSERT_TRUE(before[i] == after[i] || (std::isnan(before[i]) && std::isnan(after[i])));
+}
+
+TEST(Mapper, RaysIntoAHoleProveFreeSpaceBelowTheGround) {
+  Config config = small_config();
+  Mapper mapper(config);
+  // One ray from 0.8 m down to a floor 0.5 m below the ground, 4 m ahead.
+  const std::vector<Eigen::Vector3f> points = {{4.0f, 0.05f, -1.3f}};
+  const IntegrateStats stats = mapper.integrate(view(points), Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0));
+  EXPECT_EQ(stats.rays_traced, 1);
+  const auto at = [&](double x) {
+    const auto c = *mapper.map().index_of({x, 0.05});
+    return mapper.map().at(Layer::free_height, c.x(), c.y());
+  };
+  // The ray's height at x is 0.8 - 1.3 * x / 4 (world z); each cell keeps its exit height.
+  EXPECT_NEAR(at(3.55), 0.8 - 1.3 * 3.5 / 4, 1e-5);
+  EXPECT_NEAR(at(3.95), 0.8 - 1.3 * 3.9 / 4, 1e-5);
+  EXPECT_TRUE(std::isnan(at(1.0)));  // above the ground there: nothing proven
+}
