@@ -79,7 +79,7 @@ Rectangle min_area_rectangle(const std::vector<Eigen::Vector2d>& hull) {
     for (int guard = 0; guard < h && proj(m + 1) < proj(m); ++guard) m = (m + 1) % h;
     const double lo = std::min(0.0, proj(m)), hi = std::max(len, proj(j)), wide = std::max(0.0, dist(k));
     const double area = (hi - lo) * wide;
-    if (area < best_area - 1e-12 * (1 + std::abs(best_area)) || (h == 2 && i == 0)) {
+    if (!std::isfinite(best_area) || area < best_area - 1e-12 * (1 + best_area)) {
       best_area = area;
       // p and q are the feet of the extreme points on l1, m the foot of the farthest one;
       // the centre is the mean of the four corners (eq. 8).

@@ -1,0 +1,50 @@
+#pragma once
+// The subcommands of `relief`, each a thin layer over the public API.
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace relief::cli {
+
+struct ConfigOptions {
+  std::string config_file;
+  std::vector<std::string> sets;  // key=value
+  std::optional<double> sensor_height;
+  std::string sensor;             // preset name of the noise model
+  std::string backend;
+};
+
+struct DetectOptions {
+  ConfigOptions config;
+  std::string cloud, pose, sequence;
+  std::string json_out, png_out, map_out;
+};
+
+struct SimulateOptions {
+  std::string scene = "regular", sensor = "os1-64", out;
+  std::uint64_t seed = 1;
+  int frames = 10;
+  double sensor_height = 0.8, speed = 0.5, range_sigma = 0.02, pose_sigma = 0.0;
+};
+
+struct RenderOptions {
+  std::string map_pcd, json_in, png_out;
+  double resolution = 0.1;
+  int frame = -1;
+};
+
+struct EvalOptions {
+  ConfigOptions config;
+  int scenes = 10;
+  std::uint64_t seed = 1;
+  std::string types = "all", json_out, sensor = "os1-64";
+  int frames = 8;
+};
+
+int run_detect(const DetectOptions& options);
+int run_simulate(const SimulateOptions& options);
+int run_render(const RenderOptions& options);
+int run_eval(const EvalOptions& options);
+int run_config_dump(const ConfigOptions& options);
+
+}  // namespace relief::cli

@@ -1,0 +1,95 @@
+#include "cli/eval.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace relief::cli {
+
+namespace {
+
+double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+double angle_between(double a, double b) {
+  double d = std::fmod(std::abs(a - b), 2 * std::numbers::pi);
+  return d > std::numbers::pi ? 2 * std::numbers::pi - d : d;
+}
+
+bool edge_matches(const HoleEdge& truth, const HoleEdge& detected) {
+  return segment_distance(detected.center, truth.ends[0], truth.ends[1]) < 0.5 &&
+         angle_between(truth.normal_yaw, detected.normal_yaw) < std::numbers::pi / 4;
+}
+
+void add(std::vector<double>& abs_err, std::vector<double>& rel_err, double detected, double truth) {
+  abs_err.push_back(std::abs(detected - truth));
+  rel_err.push_back(truth != 0 ? std::abs(detected - truth) / std::abs(truth) : 0.0);
+}
+
+}  // namespace
+
+SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
+                 const Eigen::Vector2d& robot_xy, double radius) {
+  SceneScore s;
+  s.type = type;
+  std::vector<bool> used_pos(result.positives.size()), used_neg(result.negatives.size()),
+      used_trench(result.trenches.size());
+  const auto in_range = [&](const Eigen::Vector2d& xy) { return (xy - robot_xy).norm() <= radius; };
+
+  for (const PositiveObstacle& t : truth.positives) {
+    if (!in_range(t.center.head<2>())) continue;
+    ++s.truths;
+    const double tolerance = std::max(0.5, 0.5 * t.length);
+    int best = -1;
+    double best_d = tolerance;
+    for (std::size_t k = 0; k < result.positives.size(); ++k) {
+      const double d = (result.positives[k].center.head<2>() - t.center.head<2>()).norm();
+      if (d < best_d) best_d = d, best = int(k);
+    }
+    if (best < 0) continue;
+    used_pos[best] = true;
+    ++s.found;
+    const PositiveObstacle& d = result.positives[best];
+    add(s.length_err, s.length_rel, d.length, t.length);
+    add(s.width_err, s.width_rel, d.width, t.width);
+    add(s.height_err, s.height_rel, d.height, t.height);
+  }
+  const auto match_edge = [&](const HoleEdge& edge, auto& list, std::vector<bool>& used) {
+    for (std::size_t k = 0; k < list.size(); ++k)
+      if (!used[k] && edge_matches(edge, list[k].edge)) {
+        used[k] = true;
+        return int(k);
+      }
+    return -1;
+  };
+  for (const NegativeObstacle& t : truth.negatives) {
+    if (!in_range(t.edge.center)) continue;
+    ++s.truths;
+    const int k = match_edge(t.edge, result.negatives, used_neg);
+    if (k < 0) {
+      match_edge(t.edge, result.trenches, used_trench);  // the wrong type: not found, not false
+      continue;
+    }
+    ++s.found;
+    add(s.depth_err, s.depth_rel, result.negatives[k].depth, t.depth);
+  }
+  for (const Trench& t : truth.trenches) {
+    if (!in_range(t.edge.center)) continue;
+    ++s.truths;
+    const int k = match_edge(t.edge, result.trenches, used_trench);
+    if (k < 0) {
+      match_edge(t.edge, result.negatives, used_neg);
+      continue;
+    }
+    ++s.found;
+    add(s.span_err, s.span_rel, result.trenches[k].span, t.span);
+  }
+  for (bool u : used_pos) s.false_obstacles += !u;
+  for (bool u : used_neg) s.false_obstacles += !u;
+  for (bool u : used_trench) s.false_obstacles += !u;
+  return s;
+}
+
+}  // namespace relief::cli

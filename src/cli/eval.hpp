@@ -1,0 +1,27 @@
+#pragma once
+// Scoring detections against a scene's ground truth (paper Tables 1-3): matching, size errors,
+// type success and false obstacles.
+#include <string>
+#include <vector>
+
+#include "relief/pipeline.hpp"
+#include "relief/sim/scene.hpp"
+
+namespace relief::cli {
+
+struct SceneScore {
+  std::string type;
+  int truths = 0, found = 0, false_obstacles = 0;
+  std::vector<double> length_err, width_err, height_err, depth_err, span_err;  // |detected - truth|
+  std::vector<double> length_rel, width_rel, height_rel, depth_rel, span_rel;  // relative
+  double frame_ms = 0;
+};
+
+// Matches every truth obstacle within `radius` of the robot to the nearest detection of any type
+// (positives by footprint centre within max(0.5 m, half the truth length); holes and trenches by
+// edge: the detected edge centre within 0.5 m of the truth edge segment and normals within 45°),
+// scores the right type as found, and counts detections that match no truth as false.
+SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
+                 const Eigen::Vector2d& robot_xy, double radius);
+
+}  // namespace relief::cli

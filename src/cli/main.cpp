@@ -1,0 +1,91 @@
+// `relief`: simulate scenes, detect obstacles in clouds and sequences, render maps, evaluate.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "relief/error.hpp"
+
+using namespace relief::cli;
+
+namespace {
+void add_config_options(CLI::App* app, ConfigOptions& o) {
+  app->add_option("--config", o.config_file, "YAML file with parameters (see `relief config --dump`)");
+  app->add_option("--set", o.sets, "key=value parameter override (repeatable)");
+  app->add_option("--sensor-height", o.sensor_height,
+                  "height of the sensor origin above the ground under the robot, m (robot.sensor_height)");
+  app->add_option("--sensor", o.sensor, "sensor noise preset: vlp16, hdl32, os1-64, os1-128");
+  app->add_option("--backend", o.backend, "cpu | opencl | auto")->check(CLI::IsMember({"cpu", "opencl", "auto"}));
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"relief: obstacle detection for robots on rough ground (elevation map, boxes, holes, trenches)"};
+  app.require_subcommand(1);
+
+  DetectOptions detect;
+  auto* d = app.add_subcommand("detect", "detect obstacles in one cloud or a KITTI-layout sequence");
+  d->add_option("--cloud", detect.cloud, "one cloud file (.pcd, .ply, .bin), sensor frame");
+  d->add_option("--pose", detect.pose, "x,y,z,roll,pitch,yaw of the sensor in the world (with --cloud)");
+  d->add_option("--sequence", detect.sequence, "folder with velodyne/*.bin (or *.pcd / *.ply) and poses.txt");
+  d->add_option("--json", detect.json_out, "write the detections here (default: standard output)");
+  d->add_option("--png", detect.png_out, "write a picture of the final map and its obstacles");
+  d->add_option("--map", detect.map_out, "write the final elevation map as PCD (x y z variance)");
+  add_config_options(d, detect.config);
+
+  SimulateOptions sim;
+  auto* s = app.add_subcommand("simulate", "ray-cast a synthetic scene into a KITTI-layout sequence with truth.json");
+  s->add_option("--scene", sim.scene, "preset name or 'random'")->capture_default_str();
+  s->add_option("--seed", sim.seed, "random seed")->capture_default_str();
+  s->add_option("--sensor", sim.sensor, "lidar: vlp16, hdl32, os1-64, os1-64-512, os1-64-2048, os1-128")->capture_default_str();
+  s->add_option("--frames", sim.frames, "number of frames")->capture_default_str();
+  s->add_option("--sensor-height", sim.sensor_height, "m above the ground")->capture_default_str();
+  s->add_option("--speed", sim.speed, "m per frame towards the obstacles")->capture_default_str();
+  s->add_option("--range-sigma", sim.range_sigma, "m, range noise")->capture_default_str();
+  s->add_option("--pose-sigma", sim.pose_sigma, "m, position noise added to the poses (with matching covariance)")->capture_default_str();
+  s->add_option("--out", sim.out, "output folder")->required();
+
+  RenderOptions render;
+  auto* r = app.add_subcommand("render", "draw an elevation map (PCD from detect --map) with detections");
+  r->add_option("--map", render.map_pcd, "elevation map PCD (x y z variance)")->required();
+  r->add_option("--json", render.json_in, "detections from `relief detect --json`");
+  r->add_option("--frame", render.frame, "frame of the JSON to draw (default: last)");
+  r->add_option("--resolution", render.resolution, "m per cell of the map")->capture_default_str();
+  r->add_option("--out", render.png_out, "PNG to write")->required();
+
+  EvalOptions eval;
+  auto* e = app.add_subcommand("eval", "evaluate on randomised synthetic scenes (paper Tables 1-3)");
+  e->add_option("--scenes", eval.scenes, "scenes per type")->capture_default_str();
+  e->add_option("--seed", eval.seed, "first seed")->capture_default_str();
+  e->add_option("--types", eval.types, "comma-separated scene types or 'all'")->capture_default_str();
+  e->add_option("--frames", eval.frames, "frames per scene while approaching")->capture_default_str();
+  e->add_option("--lidar", eval.sensor, "simulated lidar")->capture_default_str();
+  e->add_option("--json", eval.json_out, "write per-scene results here");
+  add_config_options(e, eval.config);
+
+  ConfigOptions config;
+  auto* c = app.add_subcommand("config", "print every parameter with its default and meaning");
+  bool dump = false;
+  c->add_flag("--dump", dump, "print the configuration as YAML");
+  add_config_options(c, config);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    return app.exit(error);
+  }
+  try {
+    if (*d) return run_detect(detect);
+    if (*s) return run_simulate(sim);
+    if (*r) return run_render(render);
+    if (*e) return run_eval(eval);
+    if (*c) return run_config_dump(config);
+  } catch (const relief::Error& error) {
+    std::cerr << "relief: error: " << error.what() << "\n";
+    return 1;
+  } catch (const std::exception& error) {
+    std::cerr << "relief: error: " << error.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

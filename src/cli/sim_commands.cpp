@@ -1,0 +1,161 @@
+// `relief simulate` and `relief eval`: the Embree simulator behind the command line.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/commands.hpp"
+#include "cli/eval.hpp"
+#include "relief/relief.hpp"
+#include "relief/sim/lidar.hpp"
+#include "relief/sim/scene.hpp"
+#include "relief/sim/sequence.hpp"
+
+namespace relief::cli {
+
+Config build_config(const ConfigOptions& o);
+
+int run_simulate(const SimulateOptions& o) {
+  sim::SimulateOptions s;
+  s.scene = o.scene;
+  if (o.scene == "random") {
+    const auto names = sim::preset_names();
+    s.scene = names[o.seed % names.size()];
+  }
+  s.seed = o.seed;
+  s.sensor = o.sensor;
+  s.scan_seed = o.seed;
+  s.range_sigma = o.range_sigma;
+  s.trajectory.frames = o.frames;
+  s.trajectory.sensor_height = o.sensor_height;
+  s.trajectory.speed = o.speed * s.trajectory.rate_hz;
+  s.trajectory.position_sigma = o.pose_sigma;
+  s.trajectory.noise_seed = o.seed;
+  sim::simulate_sequence(o.out, s);
+  std::cerr << "relief: wrote " << o.frames << " frames of scene '" << s.scene << "' to " << o.out << "\n";
+  return 0;
+}
+
+namespace {
+
+// Evaluation scene types and the simulator presets behind them.
+const std::vector<std::pair<std::string, std::string>> kTypes = {
+    {"boxes", "boxes"},       {"rocks", "rocks"}, {"pits", "pit"},   {"dropoffs", "dropoff"},
+    {"trenches", "trench"},   {"inclined", "inclined"}, {"flat", "flat"}, {"slope", "slope"},
+    {"rough", "rough"},       {"tall", "tall"}};
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
+}
+
+struct TypeSummary {
+  std::vector<double> length, width, height, depth, span, length_rel, width_rel, height_rel, depth_rel, span_rel;
+  int truths = 0, found = 0, false_obstacles = 0, scenes = 0;
+  std::vector<double> frame_ms;
+  void add(const SceneScore& s) {
+    const auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+      to.insert(to.end(), from.begin(), from.end());
+    };
+    append(length, s.length_err), append(width, s.width_err), append(height, s.height_err);
+    append(depth, s.depth_err), append(span, s.span_err);
+    append(length_rel, s.length_rel), append(width_rel, s.width_rel), append(height_rel, s.height_rel);
+    append(depth_rel, s.depth_rel), append(span_rel, s.span_rel);
+    truths += s.truths, found += s.found, false_obstacles += s.false_obstacles, ++scenes;
+    frame_ms.push_back(s.frame_ms);
+  }
+};
+
+std::string sizes(const TypeSummary& t) {
+  char buf[256];
+  if (!t.length.empty()) {
+    std::snprintf(buf, sizeof(buf), "L %.3f W %.3f H %.3f | %.1f %.1f %.1f", mean(t.length), mean(t.width),
+                  mean(t.height), 100 * mean(t.length_rel), 100 * mean(t.width_rel), 100 * mean(t.height_rel));
+    return buf;
+  }
+  if (!t.depth.empty()) {
+    std::snprintf(buf, sizeof(buf), "depth %.3f | %.1f", mean(t.depth), 100 * mean(t.depth_rel));
+    return buf;
+  }
+  if (!t.span.empty()) {
+    std::snprintf(buf, sizeof(buf), "span %.3f | %.1f", mean(t.span), 100 * mean(t.span_rel));
+    return buf;
+  }
+  return "-";
+}
+
+}  // namespace
+
+int run_eval(const EvalOptions& o) {
+  Config config = build_config(o.config);
+  std::vector<std::pair<std::string, std::string>> types;
+  if (o.types == "all") {
+    types = kTypes;
+  } else {
+    std::stringstream in(o.types);
+    std::string name;
+    while (std::getline(in, name, ',')) {
+      const auto it = std::find_if(kTypes.begin(), kTypes.end(), [&](const auto& t) { return t.first == name; });
+      if (it == kTypes.end()) throw Error("eval: unknown scene type '" + name + "'");
+      types.push_back(*it);
+    }
+  }
+  sim::LidarModel lidar = sim::LidarModel::preset(o.sensor);
+  config.sensor = lidar.sensor_model();
+  nlohmann::json per_scene = nlohmann::json::array();
+  std::map<std::string, TypeSummary> summary;
+  for (const auto& [type, preset] : types) {
+    for (int k = 0; k < o.scenes; ++k) {
+      const std::uint64_t seed = o.seed + std::uint64_t(k);
+      const sim::Scene scene = sim::Scene::preset(preset, seed);
+      const sim::Scanner scanner(scene, lidar);
+      sim::TrajectoryOptions drive;
+      drive.frames = o.frames;
+      drive.sensor_height = config.robot.sensor_height;
+      const sim::Trajectory trajectory = sim::make_trajectory(scene, drive);
+      Pipeline pipeline(config);
+      FrameResult result;
+      double total_ms = 0;
+      for (std::size_t f = 0; f < trajectory.poses.size(); ++f) {
+        const sim::Scan scan = scanner.scan(trajectory.true_poses[f], seed, f);
+        result = pipeline.process(scan.view(), trajectory.poses[f]);
+        total_ms += result.timing_ms.back().second;
+      }
+      const Eigen::Vector2d robot = trajectory.poses.back().T_world_sensor.translation().head<2>();
+      SceneScore s = score(type, scene.truth(), result, robot, config.negative.detection_radius);
+      s.frame_ms = total_ms / double(trajectory.poses.size());
+      summary[type].add(s);
+      per_scene.push_back({{"type", type}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
+                           {"false", s.false_obstacles}, {"frame_ms", s.frame_ms}, {"length_err", s.length_err},
+                           {"width_err", s.width_err}, {"height_err", s.height_err}, {"depth_err", s.depth_err},
+                           {"span_err", s.span_err}});
+    }
+  }
+  std::printf("| Type | Mean error (m) | Error (%%) | Success | False obstacles / scene | Time per frame (ms) |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  int truths = 0, found = 0;
+  for (const auto& [type, preset] : types) {
+    const TypeSummary& t = summary[type];
+    std::string err = sizes(t);
+    const auto bar = err.find(" | ");
+    const std::string abs_err = bar == std::string::npos ? err : err.substr(0, bar);
+    const std::string rel_err = bar == std::string::npos ? "-" : err.substr(bar + 3);
+    std::printf("| %s | %s | %s | %d/%d | %.2f | %.2f |\n", type.c_str(), abs_err.c_str(), rel_err.c_str(), t.found,
+                t.truths, double(t.false_obstacles) / std::max(1, t.scenes), mean(t.frame_ms));
+    truths += t.truths;
+    found += t.found;
+  }
+  std::printf("| Average | - | - | %.1f %% | - | - |\n", truths ? 100.0 * found / truths : 100.0);
+  if (!o.json_out.empty()) {
+    std::ofstream out(o.json_out);
+    out << nlohmann::json{{"scenes", per_scene}}.dump(2) << "\n";
+    if (!out) throw Error("cannot write '" + o.json_out + "'");
+  }
+  return 0;
+}
+
+}  // namespace relief::cli
