@@ -22,7 +22,7 @@ struct MapperConfig {
   double min_variance = 1e-6;         // m², floor of a cell's variance
   double max_variance = 1.0;          // m², cap of a cell's variance (the cell is kept, not erased)
   double movement_update_period = 0;  // s between movement updates (eq. 5); 0 = every frame
-  double free_margin = 0.05;          // m; rays are traced where they pass this far below the base
+  double free_margin = 0.0;           // m; rays are traced where they pass this far below the base
 };
 
 struct GroundConfig {
@@ -45,9 +45,10 @@ struct ClusterConfig {
 
 struct NegativeConfig {
   double detection_radius = 8.0;  // m from the robot (Th_dist of section 3.4)
-  double blind_radius = 0.0;      // m around the robot never searched (0: from the sensor model)
+  double blind_radius = 0.0;      // m around the robot never searched (0: none)
   int min_cells = 4;              // hole cells a negative obstacle needs
-  double hole_depth = 0.1;        // m below the base that a ray must prove for an unseen hole
+  double hole_depth = 0.08;       // m below the ground that a ray must prove for an unseen hole
+  double edge_margin = 0.02;      // m below the ground that a ray's crossing joins a proven hole
   double th_height = 0.1;         // m, Th of the type confirmation (far side at base height ± Th)
   int trench_min_cells = 5;       // N of the type confirmation
   double max_trench_span = 1.5;   // m beyond the edge that the far side of a trench may lie

@@ -38,7 +38,7 @@ struct EvalOptions {
   int scenes = 10;
   std::uint64_t seed = 1;
   std::string types = "all", json_out, sensor = "os1-64";
-  int frames = 8;
+  int frames = 20;
 };
 
 int run_detect(const DetectOptions& options);

@@ -115,6 +115,7 @@ int run_eval(const EvalOptions& o) {
       const sim::Scanner scanner(scene, lidar);
       sim::TrajectoryOptions drive;
       drive.frames = o.frames;
+      drive.speed = 3.0;  // 0.3 m per frame at 10 Hz: 20 frames close in from 8 m to the stop
       drive.sensor_height = config.robot.sensor_height;
       const sim::Trajectory trajectory = sim::make_trajectory(scene, drive);
       Pipeline pipeline(config);

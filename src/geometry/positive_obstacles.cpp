@@ -46,8 +46,15 @@ std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
       if (open_hi_x && !open_lo_x) hi_x = frame.surface_end(i, {1, 0}).x();
       if (open_lo_y && !open_hi_y) lo_y = frame.surface_end(i, {0, -1}).y();
       if (open_hi_y && !open_lo_y) hi_y = frame.surface_end(i, {0, 1}).y();
+      // A corner open on both of its sides lies on a slanted edge: the surface there is cut
+      // diagonally, so that corner is left out and the hull runs between its neighbours.
+      const bool corner[4] = {open_lo_x && open_lo_y, open_hi_x && open_lo_y, open_hi_x && open_hi_y,
+                              open_lo_x && open_hi_y};
+      const Eigen::Vector2d corners[4] = {{lo_x, lo_y}, {hi_x, lo_y}, {hi_x, hi_y}, {lo_x, hi_y}};
+      const bool one_cell_wide = (open_lo_x && open_hi_x) || (open_lo_y && open_hi_y);
       if (open_lo_x || open_hi_x || open_lo_y || open_hi_y)
-        outline.insert(outline.end(), {{lo_x, lo_y}, {hi_x, lo_y}, {hi_x, hi_y}, {lo_x, hi_y}});
+        for (int k = 0; k < 4; ++k)
+          if (!corner[k] || one_cell_wide) outline.push_back(corners[k]);
       top = std::max(top, double(frame.height[i]) - frame.ground[i]);
       ground_sum += frame.ground[i];
     }

@@ -4,12 +4,10 @@
 // zone, the shadow behind anything tall, the gaps between rings and the map's edge, none of which
 // is a hole. relief therefore only counts a cell as a hole when the data proves it: it was seen
 // below the ground (class `below`), or a lidar ray crossed it without a return lower than the
-// ground by `hole_depth` (the map's free_height layer). The band just past the near edge, which
-// rays cross too shallowly to prove anything, joins the hole by growing towards the robot over
-// unknown cells for as far as the line-of-sight geometry allows.
+// ground by `hole_depth` (the map's free_height layer).
 #include <algorithm>
 #include <cmath>
-#include <deque>
+#include <optional>
 
 #include <Eigen/Eigenvalues>
 
@@ -61,7 +59,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const RobotConfig& robot,
-                  double hole_growth_margin, std::vector<NegativeObstacle>& negatives,
+                  std::vector<NegativeObstacle>& negatives,
                   std::vector<Trench>& trenches) {
   const Grid& grid = frame.grid;
   const int n = grid.size;
@@ -73,57 +71,38 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
     return d <= config.detection_radius && d >= config.blind_radius;
   };
 
-  // 1. Cells proven to be holes.
+  // 1. Cells proven to be holes, and the weaker evidence beside them: unknown cells that a ray
+  // crossed below the ground by less than hole_depth. Those form the band just past the near
+  // edge, which rays grazing the edge cross too shallowly to prove much; the gaps between rings
+  // in front of a hole are crossed only above the ground and stay out.
   std::vector<std::uint8_t> proven(cells, 0), hole(cells, 0);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < int(cells); ++i) {
     if (!searched(i)) continue;
-    const bool seen_below = frame.cls[i] == CellClass::below;
-    const bool crossed_below = frame.cls[i] == CellClass::unknown &&
-                               frame.free_height[i] < frame.ground[i] - config.hole_depth;
-    proven[i] = hole[i] = seen_below || crossed_below;
-  }
-
-  // 2. Grow towards the robot over unknown cells: a ray that grazes the near edge descends
-  // hole_depth only after hole_depth * d / sensor_height, so that band is unproven but empty.
-  std::vector<float> grown(cells, -1.f);  // path length from a proven cell
-  std::deque<int> queue;
-  for (int i = 0; i < int(cells); ++i)
-    if (proven[i]) {
-      grown[i] = 0;
-      queue.push_back(i);
-    }
-  while (!queue.empty()) {
-    const int i = queue.front();
-    queue.pop_front();
-    const int ix = i % n, iy = i / n;
-    const double d_i = distance(i);
-    const double reach = (config.hole_depth + hole_growth_margin) * d_i /
-                             std::max(frame.sensor_height, 0.1) + res;
-    for (int k = 0; k < 4; ++k) {
-      const int jx = ix + kDx[k], jy = iy + kDy[k];
-      if (!grid.contains(jx, jy)) continue;
-      const int j = grid.index(jx, jy);
-      if (hole[j] || frame.cls[j] != CellClass::unknown || !searched(j) || distance(j) >= d_i) continue;
-      if (grown[i] + res > reach) continue;
-      grown[j] = grown[i] + float(res);
-      hole[j] = 1;
-      queue.push_back(j);
-    }
+    const bool unknown = frame.cls[i] == CellClass::unknown;
+    const float below_ground = frame.ground[i] - frame.free_height[i];  // NaN: never crossed
+    proven[i] = frame.cls[i] == CellClass::below || (unknown && below_ground > config.hole_depth);
+    hole[i] = proven[i] || (unknown && below_ground > config.edge_margin);
   }
 
   // 3. Connected holes; each with enough proven cells is one obstacle.
   std::vector<std::int32_t> label;
   const std::vector<std::int32_t> roots = cluster_cells(grid, hole, 1.5 * res, 1, label);
-  for (const std::int32_t root : roots) {
-    std::vector<int> members;
-    int proven_count = 0;
-    for (int i = root; i < int(cells); ++i)
-      if (label[i] == root) {
-        members.push_back(i);
-        proven_count += proven[i];
+  std::vector<std::vector<int>> members_of(roots.size());
+  std::vector<int> proven_of(roots.size(), 0);
+  {
+    std::vector<std::int32_t> slot(cells, -1);
+    for (std::size_t k = 0; k < roots.size(); ++k) slot[roots[k]] = std::int32_t(k);
+    for (int i = 0; i < int(cells); ++i)
+      if (label[i] >= 0) {
+        members_of[slot[label[i]]].push_back(i);
+        proven_of[slot[label[i]]] += proven[i];
       }
-    if (proven_count < config.min_cells) continue;
+  }
+  for (std::size_t r = 0; r < roots.size(); ++r) {
+    const std::int32_t root = roots[r];
+    const std::vector<int>& members = members_of[r];
+    if (proven_of[r] < config.min_cells) continue;
 
     // Near edge: boundaries between a hole cell and the cell on its robot side, facing the robot
     // (within 45 deg), placed where the near cell's surface ends.
@@ -140,7 +119,16 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
         const Eigen::Vector2d u(kDx[k], kDy[k]);  // from the near cell into the hole
         if (label[j] == root || u.dot(ray) < std::sqrt(0.5)) continue;
         if (frame.cls[j] == CellClass::unknown) {
-          edge_points.push_back(c - 0.5 * res * u);
+          // The near cell was crossed too shallowly to count. The deepest ray at the hole cell's
+          // near side grazed the edge: it reached the ground D * d / h before that side.
+          Eigen::Vector2d side = c - 0.5 * res * u;
+          if (frame.free_height[i] == frame.free_height[i]) {
+            const double depth = frame.ground[i] - frame.free_height[i];
+            const double above = frame.base_height + frame.sensor_height - frame.ground[i];
+            const double back = depth * (side - frame.robot_xy).norm() / std::max(above, 0.1);
+            side -= std::clamp(back, 0.0, 2 * res) * u;
+          }
+          edge_points.push_back(side);
         } else {
           edge_points.push_back(frame.surface_end(j, u));
           base_sum += frame.height[j];
@@ -162,16 +150,28 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
                           ? frame.ground[grid.index(base_cell.x(), base_cell.y())]
                           : frame.base_height);
 
-    // What was seen below (P_N), and the deepest proof where nothing was.
-    double below_sum = 0, deepest_free = 1e300;
-    int below_count = 0;
+    // What was seen below (P_N) and the deepest ray proof. The floor is the lowest surface seen
+    // (cells within 5 cm of the 10th percentile: higher "below" cells are the far wall's hits
+    // spilling into the hole). It counts as seen only if no ray proved free space under it;
+    // otherwise what was seen is wall, and the depth is the lower bound the rays prove.
+    std::vector<double> below;
+    double deepest_free = 1e300;
     for (int i : members) {
-      if (frame.cls[i] == CellClass::below) {
-        below_sum += frame.height[i];
-        ++below_count;
-      } else if (frame.free_height[i] == frame.free_height[i]) {
+      if (frame.cls[i] == CellClass::below) below.push_back(frame.height[i]);
+      else if (frame.free_height[i] == frame.free_height[i])
         deepest_free = std::min(deepest_free, double(frame.free_height[i]));
-      }
+    }
+    std::optional<double> floor;
+    double lowest_seen = 1e300;
+    if (!below.empty()) {
+      std::sort(below.begin(), below.end());
+      lowest_seen = below.front();
+      const double reference = below[below.size() / 10] + 0.05;
+      double sum = 0;
+      int count = 0;
+      for (double h : below)
+        if (h <= reference) sum += h, ++count;
+      if (count >= config.min_cells && sum / count <= deepest_free + config.edge_margin) floor = sum / count;
     }
 
     // Type confirmation (wider than the wheelbase): a far side at the base height within
@@ -209,9 +209,14 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
         }
         return false;
       };
-      const double half = 0.5 * hole_edge.width;
-      if (far_count >= config.trench_min_cells && !far_edge.empty() && open_end(-half) &&
-          open_end(half)) {
+      double t_lo = 1e300, t_hi = -1e300;  // the hole's own extent along the edge
+      for (int i : members) {
+        const double t = (grid.center(i) - hole_edge.center).dot(edge.along);
+        t_lo = std::min(t_lo, t);
+        t_hi = std::max(t_hi, t);
+      }
+      if (far_count >= config.trench_min_cells && !far_edge.empty() && open_end(t_lo) &&
+          open_end(t_hi)) {
         is_trench = true;
         span = median(far_edge);
       }
@@ -221,18 +226,14 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
       Trench trench;
       trench.edge = hole_edge;
       trench.span = span;
-      if (below_count) trench.depth = hole_edge.base_height - below_sum / below_count;
+      if (floor) trench.depth = hole_edge.base_height - *floor;
       trench.cells = int(members.size());
       trenches.push_back(trench);
     } else {
       NegativeObstacle negative;
       negative.edge = hole_edge;
-      if (below_count) {
-        negative.depth = hole_edge.base_height - below_sum / below_count;
-      } else {
-        negative.depth = hole_edge.base_height - deepest_free;
-        negative.depth_is_lower_bound = true;
-      }
+      negative.depth = hole_edge.base_height - (floor ? *floor : std::min(deepest_free, lowest_seen));
+      negative.depth_is_lower_bound = !floor;
       negative.cells = int(members.size());
       negatives.push_back(negative);
     }

@@ -63,7 +63,7 @@ struct Pipeline::Impl {
     result.timing_ms.emplace_back("positive", ms_since(t));
 
     t = Clock::now();
-    detect_holes(frame, config.negative, config.robot, config.mapper.free_margin, result.negatives,
+    detect_holes(frame, config.negative, config.robot, result.negatives,
                  result.trenches);
     result.timing_ms.emplace_back("negative", ms_since(t));
 

@@ -33,7 +33,7 @@ std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
 // Paper section 3.4 (negative and trench): discovery from absent or low cells proven by the line
 // of sight, edge by eq. 9, type confirmation beyond the edge.
 void detect_holes(const FrameLayers& frame, const NegativeConfig& negative, const RobotConfig& robot,
-                  double hole_growth_margin, std::vector<NegativeObstacle>& negatives,
+                  std::vector<NegativeObstacle>& negatives,
                   std::vector<Trench>& trenches);
 
 // The paper's condition analysis of obstacle crossing, against the robot's geometry.

@@ -2,11 +2,10 @@
 // Synthetic worlds for relief's tests and benchmarks: a terrain mesh with real holes (pits,
 // trenches, drop-offs), obstacles standing on it, and the ground truth in relief's own obstacle
 // types. World frame, REP-103 (x forward, y left, z up), metres, radians. Part of relief::sim.
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "relief/obstacles.hpp"
 
@@ -20,14 +19,14 @@ struct Mesh {
 
 // The ground before holes are cut: a plane at a grade plus an optional smooth random relief.
 struct GroundSpec {
-  double grade = 0;            // rise per metre uphill (0.15 = a 15 % slope)
-  double slope_yaw = 0;        // rad, heading of the uphill direction
-  double roughness = 0;        // m, largest deviation of the random relief (0: none)
+  double grade = 0;      // rise per metre uphill (0.15 = a 15 % slope)
+  double slope_yaw = 0;  // rad, heading of the uphill direction
+  double roughness = 0;  // m, largest deviation of the random relief (0: none)
   std::uint64_t roughness_seed = 0;
-  double min_wavelength = 2.5; // m, shortest wave of the relief (a sum of six sinusoids)
-  double max_wavelength = 8.0; // m, longest wave
-  double extent = 60;          // m, side of the square ground, centred on the origin
-  double cell = 0;             // m, mesh cell; 0 picks 0.2 with roughness and 2.0 without
+  double min_wavelength = 2.5;  // m, shortest wave of the relief (a sum of six sinusoids)
+  double max_wavelength = 8.0;  // m, longest wave
+  double extent = 60;           // m, side of the square ground, centred on the origin
+  double cell = 0;              // m, mesh cell; 0 picks 0.2 with roughness and 2.0 without
 };
 
 // A box standing on the ground. Sinks below the ground so no ray passes under it.
@@ -62,7 +61,7 @@ struct PitSpec {
 // normal that points into it.
 struct TrenchSpec {
   Eigen::Vector2d near_edge_center = Eigen::Vector2d::Zero();
-  double normal_yaw = 0;  // rad
+  double normal_yaw = 0;                        // rad
   double span = 0.8, depth = 0.5, length = 20;  // m
 };
 

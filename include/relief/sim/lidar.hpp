@@ -1,0 +1,104 @@
+#pragma once
+// A synthetic spinning lidar: beam tables of common sensors and an Embree ray caster that scans a
+// Scene from a sensor pose. Part of relief::sim; no Embree type appears here.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "relief/point_cloud.hpp"
+#include "relief/pose.hpp"
+#include "relief/sensor_model.hpp"
+#include "relief/sim/scene.hpp"
+
+namespace relief::sim {
+
+// Beam table and noise of a spinning lidar. Every beam fires at `columns` azimuths per turn,
+// evenly spaced counter-clockwise from +x (column c at 2 pi c / columns). The rays start at the
+// sensor origin and are infinitely thin; one scan is taken from one pose (no motion during the
+// sweep).
+struct LidarModel {
+  std::string name = "custom";
+  std::vector<double> elevations_deg;  // one per beam, ascending: ring 0 is the lowest beam
+  int columns = 1024;                  // firings per beam per turn
+  double rotation_hz = 10;             // turns per second, the frame rate of a sequence
+  double range_sigma = 0.02;           // m, 1-sigma Gaussian noise along the beam
+  double dropout = 0;                  // probability that a return is lost at random
+  double min_range = 0.3;              // m; nearer returns are lost
+  double max_range = 100;              // m; farther returns are lost
+  double beam_divergence = 0.003;      // rad, for sensor_model(); the rays themselves are thin
+
+  // "vlp16" (16 beams, -15..+15 deg, 1800 columns), "hdl32" (32 beams, -30.67..+10.67 deg,
+  // 2170 columns), "os1-64" (64 beams, -16.6..+16.6 deg, 1024 columns; "os1-64-512" and
+  // "os1-64-2048" with 512 and 2048), "os1-128" (128 beams, -22.5..+22.5 deg, 1024 columns).
+  // All at 10 Hz, sigma 0.02 m, no dropout, 0.3-100 m. Throws relief::Error listing the known
+  // names for an unknown one.
+  static LidarModel preset(const std::string& name);
+  static std::vector<std::string> preset_names();
+
+  int beams() const { return int(elevations_deg.size()); }
+  // The detector's view of this sensor: name, range_sigma, beam_divergence, min and max range.
+  SensorModel sensor_model() const;
+  // Throws relief::Error naming the field when the model cannot be scanned with (no beams,
+  // columns < 1, an elevation outside [-90, 90], a negative sigma, dropout outside [0, 1], ...).
+  void validate() const;
+};
+
+enum class Surface : std::uint8_t { terrain = 0, obstacle = 1 };
+
+// One scan, points in the sensor frame, ordered by ring then column.
+struct Scan {
+  std::vector<float> xyzi;            // x y z intensity per point (KITTI .bin layout)
+  std::vector<std::uint16_t> ring;    // beam index per point (0: lowest beam)
+  std::vector<std::uint16_t> column;  // azimuth column per point
+  std::vector<Surface> surface;       // what the ray hit
+
+  std::size_t size() const { return ring.size(); }
+  // Zero-copy view for relief::Pipeline / Mapper (stride 16 bytes).
+  PointCloudView view() const { return {xyzi.data(), size(), 4 * sizeof(float)}; }
+};
+
+struct RayHit {
+  double distance = 0;                                // m along the unit direction
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    // world frame
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, geometric, facing the ray
+  Surface surface = Surface::terrain;
+};
+
+class Scanner {
+ public:
+  // Copies the scene's meshes into an Embree scene and builds its BVH. Throws relief::Error for
+  // an invalid model (see LidarModel::validate) or when Embree fails (with Embree's message).
+  Scanner(const Scene& scene, LidarModel model);
+  ~Scanner();
+  Scanner(Scanner&&) noexcept;
+  Scanner& operator=(Scanner&&) noexcept;
+
+  // One full turn from the sensor pose, traced in packets of 16 rays on all OpenMP threads.
+  // A ray that hits nothing within max_range, or whose noisy range falls outside
+  // [min_range, max_range], or that drops out, gives no point. Noise and dropout are functions
+  // of (seed, frame, ring, column) only, so the result is bit-identical for any thread count.
+  // Intensity is a plausible made-up value in [0, 1]: reflectivity (terrain 0.3, obstacles
+  // 0.6) times the cosine of the incidence angle. Throws relief::Error for a non-finite pose.
+  Scan scan(const Eigen::Isometry3d& T_world_sensor, std::uint64_t seed,
+            std::uint64_t frame = 0) const;
+  Scan scan(const Pose& pose, std::uint64_t seed, std::uint64_t frame = 0) const;
+
+  // The first surface along one ray (world frame, direction need not be unit), no noise;
+  // nullopt when nothing is hit within max_distance.
+  std::optional<RayHit> cast(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                             double max_distance = std::numeric_limits<double>::infinity()) const;
+
+  const LidarModel& model() const;
+  // Threads for scan(); 0 (the default) uses OpenMP's default.
+  void set_threads(int threads);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace relief::sim

@@ -1,0 +1,220 @@
+// Each detection stage on hand-built maps whose answer is known exactly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "cluster/clustering.hpp"
+#include "ground/ground_segmentation.hpp"
+#include "pipeline/stages.hpp"
+
+using namespace relief;
+
+namespace {
+
+// A 12 m map at 0.1 m, robot at the origin, flat ground at z = 0 everywhere known.
+FrameLayers flat_frame() {
+  FrameLayers f;
+  f.grid = {120, 0.1, {-60, -60}};
+  const std::size_t cells = 120 * 120;
+  f.height.assign(cells, 0.f);
+  f.free_height.assign(cells, NAN);
+  f.offset_x.assign(cells, 0.f);
+  f.offset_y.assign(cells, 0.f);
+  f.ground.assign(cells, 0.f);
+  f.cls.assign(cells, CellClass::ground);
+  f.base_height = 0;
+  f.sensor_height = 0.8;
+  return f;
+}
+
+template <typename F>
+void for_cells(const FrameLayers& f, F fn) {
+  for (int iy = 0; iy < f.grid.size; ++iy)
+    for (int ix = 0; ix < f.grid.size; ++ix) fn(f.grid.index(ix, iy), f.grid.center(ix, iy));
+}
+
+// A hole x in [x0, x1), |y| < half_width: unknown, proven by rays `proof` m below the ground;
+// its far part (x >= floor_from) was seen, `depth` below.
+void cut_hole(FrameLayers& f, double x0, double x1, double half_width, double depth, double floor_from) {
+  for_cells(f, [&](int i, const Eigen::Vector2d& c) {
+    if (c.x() < x0 || c.x() >= x1 || std::abs(c.y()) >= half_width) return;
+    if (c.x() >= floor_from) {
+      f.height[i] = float(-depth);
+      f.cls[i] = CellClass::below;
+    } else {
+      f.height[i] = NAN;
+      f.cls[i] = CellClass::unknown;
+      // The ray grazing the near edge, at the cell's sensor-side boundary as the mapper records it.
+      const double side = c.x() - 0.05;
+      f.free_height[i] = float(-0.8 * std::max(0.0, side - x0) / side);
+    }
+  });
+}
+
+}  // namespace
+
+TEST(GroundSegmentation, RecoversAKnownSlopedPlaneAndClassifiesABox) {
+  Grid grid{100, 0.1, {-50, -50}};
+  std::vector<float> height(100 * 100), ground(100 * 100);
+  std::vector<CellClass> cls(100 * 100);
+  const double grade = 0.12;  // rising along +x
+  for (int iy = 0; iy < 100; ++iy)
+    for (int ix = 0; ix < 100; ++ix) {
+      const Eigen::Vector2d c = grid.center(ix, iy);
+      const bool blind = c.norm() < 2.0;  // the lidar's blind zone
+      const bool box = c.x() > 2.5 && c.x() < 3.2 && std::abs(c.y()) < 0.4;
+      height[grid.index(ix, iy)] = blind ? NAN : float(grade * c.x() + (box ? 0.5 : 0.0));
+    }
+  // The robot stands on the slope, tilted with it.
+  const Eigen::Vector3d up = Eigen::Vector3d(-grade, 0, 1).normalized();
+  segment_ground(GroundConfig{}, grid, height.data(), {{0, 0}, 0.0, up}, ground.data(), cls.data());
+  double worst = 0;
+  for (int iy = 0; iy < 100; ++iy)
+    for (int ix = 0; ix < 100; ++ix) {
+      const Eigen::Vector2d c = grid.center(ix, iy);
+      worst = std::max(worst, std::abs(ground[grid.index(ix, iy)] - grade * c.x()));
+    }
+  EXPECT_LT(worst, 0.02);
+  const auto at = [&](double x, double y) { return cls[grid.index(grid.cell_of({x, y}).x(), grid.cell_of({x, y}).y())]; };
+  EXPECT_EQ(at(2.85, 0.05), CellClass::above);
+  EXPECT_EQ(at(4.05, 1.05), CellClass::ground);
+  EXPECT_EQ(at(0.05, 0.05), CellClass::unknown);
+}
+
+TEST(GroundSegmentation, DoesNotFollowTheGroundDownADropOff) {
+  Grid grid{100, 0.1, {-50, -50}};
+  std::vector<float> height(100 * 100), ground(100 * 100);
+  std::vector<CellClass> cls(100 * 100);
+  for (int iy = 0; iy < 100; ++iy)
+    for (int ix = 0; ix < 100; ++ix) {
+      const double x = grid.center(ix, iy).x();
+      height[grid.index(ix, iy)] = x < 2.0 ? 0.f : (x < 3.5 ? NAN : -0.6f);
+    }
+  segment_ground(GroundConfig{}, grid, height.data(), {{-4, 0}, 0.0, Eigen::Vector3d::UnitZ()}, ground.data(),
+                 cls.data());
+  EXPECT_EQ(cls[grid.index(grid.cell_of({4.05, 0.05}).x(), grid.cell_of({4.05, 0.05}).y())], CellClass::below);
+}
+
+TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
+  FrameLayers f = flat_frame();
+  const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;
+  const Eigen::Vector2d centre(3.02, -0.71), e(std::cos(yaw), std::sin(yaw)), n(-e.y(), e.x());
+  // Cells whose area the box covers, with the centroid of the covered part as the hits' mean
+  // (sampled on a fine lattice), the way the mapper leaves them.
+  std::vector<std::uint8_t> member(f.height.size(), 0);
+  for_cells(f, [&](int i, const Eigen::Vector2d& c) {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    int inside = 0;
+    for (int a = 0; a < 20; ++a)
+      for (int b = 0; b < 20; ++b) {
+        const Eigen::Vector2d p = c + Eigen::Vector2d((a + 0.5) / 20 - 0.5, (b + 0.5) / 20 - 0.5) * 0.1;
+        if (std::abs((p - centre).dot(e)) <= length / 2 && std::abs((p - centre).dot(n)) <= width / 2) {
+          sum += p - c;
+          ++inside;
+        }
+      }
+    if (!inside) return;
+    f.height[i] = float(top);
+    f.cls[i] = CellClass::above;
+    f.offset_x[i] = float(sum.x() / inside);
+    f.offset_y[i] = float(sum.y() / inside);
+    member[i] = 1;
+  });
+  std::vector<std::int32_t> label;
+  const auto roots = cluster_cells(f.grid, member, 0.15, 3, label);
+  ASSERT_EQ(roots.size(), 1u);
+  const auto boxes = fit_positive_obstacles(f, label, roots);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_NEAR(boxes[0].length, length, 0.04);
+  EXPECT_NEAR(boxes[0].width, width, 0.04);
+  EXPECT_NEAR(boxes[0].height, top, 1e-6);
+  EXPECT_NEAR(boxes[0].yaw, yaw, 0.05);
+  EXPECT_NEAR((boxes[0].center.head<2>() - centre).norm(), 0.0, 0.03);
+  EXPECT_NEAR(boxes[0].center.z(), top / 2, 1e-6);
+}
+
+TEST(Holes, APitWithItsFloorSeenIsANegativeObstacleWithItsDepth) {
+  FrameLayers f = flat_frame();
+  cut_hole(f, 3.0, 4.2, 0.5, 0.4, 3.8);
+  std::vector<NegativeObstacle> negatives;
+  std::vector<Trench> trenches;
+  detect_holes(f, NegativeConfig{}, RobotConfig{}, negatives, trenches);
+  ASSERT_EQ(negatives.size(), 1u);
+  EXPECT_TRUE(trenches.empty());
+  const NegativeObstacle& hole = negatives[0];
+  EXPECT_NEAR(hole.edge.center.x(), 3.0, 0.06);
+  EXPECT_NEAR(hole.edge.center.y(), 0.0, 0.06);
+  EXPECT_NEAR(hole.edge.width, 1.0, 0.12);
+  EXPECT_NEAR(hole.edge.normal_yaw, 0.0, 0.05);
+  EXPECT_NEAR(hole.depth, 0.4, 1e-5);
+  EXPECT_FALSE(hole.depth_is_lower_bound);
+}
+
+TEST(Holes, ADropOffWhoseFloorIsNeverSeenReportsAProvenLowerBound) {
+  FrameLayers f = flat_frame();
+  cut_hole(f, 2.5, 100, 10, 0.0, 100);
+  std::vector<NegativeObstacle> negatives;
+  std::vector<Trench> trenches;
+  detect_holes(f, NegativeConfig{}, RobotConfig{}, negatives, trenches);
+  ASSERT_EQ(negatives.size(), 1u);
+  EXPECT_TRUE(negatives[0].depth_is_lower_bound);
+  EXPECT_GT(negatives[0].depth, 0.3);
+  EXPECT_NEAR(negatives[0].edge.center.x(), 2.5, 0.06);
+}
+
+TEST(Holes, ALongDitchWithItsFarSideWithinReachIsATrenchWithItsSpan) {
+  FrameLayers f = flat_frame();
+  cut_hole(f, 3.0, 3.8, 100, 0.5, 100);  // spans the whole map sideways
+  std::vector<NegativeObstacle> negatives;
+  std::vector<Trench> trenches;
+  detect_holes(f, NegativeConfig{}, RobotConfig{}, negatives, trenches);
+  ASSERT_EQ(trenches.size(), 1u);
+  EXPECT_TRUE(negatives.empty());
+  EXPECT_NEAR(trenches[0].span, 0.8, 0.06);
+  EXPECT_NEAR(trenches[0].edge.center.x(), 3.0, 0.06);
+  EXPECT_GT(trenches[0].edge.width, 5.0);
+}
+
+TEST(Holes, UnknownSpaceWithoutProofIsNeverAHole) {
+  FrameLayers f = flat_frame();
+  // A shadow behind something tall and the blind zone: unknown, no ray crossed below.
+  for_cells(f, [&](int i, const Eigen::Vector2d& c) {
+    if (c.norm() < 2.5 || (c.x() > 4 && c.x() < 8 && std::abs(c.y()) < 1)) {
+      f.height[i] = NAN;
+      f.cls[i] = CellClass::unknown;
+      f.free_height[i] = c.norm() < 2.5 ? NAN : 0.3f;  // rays passed above the ground
+    }
+  });
+  std::vector<NegativeObstacle> negatives;
+  std::vector<Trench> trenches;
+  detect_holes(f, NegativeConfig{}, RobotConfig{}, negatives, trenches);
+  EXPECT_TRUE(negatives.empty());
+  EXPECT_TRUE(trenches.empty());
+}
+
+TEST(Crossing, RulesAtTheirThresholds) {
+  RobotConfig robot;
+  FrameResult r;
+  r.positives.resize(2);
+  r.positives[0].height = robot.max_step_height;
+  r.positives[1].height = robot.max_step_height + 1e-3;
+  r.negatives.resize(2);
+  r.negatives[0].depth = robot.max_drop;
+  r.negatives[1].depth = robot.max_drop;
+  r.negatives[1].depth_is_lower_bound = true;
+  r.trenches.resize(3);
+  r.trenches[0].span = robot.max_gap;
+  r.trenches[1].span = robot.max_gap + 0.01;
+  r.trenches[2].span = 1.0;
+  r.trenches[2].depth = 0.1;
+  assess_crossing(robot, r);
+  EXPECT_TRUE(r.positives[0].crossing.crossable);
+  EXPECT_FALSE(r.positives[1].crossing.crossable);
+  EXPECT_NE(r.positives[1].crossing.reason.find("max_step_height"), std::string::npos);
+  EXPECT_TRUE(r.negatives[0].crossing.crossable);
+  EXPECT_FALSE(r.negatives[1].crossing.crossable);
+  EXPECT_TRUE(r.trenches[0].crossing.crossable);
+  EXPECT_FALSE(r.trenches[1].crossing.crossable);
+  EXPECT_TRUE(r.trenches[2].crossing.crossable);  // shallow enough to drive through
+}
