@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <numbers>
 #include <cmath>
 #include <unordered_map>
 
@@ -15,11 +16,44 @@ Eigen::Vector2d FrameLayers::surface_end(int index, const Eigen::Vector2d& u) co
   return centre + reach * u;
 }
 
+namespace {
+
+// Where a straight side with outward normal m cuts a cell, from the centroid of the part of the
+// cell it leaves covered. The covered part is {p : (p - centre) . m <= t}; its centroid's
+// projection on m rises monotonically with t, so t is found by bisection. `target` is the
+// centroid's projection relative to the cell centre. Returns t.
+double side_offset(double target, const Eigen::Vector2d& m, double resolution) {
+  // Projection of the cell square on m: a trapezoid, the sum of two uniforms of half-widths a, b.
+  const double a = 0.5 * resolution * std::abs(m.x()), b = std::max(0.5 * resolution * std::abs(m.y()), 1e-9);
+  const double reach = a + b;
+  const auto covered_centroid = [&](double t) {
+    constexpr int kSamples = 48;
+    double mass = 0, moment = 0;
+    for (int k = 0; k < kSamples; ++k) {
+      const double s = -reach + (k + 0.5) * (t + reach) / kSamples;
+      const double density = std::max(0.0, std::min(a, s + b) - std::max(-a, s - b));
+      mass += density;
+      moment += density * s;
+    }
+    return mass > 0 ? moment / mass : -reach;
+  };
+  if (target >= covered_centroid(reach)) return reach;
+  double lo = -reach, hi = reach;
+  for (int it = 0; it < 30; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (covered_centroid(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
 std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
                                                      const std::vector<std::int32_t>& label,
                                                      const std::vector<std::int32_t>& roots) {
   const Grid& grid = frame.grid;
   const int n = grid.size;
+  const double res = grid.resolution;
   std::unordered_map<std::int32_t, std::size_t> slot;
   for (std::size_t k = 0; k < roots.size(); ++k) slot[roots[k]] = k;
   std::vector<std::vector<int>> members(roots.size());
@@ -30,35 +64,60 @@ std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
 #pragma omp parallel for schedule(dynamic)
   for (std::size_t k = 0; k < roots.size(); ++k) {
     const std::int32_t root = roots[k];
-    const double half = 0.5 * grid.resolution;
-    std::vector<Eigen::Vector2d> outline;
+    const auto in = [&](int jx, int jy) { return grid.contains(jx, jy) && label[grid.index(jx, jy)] == root; };
+    // Pass 1: the orientation, from the hull of the surface centroids of the cells (Graham scan
+    // and rotating calipers, eqs. 6-8).
+    std::vector<Eigen::Vector2d> centroids;
     double top = -1e300, ground_sum = 0;
     for (int i : members[k]) {
-      const int ix = i % n, iy = i / n;
-      const auto in = [&](int jx, int jy) { return grid.contains(jx, jy) && label[grid.index(jx, jy)] == root; };
-      // The cell's extent, refined on each open side to where its surface ends (sub-cell), so
-      // the hull hugs the obstacle instead of the cell lattice.
-      const Eigen::Vector2d c = grid.center(i);
-      double lo_x = c.x() - half, hi_x = c.x() + half, lo_y = c.y() - half, hi_y = c.y() + half;
-      const bool open_lo_x = !in(ix - 1, iy), open_hi_x = !in(ix + 1, iy);
-      const bool open_lo_y = !in(ix, iy - 1), open_hi_y = !in(ix, iy + 1);
-      if (open_lo_x && !open_hi_x) lo_x = frame.surface_end(i, {-1, 0}).x();
-      if (open_hi_x && !open_lo_x) hi_x = frame.surface_end(i, {1, 0}).x();
-      if (open_lo_y && !open_hi_y) lo_y = frame.surface_end(i, {0, -1}).y();
-      if (open_hi_y && !open_lo_y) hi_y = frame.surface_end(i, {0, 1}).y();
-      // A corner open on both of its sides lies on a slanted edge: the surface there is cut
-      // diagonally, so that corner is left out and the hull runs between its neighbours.
-      const bool corner[4] = {open_lo_x && open_lo_y, open_hi_x && open_lo_y, open_hi_x && open_hi_y,
-                              open_lo_x && open_hi_y};
-      const Eigen::Vector2d corners[4] = {{lo_x, lo_y}, {hi_x, lo_y}, {hi_x, hi_y}, {lo_x, hi_y}};
-      const bool one_cell_wide = (open_lo_x && open_hi_x) || (open_lo_y && open_hi_y);
-      if (open_lo_x || open_hi_x || open_lo_y || open_hi_y)
-        for (int k = 0; k < 4; ++k)
-          if (!corner[k] || one_cell_wide) outline.push_back(corners[k]);
+      const Eigen::Vector2d o(frame.offset_x[i], frame.offset_y[i]);
+      centroids.push_back(grid.center(i) + (o.allFinite() ? o : Eigen::Vector2d::Zero()));
       top = std::max(top, double(frame.height[i]) - frame.ground[i]);
       ground_sum += frame.ground[i];
     }
-    const Rectangle rect = min_area_rectangle(convex_hull(std::move(outline)));
+    const Rectangle first = min_area_rectangle(convex_hull(centroids));
+    // Pass 2: each side of that rectangle placed where the cells it cuts say their surface ends
+    // (sub-cell), the median over the open cells along the side.
+    const Eigen::Vector2d e(std::cos(first.yaw), std::sin(first.yaw)), nrm(-e.y(), e.x());
+    const Eigen::Vector2d sides[4] = {e, -e, nrm, -nrm};
+    double position[4];
+    for (int side = 0; side < 4; ++side) {
+      const Eigen::Vector2d& m = sides[side];
+      const double band = res * (std::abs(m.x()) + std::abs(m.y()));
+      double outermost = -1e300;
+      for (int i : members[k]) outermost = std::max(outermost, grid.center(i).dot(m));
+      std::vector<double> estimates;
+      for (std::size_t c = 0; c < members[k].size(); ++c) {
+        const int i = members[k][c];
+        const Eigen::Vector2d centre = grid.center(i);
+        if (centre.dot(m) < outermost - band) continue;
+        const int ix = i % n, iy = i / n;
+        const bool open = (m.x() > 0.3 && !in(ix + 1, iy)) || (m.x() < -0.3 && !in(ix - 1, iy)) ||
+                          (m.y() > 0.3 && !in(ix, iy + 1)) || (m.y() < -0.3 && !in(ix, iy - 1));
+        if (!open) continue;
+        estimates.push_back(centre.dot(m) + side_offset((centroids[c] - centre).dot(m), m, res));
+      }
+      if (estimates.empty()) {
+        position[side] = outermost + 0.5 * band;
+        continue;
+      }
+      std::nth_element(estimates.begin(), estimates.begin() + estimates.size() / 2, estimates.end());
+      position[side] = estimates[estimates.size() / 2];
+    }
+    // position[] are offsets along e, -e, n, -n from the world origin.
+    const double along_hi = position[0], along_lo = -position[1], across_hi = position[2], across_lo = -position[3];
+    Rectangle rect;
+    rect.center = e * 0.5 * (along_hi + along_lo) + nrm * 0.5 * (across_hi + across_lo);
+    rect.corners = {e * along_lo + nrm * across_lo, e * along_hi + nrm * across_lo, e * along_hi + nrm * across_hi,
+                    e * along_lo + nrm * across_hi};
+    rect.length = std::max(0.0, along_hi - along_lo);
+    rect.width = std::max(0.0, across_hi - across_lo);
+    rect.yaw = first.yaw;
+    if (rect.width > rect.length) {
+      std::swap(rect.length, rect.width);
+      rect.yaw = normalize_axis_yaw(rect.yaw + std::numbers::pi / 2);
+      std::rotate(rect.corners.begin(), rect.corners.begin() + 1, rect.corners.end());
+    }
     PositiveObstacle& box = out[k];
     box.length = rect.length;
     box.width = rect.width;
