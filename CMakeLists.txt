@@ -32,7 +32,7 @@ endfunction()
 # ---- core library: Eigen + OpenMP only -------------------------------------------------------
 file(GLOB RELIEF_CORE_SOURCES CONFIGURE_DEPENDS
   src/map/*.cpp src/ground/*.cpp src/cluster/*.cpp src/geometry/*.cpp src/negative/*.cpp
-  src/pipeline/*.cpp src/backend/cpu/*.cpp)
+  src/pipeline/*.cpp src/backend/*.cpp src/backend/cpu/*.cpp)
 add_library(relief ${RELIEF_CORE_SOURCES})
 add_library(relief::relief ALIAS relief)
 target_include_directories(relief

@@ -2,8 +2,7 @@
 
 #include <chrono>
 
-#include "ground/ground_segmentation.hpp"
-#include "cluster/clustering.hpp"
+#include "backend/backend.hpp"
 #include "pipeline/stages.hpp"
 #include "relief/error.hpp"
 
@@ -18,48 +17,32 @@ double ms_since(Clock::time_point t) {
 
 struct Pipeline::Impl {
   Config config;
-  Mapper mapper;
+  std::unique_ptr<Backend> backend;
   FrameLayers frame;
   DetectionLayers layers;
-  std::vector<std::uint8_t> above;
 
-  explicit Impl(const Config& c) : config(c), mapper(c) {
-    if (c.backend == "opencl")
-      throw Error("backend 'opencl': this build of relief has no OpenCL backend");
-  }
+  explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {}
 
   FrameResult detect(const Pose& pose, FrameResult result, Clock::time_point start) {
-    const ElevationMap& map = mapper.map();
-    const int n = map.size();
-    const std::size_t cells = std::size_t(n) * n;
     auto t = Clock::now();
-    frame.grid = {n, map.resolution(), map.origin_index()};
-    for (auto* v : {&frame.height, &frame.free_height, &frame.offset_x, &frame.offset_y, &frame.ground})
-      v->resize(cells);
-    frame.cls.resize(cells);
-    map.copy_layer(Layer::height, frame.height.data());
-    map.copy_layer(Layer::free_height, frame.free_height.data());
-    map.copy_layer(Layer::offset_x, frame.offset_x.data());
-    map.copy_layer(Layer::offset_y, frame.offset_y.data());
+    backend->load_frame(frame);
     const Eigen::Vector3d sensor = pose.T_world_sensor.translation();
     frame.robot_xy = sensor.head<2>();
     frame.base_height = sensor.z() - config.robot.sensor_height;
     frame.sensor_height = config.robot.sensor_height;
+    result.timing_ms.emplace_back("load", ms_since(t));
 
-    segment_ground(config.ground, frame.grid, frame.height.data(),
-                   {frame.robot_xy, frame.base_height, pose.T_world_sensor.linear().col(2)},
-                   frame.ground.data(), frame.cls.data());
+    t = Clock::now();
+    backend->segment_ground(config.ground, {frame.robot_xy, frame.base_height, pose.T_world_sensor.linear().col(2)},
+                            frame);
     result.timing_ms.emplace_back("ground", ms_since(t));
 
     t = Clock::now();
-    above.resize(cells);
-    for (std::size_t i = 0; i < cells; ++i) above[i] = frame.cls[i] == CellClass::above;
-    const std::vector<std::int32_t> roots =
-        cluster_cells(frame.grid, above, config.cluster.radius, config.cluster.min_cells, layers.label);
+    const std::vector<std::int32_t> roots = backend->cluster_above(frame, config.cluster, layers.label);
     result.timing_ms.emplace_back("cluster", ms_since(t));
 
     t = Clock::now();
-    result.positives = fit_positive_obstacles(frame, layers.label, roots);
+    result.positives = backend->fit_positive(frame, layers.label, roots);
     result.timing_ms.emplace_back("positive", ms_since(t));
 
     t = Clock::now();
@@ -72,9 +55,7 @@ struct Pipeline::Impl {
     result.timing_ms.emplace_back("crossing", ms_since(t));
     result.timing_ms.emplace_back("total", ms_since(start));
     result.counters.emplace_back("clusters", std::int64_t(roots.size()));
-    result.counters.emplace_back("known_cells", map.known_cells());
-
-    layers.size = n;
+    layers.size = frame.grid.size;
     layers.origin_index = frame.grid.origin;
     layers.ground = frame.ground;
     layers.cls = frame.cls;
@@ -90,7 +71,7 @@ Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
 FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
   const auto start = Clock::now();
   FrameResult result;
-  const IntegrateStats stats = impl_->mapper.integrate(cloud, pose);
+  const IntegrateStats stats = impl_->backend->integrate(cloud, pose);
   result.timing_ms.emplace_back("mapping", ms_since(start));
   result.counters = {{"points_in", stats.points_in},
                      {"points_used", stats.points_used},
@@ -110,7 +91,7 @@ FrameResult Pipeline::detect(const Pose& pose) {
   return impl_->detect(pose, FrameResult{}, Clock::now());
 }
 
-const ElevationMap& Pipeline::map() const { return impl_->mapper.map(); }
+const ElevationMap& Pipeline::map() const { return impl_->backend->map(); }
 const DetectionLayers& Pipeline::layers() const { return impl_->layers; }
 const Config& Pipeline::config() const { return impl_->config; }
 

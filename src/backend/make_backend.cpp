@@ -1,0 +1,31 @@
+#include <cstdlib>
+#include <iostream>
+
+#include "backend/backend.hpp"
+#include "relief/error.hpp"
+
+namespace relief {
+
+#ifndef RELIEF_HAS_OPENCL
+std::unique_ptr<Backend> make_opencl_backend(const Config&) {
+  throw Error("backend 'opencl': this build of relief has no OpenCL support (configure with OpenCL present)");
+}
+#endif
+
+std::unique_ptr<Backend> make_backend(const Config& config) {
+  std::string choice = config.backend;
+  if (choice == "auto") {
+    if (const char* env = std::getenv("RELIEF_BACKEND"); env && *env) choice = env;
+  }
+  if (choice == "cpu") return make_cpu_backend(config);
+  if (choice == "opencl") return make_opencl_backend(config);
+  if (choice != "auto") throw Error("backend '" + choice + "' (from RELIEF_BACKEND) is not one of cpu, opencl, auto");
+  try {
+    return make_opencl_backend(config);
+  } catch (const Error& e) {
+    std::cerr << "relief: notice: backend auto: no usable OpenCL device (" << e.what() << "); using the CPU\n";
+    return make_cpu_backend(config);
+  }
+}
+
+}  // namespace relief
