@@ -48,7 +48,7 @@ struct NegativeConfig {
   double blind_radius = 0.0;      // m around the robot never searched (0: none)
   int min_cells = 4;              // hole cells a negative obstacle needs
   double hole_depth = 0.08;       // m below the ground that a ray must prove for an unseen hole
-  double edge_margin = 0.02;      // m below the ground that a ray's crossing joins a proven hole
+  double edge_margin = 0.005;      // m below the ground that a ray's crossing joins a proven hole
   double th_height = 0.1;         // m, Th of the type confirmation (far side at base height ± Th)
   int trench_min_cells = 5;       // N of the type confirmation
   double max_trench_span = 1.5;   // m beyond the edge that the far side of a trench may lie

@@ -28,7 +28,7 @@ struct EdgeFit {
 
 // The edge line through boundary points: principal axis of their scatter; its ends are the
 // extreme projections (v1, v2 of eq. 9), its normal points away from the robot.
-EdgeFit fit_edge(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& robot) {
+EdgeFit fit_line(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& robot) {
   EdgeFit fit;
   fit.centroid = Eigen::Vector2d::Zero();
   for (const auto& p : points) fit.centroid += p;
@@ -47,6 +47,37 @@ EdgeFit fit_edge(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector
     const double s = (p - fit.centroid).dot(fit.along);
     fit.lo = std::min(fit.lo, s);
     fit.hi = std::max(fit.hi, s);
+  }
+  return fit;
+}
+
+// The near edge is what the robot sees first: of the boundary points, keep the nearest in each
+// bearing (bins one cell wide at the nearest point's range), then fit a line and drop points more
+// than 1.5 cells off it (hole sides that face the robot further back), twice.
+EdgeFit fit_edge(std::vector<Eigen::Vector2d> points, const Eigen::Vector2d& robot, double resolution) {
+  double nearest = 1e300;
+  for (const auto& p : points) nearest = std::min(nearest, (p - robot).norm());
+  const double bin = resolution / std::max(nearest, resolution);
+  std::vector<std::pair<long, std::size_t>> by_bearing;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Eigen::Vector2d d = points[k] - robot;
+    by_bearing.emplace_back(long(std::floor(std::atan2(d.y(), d.x()) / bin)), k);
+  }
+  std::sort(by_bearing.begin(), by_bearing.end(), [&](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return (points[a.second] - robot).squaredNorm() < (points[b.second] - robot).squaredNorm();
+  });
+  std::vector<Eigen::Vector2d> front;
+  for (std::size_t k = 0; k < by_bearing.size(); ++k)
+    if (k == 0 || by_bearing[k].first != by_bearing[k - 1].first) front.push_back(points[by_bearing[k].second]);
+  EdgeFit fit = fit_line(front, robot);
+  for (int pass = 0; pass < 2 && front.size() > 2; ++pass) {
+    std::vector<Eigen::Vector2d> kept;
+    for (const auto& p : front)
+      if (std::abs((p - fit.centroid).dot(fit.normal)) <= 1.5 * resolution) kept.push_back(p);
+    if (kept.size() < 2 || kept.size() == front.size()) break;
+    front.swap(kept);
+    fit = fit_line(front, robot);
   }
   return fit;
 }
@@ -137,7 +168,7 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
       }
     }
     if (edge_points.size() < 2) continue;
-    const EdgeFit edge = fit_edge(edge_points, frame.robot_xy);
+    const EdgeFit edge = fit_edge(edge_points, frame.robot_xy, res);
     HoleEdge hole_edge;
     hole_edge.ends = {edge.centroid + edge.lo * edge.along, edge.centroid + edge.hi * edge.along};
     hole_edge.center = 0.5 * (hole_edge.ends[0] + hole_edge.ends[1]);  // C of eq. 9

@@ -94,7 +94,8 @@ struct SequenceData {
 };
 
 // Scans every frame from its true pose (noise from scan_seed and the frame number) and writes
-// the sequence into `dir` (created if missing; existing frame files are overwritten). Throws
+// the sequence into `dir` (created if missing; .bin files already in DIR/velodyne are removed
+// first, so that the frames always match poses.txt). Throws
 // relief::Error naming the file that could not be written.
 void write_sequence(const std::filesystem::path& dir, const Scene& scene, const Scanner& scanner,
                     const Trajectory& trajectory, std::uint64_t scan_seed);
