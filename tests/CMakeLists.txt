@@ -29,6 +29,21 @@ if(SCENE_TESTS AND TARGET relief_sim)
   relief_add_test(relief_test_scenes SOURCES ${SCENE_TESTS} LIBS relief::sim relief::relief)
 endif()
 
+file(GLOB OPENCL_TESTS CONFIGURE_DEPENDS opencl/*.cpp)
+if(OPENCL_TESTS AND OpenCL_FOUND)
+  set(OPENCL_TEST_LIBS relief::relief OpenCL::OpenCL OpenMP::OpenMP_CXX)
+  if(TARGET relief_sim)
+    list(APPEND OPENCL_TEST_LIBS relief::sim)
+  endif()
+  relief_add_test(relief_test_opencl SOURCES ${OPENCL_TESTS} LIBS ${OPENCL_TEST_LIBS})
+  target_compile_definitions(relief_test_opencl PRIVATE CL_TARGET_OPENCL_VERSION=120
+                             RELIEF_TEST_WITH_SIM=$<BOOL:$<TARGET_EXISTS:relief_sim>>)
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt)
   add_subdirectory(cli)
 endif()
+
+# The installed CMake package works for an outside project.
+add_test(NAME package_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
