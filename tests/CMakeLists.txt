@@ -26,7 +26,8 @@ endif()
 
 file(GLOB SCENE_TESTS CONFIGURE_DEPENDS scenes/*.cpp)
 if(SCENE_TESTS AND TARGET relief_sim)
-  relief_add_test(relief_test_scenes SOURCES ${SCENE_TESTS} LIBS relief::sim relief::relief)
+  relief_add_test(relief_test_scenes SOURCES ${SCENE_TESTS} ${PROJECT_SOURCE_DIR}/src/cli/eval.cpp
+                  LIBS relief::sim relief::relief)
 endif()
 
 file(GLOB OPENCL_TESTS CONFIGURE_DEPENDS opencl/*.cpp)

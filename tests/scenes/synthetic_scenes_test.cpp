@@ -1,0 +1,102 @@
+// The paper's tables on a fixed-seed subset of synthetic scenes: every obstacle found with the
+// right type, sizes within the errors docs/evaluation.md reports, no false obstacles.
+#include <gtest/gtest.h>
+
+#include <numeric>
+
+#include "cli/eval.hpp"
+#include "relief/relief.hpp"
+#include "relief/sim/lidar.hpp"
+#include "relief/sim/scene.hpp"
+#include "relief/sim/sequence.hpp"
+
+using namespace relief;
+
+namespace {
+
+cli::SceneScore run_scene(const std::string& preset, std::uint64_t seed) {
+  const sim::Scene scene = sim::Scene::preset(preset, seed);
+  const sim::LidarModel lidar = sim::LidarModel::preset("os1-64");
+  const sim::Scanner scanner(scene, lidar);
+  sim::TrajectoryOptions drive;
+  drive.frames = 20;
+  drive.speed = 3.0;
+  const sim::Trajectory trajectory = sim::make_trajectory(scene, drive);
+  Config config;
+  config.sensor = lidar.sensor_model();
+  config.robot.sensor_height = drive.sensor_height;
+  Pipeline pipeline(config);
+  FrameResult result;
+  for (std::size_t f = 0; f < trajectory.poses.size(); ++f)
+    result = pipeline.process(scanner.scan(trajectory.true_poses[f], seed, f).view(), trajectory.poses[f]);
+  return cli::score(preset, scene.truth(), result, trajectory.poses.back().T_world_sensor.translation().head<2>(),
+                    config.negative.detection_radius);
+}
+
+double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
+
+struct Totals {
+  cli::SceneScore all;
+  void add(const cli::SceneScore& s) {
+    all.truths += s.truths;
+    all.found += s.found;
+    all.false_obstacles += s.false_obstacles;
+    for (auto [to, from] : {std::pair{&all.length_err, &s.length_err}, std::pair{&all.width_err, &s.width_err},
+                            std::pair{&all.height_err, &s.height_err}, std::pair{&all.depth_err, &s.depth_err},
+                            std::pair{&all.span_err, &s.span_err}})
+      to->insert(to->end(), from->begin(), from->end());
+  }
+};
+
+Totals run(const std::string& preset, int scenes) {
+  Totals t;
+  for (int seed = 1; seed <= scenes; ++seed) t.add(run_scene(preset, std::uint64_t(seed)));
+  return t;
+}
+
+}  // namespace
+
+TEST(SyntheticScenes, BoxesAreFoundWithTheirSizes) {
+  const Totals t = run("boxes", 3);
+  EXPECT_EQ(t.all.found, t.all.truths);
+  EXPECT_GT(t.all.truths, 0);
+  EXPECT_EQ(t.all.false_obstacles, 0);
+  EXPECT_LT(mean(t.all.length_err), 0.08);
+  EXPECT_LT(mean(t.all.width_err), 0.08);
+  EXPECT_LT(mean(t.all.height_err), 0.02);
+}
+
+TEST(SyntheticScenes, InclinedArrangementsAreFound) {
+  const Totals t = run("inclined", 2);
+  EXPECT_EQ(t.all.found, t.all.truths);
+  EXPECT_EQ(t.all.false_obstacles, 0);
+  EXPECT_LT(mean(t.all.height_err), 0.02);
+}
+
+TEST(SyntheticScenes, DropOffsAreNegativeObstaclesWithTheirDepth) {
+  const Totals t = run("dropoff", 3);
+  EXPECT_EQ(t.all.found, t.all.truths);
+  EXPECT_EQ(t.all.false_obstacles, 0);
+  EXPECT_LT(mean(t.all.depth_err), 0.03);
+}
+
+TEST(SyntheticScenes, PitsAreNegativeObstacles) {
+  const Totals t = run("pit", 3);
+  EXPECT_EQ(t.all.found, t.all.truths);
+  EXPECT_EQ(t.all.false_obstacles, 0);
+}
+
+TEST(SyntheticScenes, TrenchesAreFoundWithTheirSpan) {
+  const Totals t = run("trench", 3);
+  EXPECT_EQ(t.all.found, t.all.truths);
+  EXPECT_EQ(t.all.false_obstacles, 0);
+  EXPECT_LT(mean(t.all.span_err), 0.08);
+}
+
+TEST(SyntheticScenes, NoFalseObstaclesOnFreeGroundOrInShadows) {
+  for (const char* preset : {"flat", "slope", "rough", "tall"}) {
+    const Totals t = run(preset, 2);
+    EXPECT_EQ(t.all.false_obstacles, 0) << preset;
+    EXPECT_EQ(t.all.found, t.all.truths) << preset;
+  }
+}
