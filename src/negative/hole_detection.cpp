@@ -206,8 +206,8 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
     }
 
     // Type confirmation (wider than the wheelbase): a far side at the base height within
-    // max_trench_span beyond the edge, and a hole open at both ends within the detection area
-    // (the robot cannot go around it), makes a trench.
+    // max_trench_span beyond the edge makes a trench, unless the hole visibly ends at both of its
+    // sides (a pit the robot can drive around).
     bool is_trench = false;
     double span = 0;
     if (hole_edge.width > robot.wheelbase) {
@@ -229,25 +229,30 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
           far_edge.push_back((frame.surface_end(i, u) - hole_edge.center).dot(edge.normal));
         }
       }
-      const auto open_end = [&](double end) {
-        for (int i : members) {
-          const double t = (grid.center(i) - hole_edge.center).dot(edge.along);
-          if (std::abs(t - end) > 2 * res) continue;
-          const int ix = i % n, iy = i / n;
-          if (distance(i) >= config.detection_radius - 2 * res || ix == 0 || iy == 0 ||
-              ix == n - 1 || iy == n - 1)
-            return true;
-        }
-        return false;
-      };
-      double t_lo = 1e300, t_hi = -1e300;  // the hole's own extent along the edge
+      // The hole's extent along the edge, and across it up to where a trench's far side may be.
+      double t_lo = 1e300, t_hi = -1e300, s_hi = res;
       for (int i : members) {
-        const double t = (grid.center(i) - hole_edge.center).dot(edge.along);
-        t_lo = std::min(t_lo, t);
-        t_hi = std::max(t_hi, t);
+        const Eigen::Vector2d d = grid.center(i) - hole_edge.center;
+        t_lo = std::min(t_lo, d.dot(edge.along));
+        t_hi = std::max(t_hi, d.dot(edge.along));
+        s_hi = std::max(s_hi, std::min(d.dot(edge.normal), config.max_trench_span));
       }
-      if (far_count >= config.trench_min_cells && !far_edge.empty() && open_end(t_lo) &&
-          open_end(t_hi)) {
+      // A pit visibly ends at its sides: just beyond each end of the hole, most cells are ground
+      // at the base height. A trench runs on into the distance, the map's edge or unseen space.
+      const auto closed_end = [&](double end, double outward) {
+        int strip = 0, ground = 0;
+        for (int i = 0; i < int(cells); ++i) {
+          const Eigen::Vector2d d = grid.center(i) - hole_edge.center;
+          const double beyond = outward * (d.dot(edge.along) - end), across = d.dot(edge.normal);
+          if (beyond <= res || beyond > 4 * res || across < 0 || across > s_hi) continue;
+          ++strip;
+          ground += label[i] != root && frame.cls[i] != CellClass::unknown &&
+                    std::abs(frame.height[i] - hole_edge.base_height) <= config.th_height;
+        }
+        return strip > 0 && 2 * ground >= strip;
+      };
+      if (far_count >= config.trench_min_cells && !far_edge.empty() &&
+          !(closed_end(t_lo, -1) && closed_end(t_hi, 1))) {
         is_trench = true;
         span = median(far_edge);
       }
