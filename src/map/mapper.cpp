@@ -17,7 +17,6 @@ namespace relief {
 
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // The parts of eq. 4 that depend on the pose only: d z / d(roll, pitch) rows, Σ_R and Σ_r(z, z).
 struct PoseTerms {

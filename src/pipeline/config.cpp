@@ -23,7 +23,6 @@ struct Entry {
   const char* description;
 };
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 #define RELIEF_FIELD(member) [](Config& c) -> FieldRef { return &c.member; }
 

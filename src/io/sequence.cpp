@@ -1,0 +1,45 @@
+// Finding the scans of a sequence directory (KITTI odometry layout or a flat folder).
+#include <algorithm>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "io/io_error.hpp"
+#include "relief/io/sequence_io.hpp"
+
+namespace relief::io {
+
+namespace {
+std::vector<std::filesystem::path> files_with(const std::filesystem::path& dir,
+                                              const std::vector<std::string>& extensions) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const std::string ext = it->path().extension().string();
+    if (std::find(extensions.begin(), extensions.end(), ext) != extensions.end())
+      out.push_back(it->path());
+  }
+  if (ec) fail(dir.string(), "cannot list directory: " + ec.message());
+  // Name order is frame order: KITTI names scans 000000.bin, 000001.bin, ...
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.filename() < b.filename(); });
+  return out;
+}
+}  // namespace
+
+std::vector<std::filesystem::path> list_sequence_clouds(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) fail(dir.string(), "no such directory");
+  const auto velodyne = dir / "velodyne";
+  if (std::filesystem::is_directory(velodyne, ec)) {
+    auto files = files_with(velodyne, {".bin"});
+    if (files.empty()) fail(velodyne.string(), "no .bin scans");
+    return files;
+  }
+  auto files = files_with(dir, {".bin", ".pcd", ".ply"});
+  if (files.empty()) fail(dir.string(), "no .bin, .pcd or .ply clouds");
+  return files;
+}
+
+}  // namespace relief::io

@@ -1,0 +1,17 @@
+// libFuzzer target: relief::io::parse_kitti_bin must turn any input into a valid Cloud or a
+// relief::Error.
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_check.hpp"
+#include "relief/error.hpp"
+#include "relief/io/cloud_io.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    relief::io::fuzz::check_cloud(
+        relief::io::parse_kitti_bin(relief::io::fuzz::as_string(data, size), "fuzz.bin"));
+  } catch (const relief::Error&) {
+  }
+  return 0;
+}

@@ -1,0 +1,49 @@
+#include <gtest/gtest.h>
+
+#include "io/io_test_support.hpp"
+#include "relief/io/sequence_io.hpp"
+
+namespace relief::io {
+namespace {
+
+using test::ScratchDir;
+using test::throws_error;
+using test::write_bytes;
+
+std::vector<std::string> names(const std::vector<std::filesystem::path>& paths) {
+  std::vector<std::string> out;
+  for (const auto& p : paths) out.push_back(p.filename().string());
+  return out;
+}
+
+TEST(SequenceClouds, UsesVelodyneFolderWhenPresent) {
+  ScratchDir dir;
+  std::filesystem::create_directory(dir / "velodyne");
+  for (const char* n : {"000002.bin", "000000.bin", "000010.bin", "000001.bin", "notes.txt"})
+    write_bytes(dir / "velodyne" / n, "");
+  write_bytes(dir / "outside.bin", "");  // ignored: the velodyne folder wins
+  EXPECT_EQ(names(list_sequence_clouds(dir.path())),
+            (std::vector<std::string>{"000000.bin", "000001.bin", "000002.bin", "000010.bin"}));
+}
+
+TEST(SequenceClouds, FlatFolderTakesBinPcdAndPlyInNameOrder) {
+  ScratchDir dir;
+  for (const char* n : {"b.pcd", "a.ply", "c.bin", "poses.txt", "d.las"}) write_bytes(dir / n, "");
+  std::filesystem::create_directory(dir / "e.pcd");  // a folder, not a cloud
+  EXPECT_EQ(names(list_sequence_clouds(dir.path())),
+            (std::vector<std::string>{"a.ply", "b.pcd", "c.bin"}));
+}
+
+TEST(SequenceClouds, ErrorsNameTheDirectory) {
+  ScratchDir dir;
+  EXPECT_TRUE(
+      throws_error([&] { list_sequence_clouds(dir.path()); }, {dir.path().string(), "no .bin"}));
+  EXPECT_TRUE(throws_error([&] { list_sequence_clouds(dir / "missing"); },
+                           {(dir / "missing").string(), "no such directory"}));
+  std::filesystem::create_directory(dir / "velodyne");
+  write_bytes(dir / "a.pcd", "");
+  EXPECT_TRUE(throws_error([&] { list_sequence_clouds(dir.path()); }, {"velodyne", "no .bin"}));
+}
+
+}  // namespace
+}  // namespace relief::io
