@@ -14,6 +14,7 @@ option(RELIEF_BUILD_SIM "Build the Embree simulator (relief::sim)" ON)
 option(RELIEF_BUILD_CLI "Build the relief command" ON)
 option(RELIEF_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(RELIEF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RELIEF_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -71,6 +72,10 @@ endif()
 if(RELIEF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(RELIEF_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(RELIEF_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
