@@ -1,0 +1,90 @@
+// Beam tables of common spinning lidars (datasheet figures).
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "relief/error.hpp"
+#include "relief/sim/lidar.hpp"
+
+namespace relief::sim {
+
+namespace {
+
+std::vector<double> evenly_spaced(int beams, double lowest_deg, double highest_deg) {
+  std::vector<double> elevations(beams);
+  for (int i = 0; i < beams; ++i)
+    elevations[i] = lowest_deg + (highest_deg - lowest_deg) * i / (beams - 1);
+  return elevations;
+}
+
+LidarModel make(const std::string& name, std::vector<double> elevations, int columns) {
+  LidarModel model;
+  model.name = name;
+  model.elevations_deg = std::move(elevations);
+  model.columns = columns;
+  return model;
+}
+
+const std::map<std::string, std::function<LidarModel()>>& presets() {
+  static const std::map<std::string, std::function<LidarModel()>> table = {
+      // 2 deg apart; 0.2 deg azimuth steps at 10 Hz.
+      {"vlp16", [] { return make("vlp16", evenly_spaced(16, -15, 15), 1800); }},
+      // 1.33 deg apart; about 695,000 points/s single return at 10 Hz.
+      {"hdl32", [] { return make("hdl32", evenly_spaced(32, -30.67, 10.67), 2170); }},
+      {"os1-64", [] { return make("os1-64", evenly_spaced(64, -16.6, 16.6), 1024); }},
+      {"os1-64-512", [] { return make("os1-64-512", evenly_spaced(64, -16.6, 16.6), 512); }},
+      {"os1-64-2048", [] { return make("os1-64-2048", evenly_spaced(64, -16.6, 16.6), 2048); }},
+      {"os1-128", [] { return make("os1-128", evenly_spaced(128, -22.5, 22.5), 1024); }},
+  };
+  return table;
+}
+
+void require(bool ok, const LidarModel& model, const std::string& what) {
+  if (!ok) throw Error("LidarModel '" + model.name + "': " + what);
+}
+
+}  // namespace
+
+LidarModel LidarModel::preset(const std::string& name) {
+  const auto it = presets().find(name);
+  if (it == presets().end()) {
+    std::string known;
+    for (const auto& n : preset_names()) known += (known.empty() ? "" : ", ") + n;
+    throw Error("unknown lidar model '" + name + "' (known: " + known + ")");
+  }
+  return it->second();
+}
+
+std::vector<std::string> LidarModel::preset_names() {
+  return {"vlp16", "hdl32", "os1-64", "os1-64-512", "os1-64-2048", "os1-128"};
+}
+
+SensorModel LidarModel::sensor_model() const {
+  SensorModel sensor;
+  sensor.name = name;
+  sensor.range_sigma = range_sigma;
+  sensor.beam_divergence = beam_divergence;
+  sensor.min_range = min_range;
+  sensor.max_range = max_range;
+  return sensor;
+}
+
+void LidarModel::validate() const {
+  require(!elevations_deg.empty() && elevations_deg.size() <= 65535, *this,
+          "elevations_deg must hold 1 to 65535 beams");
+  for (std::size_t i = 0; i < elevations_deg.size(); ++i)
+    require(std::isfinite(elevations_deg[i]) && std::abs(elevations_deg[i]) <= 90, *this,
+            "elevations_deg[" + std::to_string(i) + "] must be in [-90, 90]");
+  require(columns >= 1 && columns <= 65535, *this, "columns must be in [1, 65535]");
+  require(std::isfinite(rotation_hz) && rotation_hz > 0, *this, "rotation_hz must be positive");
+  require(std::isfinite(range_sigma) && range_sigma >= 0, *this, "range_sigma must be >= 0");
+  require(std::isfinite(dropout) && dropout >= 0 && dropout <= 1, *this,
+          "dropout must be in [0, 1]");
+  require(std::isfinite(min_range) && min_range >= 0, *this, "min_range must be >= 0");
+  require(std::isfinite(max_range) && max_range > min_range, *this,
+          "max_range must be > min_range");
+  require(std::isfinite(beam_divergence) && beam_divergence >= 0, *this,
+          "beam_divergence must be >= 0");
+}
+
+}  // namespace relief::sim
