@@ -31,7 +31,7 @@ struct GroundConfig {
   int n_lpr = 20;               // cells averaged for the lowest point representative
   double th_seeds = 0.08;       // m above the LPR that a seed may lie
   double th_dist = 0.05;        // m from the plane that a cell is ground
-  double seed_band = 0.2;       // m around the predicted ground a seed must lie in
+  double seed_band = 0.15;      // m around the predicted ground a seed must lie in
   double max_grade = 0.2;       // extra seed band per metre away from supported ground
   double above_threshold = 0.1; // m over the ground that a cell is an obstacle
   double below_threshold = 0.1; // m under the ground that a cell is a hole

@@ -78,15 +78,21 @@ struct TileFit {
       }
     Tile tile{predicted, false, anchored};
     if (int(candidates.size()) < config.min_support) return tile;
-    std::vector<double> lowest = residuals;
-    const std::size_t k = std::min<std::size_t>(lowest.size(), std::size_t(config.n_lpr));
-    std::nth_element(lowest.begin(), lowest.begin() + (k - 1), lowest.end());
+    // The lowest point representative, anchored at the median: the N_LPR lowest cells no lower
+    // than th_seeds under the median residual. Plain GPF takes the lowest cells outright, which
+    // in a tile over a pit are its floor; the median belongs to the ground wherever most of the
+    // tile is ground.
+    std::vector<double> sorted = residuals;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    const auto first = std::lower_bound(sorted.begin(), sorted.end(), median - config.th_seeds);
+    const std::size_t k = std::min<std::size_t>(std::size_t(sorted.end() - first), std::size_t(config.n_lpr));
     double lpr = 0;
-    for (std::size_t i = 0; i < k; ++i) lpr += lowest[i];
+    for (std::size_t i = 0; i < k; ++i) lpr += first[i];
     lpr /= double(k);
     std::vector<int> ground;
     for (std::size_t i = 0; i < candidates.size(); ++i)
-      if (residuals[i] < lpr + config.th_seeds) ground.push_back(candidates[i]);
+      if (std::abs(residuals[i] - lpr) < config.th_seeds) ground.push_back(candidates[i]);
     if (int(ground.size()) < config.min_support) return tile;
     Plane plane = fit(ground, predicted);
     for (int it = 0; it < config.n_iter; ++it) {
