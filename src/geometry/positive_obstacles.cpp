@@ -27,7 +27,7 @@ double side_offset(double target, const Eigen::Vector2d& m, double resolution) {
   const double a = 0.5 * resolution * std::abs(m.x()), b = std::max(0.5 * resolution * std::abs(m.y()), 1e-9);
   const double reach = a + b;
   const auto covered_centroid = [&](double t) {
-    constexpr int kSamples = 48;
+    constexpr int kSamples = 16;  // midpoint rule on a piecewise-linear density: sub-mm here
     double mass = 0, moment = 0;
     for (int k = 0; k < kSamples; ++k) {
       const double s = -reach + (k + 0.5) * (t + reach) / kSamples;
@@ -39,7 +39,7 @@ double side_offset(double target, const Eigen::Vector2d& m, double resolution) {
   };
   if (target >= covered_centroid(reach)) return reach;
   double lo = -reach, hi = reach;
-  for (int it = 0; it < 30; ++it) {
+  for (int it = 0; it < 16; ++it) {  // 2^-16 of a cell
     const double mid = 0.5 * (lo + hi);
     (covered_centroid(mid) < target ? lo : hi) = mid;
   }

@@ -23,6 +23,13 @@ struct Tile {
   bool anchored = false;   // it or a tile between it and the robot was supported
 };
 
+// A known cell of a tile: centre relative to the robot, and height.
+struct Sample {
+  double x, y, z;
+};
+
+double plane_at(const Plane& p, const Sample& s) { return p.a * s.x + p.b * s.y + p.c; }
+
 struct TileFit {
   const GroundConfig& config;
   const Grid& grid;
@@ -30,49 +37,51 @@ struct TileFit {
   Eigen::Vector2d robot;
   int cells_per_tile;
 
-  // Least squares z = a u + b v + c over the cells, pulled towards the predicted slope by a prior
-  // worth `min_support` cells spread over the tile: a segment with little ground keeps the slope
-  // of its neighbours instead of tilting on noise.
-  Plane fit(const std::vector<int>& cells, const Plane& predicted) const {
+  // Least squares z = a x + b y + c over the samples, pulled towards the predicted slope by a
+  // prior worth `min_support` cells spread over the tile: a segment with little ground keeps the
+  // slope of its neighbours instead of tilting on noise. Normal equations from running sums,
+  // relative to the first sample for precision.
+  Plane fit(const std::vector<Sample>& samples, const Plane& predicted) const {
     const double side = cells_per_tile * grid.resolution;
     const double prior = config.min_support * side * side / 12.0;
-    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-    const Eigen::Vector2d ref = grid.center(cells.front());
-    for (int i : cells) {
-      const Eigen::Vector2d d = grid.center(i) - ref;
-      const Eigen::Vector3d row(d.x(), d.y(), 1.0);
-      m += row * row.transpose();
-      rhs += row * double(height[i]);
+    const double x0 = samples.front().x, y0 = samples.front().y;
+    double su = 0, sv = 0, suu = 0, suv = 0, svv = 0, sz = 0, suz = 0, svz = 0;
+    for (const Sample& p : samples) {
+      const double u = p.x - x0, v = p.y - y0;
+      su += u, sv += v, suu += u * u, suv += u * v, svv += v * v;
+      sz += p.z, suz += u * p.z, svz += v * p.z;
     }
-    m(0, 0) += prior;
-    m(1, 1) += prior;
-    rhs(0) += prior * predicted.a;
-    rhs(1) += prior * predicted.b;
+    Eigen::Matrix3d m;
+    m << suu + prior, suv, su, suv, svv + prior, sv, su, sv, double(samples.size());
+    const Eigen::Vector3d rhs(suz + prior * predicted.a, svz + prior * predicted.b, sz);
     const Eigen::Vector3d abc = m.ldlt().solve(rhs);
-    Plane p{abc(0), abc(1), abc(2)};
-    p.c -= p.a * (ref.x() - robot.x()) + p.b * (ref.y() - robot.y());
-    return p;
+    return {abc(0), abc(1), abc(2) - abc(0) * x0 - abc(1) * y0};
   }
 
-  // GPF on one segment: seeds near the prediction and above the lowest point representative,
+  // GPF on one segment: seeds near the prediction and around the lowest point representative,
   // then N_iter refits on the cells within Th_dist of the plane.
   Tile run(int tx, int ty, const Plane& predicted, bool anchored) const {
     const int n = grid.size;
     const int x0 = tx * cells_per_tile, y0 = ty * cells_per_tile;
     const int x1 = std::min(n, x0 + cells_per_tile), y1 = std::min(n, y0 + cells_per_tile);
+    const Eigen::Vector2d corner = grid.center(x0, y0) - robot;
     const Eigen::Vector2d tile_center = 0.5 * (grid.center(x0, y0) + grid.center(x1 - 1, y1 - 1));
     const double band =
         config.seed_band + (anchored ? 0.0 : config.max_grade * (tile_center - robot).norm());
-    std::vector<int> candidates;
-    std::vector<double> residuals;
+    // Scratch reused across tiles and frames (one set per thread): no allocation per tile.
+    thread_local std::vector<Sample> candidates, ground;
+    thread_local std::vector<double> residuals, sorted;
+    candidates.clear();
+    residuals.clear();
+    ground.clear();
     for (int iy = y0; iy < y1; ++iy)
       for (int ix = x0; ix < x1; ++ix) {
-        const int i = grid.index(ix, iy);
-        if (height[i] != height[i]) continue;
-        const double r = height[i] - predicted.at(grid.center(ix, iy), robot);
+        const float h = height[grid.index(ix, iy)];
+        if (h != h) continue;
+        const Sample sample{corner.x() + (ix - x0) * grid.resolution, corner.y() + (iy - y0) * grid.resolution, h};
+        const double r = h - plane_at(predicted, sample);
         if (std::abs(r) < band) {
-          candidates.push_back(i);
+          candidates.push_back(sample);
           residuals.push_back(r);
         }
       }
@@ -82,7 +91,7 @@ struct TileFit {
     // than th_seeds under the median residual. Plain GPF takes the lowest cells outright, which
     // in a tile over a pit are its floor; the median belongs to the ground wherever most of the
     // tile is ground.
-    std::vector<double> sorted = residuals;
+    sorted.assign(residuals.begin(), residuals.end());
     std::sort(sorted.begin(), sorted.end());
     const double median = sorted[sorted.size() / 2];
     const auto first = std::lower_bound(sorted.begin(), sorted.end(), median - config.th_seeds);
@@ -90,15 +99,14 @@ struct TileFit {
     double lpr = 0;
     for (std::size_t i = 0; i < k; ++i) lpr += first[i];
     lpr /= double(k);
-    std::vector<int> ground;
     for (std::size_t i = 0; i < candidates.size(); ++i)
       if (std::abs(residuals[i] - lpr) < config.th_seeds) ground.push_back(candidates[i]);
     if (int(ground.size()) < config.min_support) return tile;
     Plane plane = fit(ground, predicted);
     for (int it = 0; it < config.n_iter; ++it) {
       ground.clear();
-      for (int i : candidates)
-        if (std::abs(height[i] - plane.at(grid.center(i), robot)) < config.th_dist) ground.push_back(i);
+      for (const Sample& c : candidates)
+        if (std::abs(c.z - plane_at(plane, c)) < config.th_dist) ground.push_back(c);
       if (int(ground.size()) < config.min_support) return tile;
       plane = fit(ground, predicted);
     }
