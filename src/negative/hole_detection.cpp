@@ -116,7 +116,7 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
     hole[i] = proven[i] || (unknown && below_ground > config.edge_margin);
   }
 
-  // 3. Connected holes; each with enough proven cells is one obstacle.
+  // 2. Connected holes; each with enough proven cells is one obstacle.
   std::vector<std::int32_t> label;
   const std::vector<std::int32_t> roots = cluster_cells(grid, hole, 1.5 * res, 1, label);
   std::vector<std::vector<int>> members_of(roots.size());
