@@ -19,6 +19,7 @@ option(RELIEF_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(OpenCL)
 
 if(RELIEF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -42,6 +43,21 @@ target_include_directories(relief
 target_link_libraries(relief PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 relief_warnings(relief)
 set_target_properties(relief PROPERTIES EXPORT_NAME relief)
+
+# ---- OpenCL backend: kernels/*.cl embedded as strings in a generated source ----------------------
+if(OpenCL_FOUND)
+  file(GLOB RELIEF_KERNELS CONFIGURE_DEPENDS kernels/*.cl)
+  file(GLOB RELIEF_OPENCL_SOURCES CONFIGURE_DEPENDS src/backend/opencl/*.cpp)
+  set(RELIEF_KERNELS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/relief_kernels.cpp)
+  add_custom_command(OUTPUT ${RELIEF_KERNELS_CPP}
+    COMMAND ${CMAKE_COMMAND} -DKERNEL_DIR=${CMAKE_CURRENT_SOURCE_DIR}/kernels -DOUT=${RELIEF_KERNELS_CPP}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/src/backend/opencl/embed_kernels.cmake
+    DEPENDS ${RELIEF_KERNELS} src/backend/opencl/embed_kernels.cmake
+    COMMENT "Embedding kernels/*.cl" VERBATIM)
+  target_sources(relief PRIVATE ${RELIEF_OPENCL_SOURCES} ${RELIEF_KERNELS_CPP})
+  target_link_libraries(relief PRIVATE OpenCL::OpenCL)
+  target_compile_definitions(relief PRIVATE RELIEF_HAS_OPENCL CL_TARGET_OPENCL_VERSION=120)
+endif()
 
 # ---- point-cloud and sequence files ----------------------------------------------------------
 file(GLOB RELIEF_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)

@@ -30,6 +30,11 @@ if(SCENE_TESTS AND TARGET relief_sim)
                   LIBS relief::sim relief::relief)
 endif()
 
+file(GLOB RELIABILITY_TESTS CONFIGURE_DEPENDS reliability/*.cpp)
+if(RELIABILITY_TESTS AND TARGET relief_sim)
+  relief_add_test(relief_test_reliability SOURCES ${RELIABILITY_TESTS} LIBS relief::relief relief::sim OpenMP::OpenMP_CXX)
+endif()
+
 file(GLOB OPENCL_TESTS CONFIGURE_DEPENDS opencl/*.cpp)
 if(OPENCL_TESTS AND OpenCL_FOUND)
   set(OPENCL_TEST_LIBS relief::relief OpenCL::OpenCL OpenMP::OpenMP_CXX)

@@ -59,6 +59,7 @@ class Mapper {
   bool has_last_pose_ = false;
   Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
   double last_movement_stamp_ = 0;
+  double last_stamp_ = 0;  // of the last integrated pose: time may not go back
 };
 
 }  // namespace relief

@@ -124,13 +124,17 @@ void Mapper::movement_update(const Pose& pose) {
 
 IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) {
   validate(pose);
-  if (has_last_pose_ && pose.stamp < last_movement_stamp_)
+  if (has_last_pose_ && pose.stamp < last_stamp_)
     throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
-                std::to_string(last_movement_stamp_) + " s)");
+                std::to_string(last_stamp_) + " s)");
   IntegrateStats stats;
   stats.points_in = std::int64_t(cloud.size());
-  movement_update(pose);
+  // Recentring first: it is the last check that can refuse the pose (a position beyond the
+  // addressable range), and it must refuse it before eq. 5 touches a variance. The order does
+  // not change the result: the cells that leave are cleared, and eq. 5 skips unknown cells.
   stats.cells_cleared = map_.move_to(pose.T_world_sensor.translation().head<2>());
+  movement_update(pose);
+  last_stamp_ = pose.stamp;
 
   Scratch& s = *scratch_;
   const int n = map_.size();

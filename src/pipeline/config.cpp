@@ -167,7 +167,13 @@ void validate(const Config& config) {
                 " cells, more than map.max_cells = " + format_number(config.map.max_cells));
   if (config.mapper.min_variance >= config.mapper.max_variance)
     throw Error("configuration key 'mapper.min_variance' must be below mapper.max_variance");
-  if (config.ground.tile_size < 3 * config.map.resolution)
+  // Cell indices are 32-bit (the mapper's per-point slots, Grid::index, cluster labels).
+  if (cells_per_side * cells_per_side > double(std::numeric_limits<std::int32_t>::max()))
+    throw Error("configuration key 'map.length': a " + format_number(config.map.length) + " m map at " +
+                format_number(config.map.resolution) + " m has " + format_number(cells_per_side * cells_per_side) +
+                " cells, more than the 2^31 - 1 that relief's 32-bit cell indices address");
+  // A relative tolerance so that exactly three cells passes whatever the rounding (3 * 0.1 m).
+  if (config.ground.tile_size < 3 * config.map.resolution * (1 - 1e-9))
     throw Error("configuration key 'ground.tile_size': must span at least 3 cells of map.resolution");
   if (config.robot.ground_clearance > config.robot.sensor_height)
     throw Error("configuration key 'robot.ground_clearance': larger than robot.sensor_height");

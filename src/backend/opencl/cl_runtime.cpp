@@ -169,8 +169,15 @@ std::string device_string(cl_device_id device, cl_device_info what) {
 }
 
 bool has_extension(cl_device_id device, const std::string& extension) {
-  const std::string all = " " + device_string(device, CL_DEVICE_EXTENSIONS) + " ";
-  return all.find(" " + extension + " ") != std::string::npos;
+  std::string all = device_string(device, CL_DEVICE_EXTENSIONS);
+  std::replace(all.begin(), all.end(), '\t', ' ');
+  std::size_t at = 0;
+  while ((at = all.find(extension, at)) != std::string::npos) {
+    const std::size_t end = at + extension.size();
+    if ((at == 0 || all[at - 1] == ' ') && (end == all.size() || all[end] == ' ')) return true;
+    at = end;
+  }
+  return false;
 }
 
 std::vector<DeviceChoice> list_devices() {

@@ -1,0 +1,392 @@
+// Positive obstacles (paper section 3.4) on the device, one work-item per cluster: convex hull of
+// the cells' surface centroids (Graham scan), the orientation of its minimum-area rectangle
+// (rotating calipers, eqs. 6-8), then every side placed where the cells it cuts say their
+// surface ends (sub-cell, the median over the open cells along the side), and the box height
+// over the local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp.
+// Between the two passes the host turns each rectangle's edge direction into a yaw and its
+// cosine and sine (three libm calls per cluster; see min_area_rectangle_axis).
+//
+// Members are gathered by a counting sort on the cluster (any order), then sorted by cell
+// index in the kernel: the CPU's order, so sums and hulls come out the same.
+
+#ifdef RELIEF_FP64
+#define REAL_LOWEST (-1e300)
+#define REAL_PI 3.14159265358979323846
+#else
+#define REAL_LOWEST (-INFINITY)
+#define REAL_PI 3.14159265358979323846f
+#endif
+
+// side_offset()'s midpoint rule and bisection, as positive_obstacles.cpp has them.
+#define SIDE_SAMPLES 16
+#define SIDE_ITERATIONS 16
+
+// Output: per cluster, center xyz, length, width, height, yaw, footprint (4 corners, xy),
+// ground_height, cells.
+#define BOX_REALS 17
+
+__kernel void box_slots(__global const int* roots, int clusters, __global int* slot_of) {
+  const int k = get_global_id(0);
+  if (k < clusters) slot_of[roots[k]] = k;
+}
+
+__kernel void box_count(__global const int* label, __global const int* slot_of, __global int* member_count,
+                        __global int* member_rank) {
+  const int i = get_global_id(0);
+  if (i >= N * N) return;
+  const int l = label[i];
+  if (l >= 0) member_rank[i] = atomic_inc(&member_count[slot_of[l]]);
+}
+
+__kernel void box_scatter(__global const int* label, __global const int* slot_of, __global const int* member_rank,
+                          __global const int* member_start, __global int* members) {
+  const int i = get_global_id(0);
+  if (i >= N * N) return;
+  const int l = label[i];
+  if (l < 0) return;
+  const int at = member_start[slot_of[l]] + member_rank[i];
+  if (at < N * N) members[at] = i;  // always true; it also keeps PoCL from a very slow vectorised scatter
+}
+
+// ---- in-place heap sorts in global memory ----------------------------------------------------
+
+inline void sort_ints(__global int* v, int n) {
+  for (int start = n / 2 - 1, end = n; end > 1;) {
+    int root;
+    if (start >= 0) {
+      root = start--;
+    } else {
+      --end;
+      const int t = v[0];
+      v[0] = v[end];
+      v[end] = t;
+      root = 0;
+    }
+    for (;;) {
+      int child = 2 * root + 1;
+      if (child >= end) break;
+      if (child + 1 < end && v[child] < v[child + 1]) ++child;
+      if (v[root] >= v[child]) break;
+      const int t = v[root];
+      v[root] = v[child];
+      v[child] = t;
+      root = child;
+    }
+  }
+}
+
+inline void sort_reals(__global real* v, int n) {
+  for (int start = n / 2 - 1, end = n; end > 1;) {
+    int root;
+    if (start >= 0) {
+      root = start--;
+    } else {
+      --end;
+      const real t = v[0];
+      v[0] = v[end];
+      v[end] = t;
+      root = 0;
+    }
+    for (;;) {
+      int child = 2 * root + 1;
+      if (child >= end) break;
+      if (child + 1 < end && v[child] < v[child + 1]) ++child;
+      if (!(v[root] < v[child])) break;
+      const real t = v[root];
+      v[root] = v[child];
+      v[child] = t;
+      root = child;
+    }
+  }
+}
+
+// Graham's order about the pivot (points relative to it): by polar angle, nearer first on ties.
+inline bool polar_less(real ax, real ay, real bx, real by) {
+  const real c = ax * by - ay * bx;
+  if (c != 0) return c > 0;
+  return ax * ax + ay * ay < bx * bx + by * by;
+}
+
+// Sorts the points (x, y interleaved) in polar order.
+inline void sort_polar(__global real* p, int n) {
+  for (int start = n / 2 - 1, end = n; end > 1;) {
+    int root;
+    if (start >= 0) {
+      root = start--;
+    } else {
+      --end;
+      const real tx = p[0], ty = p[1];
+      p[0] = p[2 * end];
+      p[1] = p[2 * end + 1];
+      p[2 * end] = tx;
+      p[2 * end + 1] = ty;
+      root = 0;
+    }
+    for (;;) {
+      int child = 2 * root + 1;
+      if (child >= end) break;
+      if (child + 1 < end && polar_less(p[2 * child], p[2 * child + 1], p[2 * child + 2], p[2 * child + 3])) ++child;
+      if (!polar_less(p[2 * root], p[2 * root + 1], p[2 * child], p[2 * child + 1])) break;
+      const real tx = p[2 * root], ty = p[2 * root + 1];
+      p[2 * root] = p[2 * child];
+      p[2 * root + 1] = p[2 * child + 1];
+      p[2 * child] = tx;
+      p[2 * child + 1] = ty;
+      root = child;
+    }
+  }
+}
+
+inline real cross3(real ox, real oy, real ax, real ay, real bx, real by) {
+  return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox);
+}
+
+// Convex hull (Graham scan, counter-clockwise, no collinear points) of the n points in `pts`
+// (x, y interleaved; reordered), written to `hull`; returns its size. As convex_hull().
+inline int convex_hull(__global real* pts, int n, __global real* hull) {
+  if (n < 2) {
+    for (int k = 0; k < 2 * n; ++k) hull[k] = pts[k];
+    return n;
+  }
+  int pivot = 0;
+  for (int k = 1; k < n; ++k)
+    if (pts[2 * k + 1] < pts[2 * pivot + 1] || (pts[2 * k + 1] == pts[2 * pivot + 1] && pts[2 * k] < pts[2 * pivot]))
+      pivot = k;
+  const real px = pts[2 * pivot], py = pts[2 * pivot + 1];
+  for (int k = 0; k < n; ++k) {
+    pts[2 * k] -= px;
+    pts[2 * k + 1] -= py;
+  }
+  const real sx = pts[0], sy = pts[1];
+  pts[0] = pts[2 * pivot];
+  pts[1] = pts[2 * pivot + 1];
+  pts[2 * pivot] = sx;
+  pts[2 * pivot + 1] = sy;
+  sort_polar(pts + 2, n - 1);
+  int h = 0;
+  for (int k = 0; k < n; ++k) {
+    const real x = pts[2 * k], y = pts[2 * k + 1];
+    if (h > 0 && x == hull[2 * (h - 1)] && y == hull[2 * (h - 1) + 1]) continue;
+    while (h >= 2 &&
+           cross3(hull[2 * (h - 2)], hull[2 * (h - 2) + 1], hull[2 * (h - 1)], hull[2 * (h - 1) + 1], x, y) <= 0)
+      --h;
+    hull[2 * h] = x;
+    hull[2 * h + 1] = y;
+    ++h;
+  }
+  if (h == 2 && hull[2] == 0 && hull[3] == 0) h = 1;  // collinear input collapses to its ends
+  for (int k = 0; k < h; ++k) {
+    hull[2 * k] += px;
+    hull[2 * k + 1] += py;
+  }
+  return h;
+}
+
+// Normalises an axis angle to [-pi/2, pi/2).
+inline real normalize_axis_yaw(real yaw) {
+  const real pi = REAL_PI;
+  yaw = fmod(yaw + pi / 2, pi);
+  if (yaw < 0) yaw += pi;
+  yaw -= pi / 2;
+  return yaw >= pi / 2 ? yaw - pi : yaw;
+}
+
+// The minimum-area rectangle of a convex polygon by rotating calipers (eqs. 6-8), as
+// min_area_rectangle(), up to the part the box fit uses: the direction (ex, ey) of the chosen
+// edge and whether the rectangle is wider across it than along it. Its yaw is
+// normalize_axis_yaw(atan2(ey, ex) + (swapped ? pi/2 : 0)); the host takes that arc tangent and
+// the cosine and sine of the yaw with the CPU's libm, so that the sides below are placed exactly
+// as the CPU places them (the device's libm may differ by an ulp). Returns false for fewer than
+// two points (yaw 0). `p` is overwritten (relative to its first point).
+inline bool min_area_rectangle_axis(__global real* p, int h, real* best_ex, real* best_ey, int* swapped) {
+  if (h <= 1) return false;
+  const real rx = p[0], ry = p[1];
+  for (int i = 0; i < h; ++i) {
+    p[2 * i] -= rx;
+    p[2 * i + 1] -= ry;
+  }
+  real best_area = (real)INFINITY;
+  bool found = false;
+  int j = 1, k = 1, m = 1;
+#define PROJ(q) ((p[2 * ((q) % h)] - ax) * ex + (p[2 * ((q) % h) + 1] - ay) * ey)
+#define DIST(q) ((p[2 * ((q) % h)] - ax) * nx + (p[2 * ((q) % h) + 1] - ay) * ny)
+  for (int i = 0; i < h; ++i) {
+    const real ax = p[2 * i], ay = p[2 * i + 1];
+    const real edx = p[2 * ((i + 1) % h)] - ax, edy = p[2 * ((i + 1) % h) + 1] - ay;
+    const real len = sqrt(edx * edx + edy * edy);
+    if (len == 0) continue;
+    const real ex = edx / len, ey = edy / len, nx = -ey, ny = ex;
+    if (i == 0) j = 1;
+    for (int guard = 0; guard < h && PROJ(j + 1) > PROJ(j); ++guard) j = (j + 1) % h;
+    if (i == 0) k = j;
+    for (int guard = 0; guard < h && DIST(k + 1) > DIST(k); ++guard) k = (k + 1) % h;
+    if (i == 0) m = k;
+    for (int guard = 0; guard < h && PROJ(m + 1) < PROJ(m); ++guard) m = (m + 1) % h;
+    const real lo = fmin((real)0, PROJ(m)), hi = fmax(len, PROJ(j)), wide = fmax((real)0, DIST(k));
+    const real area = (hi - lo) * wide;
+    if (!isfinite(best_area) || area < best_area - (real)1e-12 * ((real)1 + best_area)) {
+      best_area = area;
+      *best_ex = ex;
+      *best_ey = ey;
+      *swapped = wide > hi - lo;
+      found = true;
+    }
+  }
+#undef PROJ
+#undef DIST
+  return found;
+}
+
+// Where a straight side with outward normal (mx, my) cuts a cell, from the centroid of the part
+// of the cell it leaves covered (projection `target` on the normal, from the cell centre); as
+// side_offset() in positive_obstacles.cpp.
+inline real covered_centroid(real t, real a, real b, real reach) {
+  real mass = 0, moment = 0;
+  for (int k = 0; k < SIDE_SAMPLES; ++k) {
+    const real s = -reach + ((real)k + (real)0.5) * (t + reach) / (real)SIDE_SAMPLES;
+    const real density = fmax((real)0, fmin(a, s + b) - fmax(-a, s - b));
+    mass += density;
+    moment += density * s;
+  }
+  return mass > 0 ? moment / mass : -reach;
+}
+
+inline real side_offset(real target, real mx, real my) {
+  const real a = (real)0.5 * RES * fabs(mx), b = fmax((real)0.5 * RES * fabs(my), (real)1e-9);
+  const real reach = a + b;
+  if (target >= covered_centroid(reach, a, b, reach)) return reach;
+  real lo = -reach, hi = reach;
+  for (int it = 0; it < SIDE_ITERATIONS; ++it) {
+    const real mid = (real)0.5 * (lo + hi);
+    if (covered_centroid(mid, a, b, reach) < target)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return (real)0.5 * (lo + hi);
+}
+
+inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
+  return jx >= 0 && jy >= 0 && jx < N && jy < N && label[jy * N + jx] == root;
+}
+
+// Pass 1, one work-item per cluster: the members in cell order, their surface centroids, the
+// hull of those and the axis of its minimum-area rectangle: axis[4k..] = (found, ex, ey,
+// swapped). scratch: 7 reals per member (centroids, polar-sorted copy, hull, side estimates).
+__kernel void box_hull(int clusters, __global const int* member_count, __global const int* member_start,
+                       __global int* members, __global const float* offset_x, __global const float* offset_y,
+                       int ox, int oy, __global real* scratch, __global real* axis) {
+  const int k = get_global_id(0);
+  if (k >= clusters) return;
+  const int count = member_count[k], start = member_start[k];
+  __global int* mem = members + start;
+  sort_ints(mem, count);
+  __global real* centroid = scratch + 7 * (long)start;
+  __global real* sorted = centroid + 2 * count;
+  __global real* hull = sorted + 2 * count;
+  for (int c = 0; c < count; ++c) {
+    const int i = mem[c];
+    const real dx = offset_x[i], dy = offset_y[i];
+    const bool finite = isfinite(dx) && isfinite(dy);
+    centroid[2 * c] = cell_center_x(ox, i % N) + (finite ? dx : (real)0);
+    centroid[2 * c + 1] = cell_center_x(oy, i / N) + (finite ? dy : (real)0);
+    sorted[2 * c] = centroid[2 * c];
+    sorted[2 * c + 1] = centroid[2 * c + 1];
+  }
+  const int h = convex_hull(sorted, count, hull);
+  real ex = 1, ey = 0;
+  int swapped = 0;
+  const bool found = min_area_rectangle_axis(hull, h, &ex, &ey, &swapped);
+  axis[4 * k] = found ? 1 : 0;
+  axis[4 * k + 1] = ex;
+  axis[4 * k + 2] = ey;
+  axis[4 * k + 3] = swapped;
+}
+
+// Pass 2, one work-item per cluster: trig[3k..] = (yaw, cos yaw, sin yaw) from the host. Each
+// side of the rectangle placed where the cells it cuts say their surface ends, then the box.
+__kernel void box_sides(int clusters, __global const int* roots, __global const int* member_count,
+                        __global const int* member_start, __global const int* members, __global const int* label,
+                        __global const float* height, __global const float* ground, int ox, int oy,
+                        __global real* scratch, __global const real* trig, __global real* out) {
+  const int k = get_global_id(0);
+  if (k >= clusters) return;
+  const int root = roots[k], count = member_count[k], start = member_start[k];
+  __global const int* mem = members + start;
+  __global const real* centroid = scratch + 7 * (long)start;
+  __global real* estimate = scratch + 7 * (long)start + 6 * count;
+
+  real top = REAL_LOWEST, ground_sum = 0;
+  for (int c = 0; c < count; ++c) {
+    const int i = mem[c];
+    top = fmax(top, (real)height[i] - (real)ground[i]);
+    ground_sum += ground[i];
+  }
+  const real yaw = trig[3 * k], ex = trig[3 * k + 1], ey = trig[3 * k + 2], nx = -ey, ny = ex;
+  const real side_x[4] = {ex, -ex, nx, -nx}, side_y[4] = {ey, -ey, ny, -ny};
+  real position[4];
+  for (int side = 0; side < 4; ++side) {
+    const real mx = side_x[side], my = side_y[side];
+    const real band = RES * (fabs(mx) + fabs(my));
+    real outermost = REAL_LOWEST;
+    for (int c = 0; c < count; ++c) {
+      const int i = mem[c];
+      outermost = fmax(outermost, cell_center_x(ox, i % N) * mx + cell_center_x(oy, i / N) * my);
+    }
+    int estimates = 0;
+    for (int c = 0; c < count; ++c) {
+      const int i = mem[c], ix = i % N, iy = i / N;
+      const real cx = cell_center_x(ox, ix), cy = cell_center_x(oy, iy);
+      const real along = cx * mx + cy * my;
+      if (along < outermost - band) continue;
+      const bool open = (mx > (real)0.3 && !in_cluster(label, root, ix + 1, iy)) ||
+                        (mx < (real)-0.3 && !in_cluster(label, root, ix - 1, iy)) ||
+                        (my > (real)0.3 && !in_cluster(label, root, ix, iy + 1)) ||
+                        (my < (real)-0.3 && !in_cluster(label, root, ix, iy - 1));
+      if (!open) continue;
+      const real target = (centroid[2 * c] - cx) * mx + (centroid[2 * c + 1] - cy) * my;
+      estimate[estimates++] = along + side_offset(target, mx, my);
+    }
+    if (estimates == 0) {
+      position[side] = outermost + (real)0.5 * band;
+      continue;
+    }
+    sort_reals(estimate, estimates);
+    position[side] = estimate[estimates / 2];
+  }
+  // position[] are offsets along e, -e, n, -n from the world origin.
+  const real along_hi = position[0], along_lo = -position[1], across_hi = position[2], across_lo = -position[3];
+  const real sa = along_hi + along_lo, sc = across_hi + across_lo;
+  const real centre_x = ex * (real)0.5 * sa + nx * (real)0.5 * sc;
+  const real centre_y = ey * (real)0.5 * sa + ny * (real)0.5 * sc;
+  const real corner[8] = {ex * along_lo + nx * across_lo, ey * along_lo + ny * across_lo,
+                          ex * along_hi + nx * across_lo, ey * along_hi + ny * across_lo,
+                          ex * along_hi + nx * across_hi, ey * along_hi + ny * across_hi,
+                          ex * along_lo + nx * across_hi, ey * along_lo + ny * across_hi};
+  real length = fmax((real)0, along_hi - along_lo), width = fmax((real)0, across_hi - across_lo);
+  real box_yaw = yaw;
+  int first_corner = 0;
+  if (width > length) {
+    const real t = length;
+    length = width;
+    width = t;
+    box_yaw = normalize_axis_yaw(box_yaw + REAL_PI / 2);
+    first_corner = 1;
+  }
+  __global real* o = out + BOX_REALS * k;
+  const real ground_height = ground_sum / (real)count;
+  o[0] = centre_x;
+  o[1] = centre_y;
+  o[2] = ground_height + (real)0.5 * top;
+  o[3] = length;
+  o[4] = width;
+  o[5] = top;
+  o[6] = box_yaw;
+  for (int c = 0; c < 4; ++c) {
+    const int from = (c + first_corner) % 4;
+    o[7 + 2 * c] = corner[2 * from];
+    o[8 + 2 * c] = corner[2 * from + 1];
+  }
+  o[15] = ground_height;
+  o[16] = (real)count;
+}

@@ -1,0 +1,285 @@
+// The mapping stage (paper section 3.1) on the device: movement update (eq. 5), recentring,
+// measurement update (eqs. 3-4 and the gated 1-D Kalman fusion) and free-space ray tracing.
+// The twin of src/map/mapper.cpp, operation for operation, so that the map is the same.
+//
+// Order independence: points are bucketed per cell by a counting sort (the atomic increment
+// only decides where in its bucket a point lands), every bucket is sorted by value, and only
+// then reduced in double precision: the same canonical order the CPU uses, whatever the order
+// in which work-items run.
+
+// Per-scan parameters, P[...] (real): pose terms of eq. 4 and the mapper's configuration.
+#define P_ROT(i) P[(i)]  // row-major 3x3 rotation of T_world_sensor
+#define P_TRANS(i) P[9 + (i)]
+#define P_DZ_DROLL(i) P[12 + (i)]
+#define P_DZ_DPITCH(i) P[15 + (i)]
+#define P_SIGMA_RP(i) P[18 + (i)]  // row-major 2x2 roll/pitch covariance
+#define P_SIGMA_Z2 P[22]
+#define P_RANGE_SIGMA P[23]
+#define P_BEAM_DIVERGENCE P[24]
+#define P_MIN_R2 P[25]
+#define P_MAX_R2 P[26]
+#define P_TRACE_BELOW P[27]
+#define P_GATE2 P[28]
+#define P_BAND P[29]
+#define P_MIN_VAR P[30]
+#define P_MAX_VAR P[31]
+
+// counters[...] (int), read back after every scan.
+#define C_NONFINITE 0
+#define C_RANGE 1
+#define C_OUTSIDE 2
+#define C_FUSED 3
+#define C_RESET 4
+#define C_IGNORED 5
+#define C_TRACED 6
+#define C_CLEARED 7
+
+// Eq. 5: variances grow by the displacement times the position covariance, up to the cap.
+__kernel void movement_update(__global float* variance, float growth, float cap, int cells) {
+  const int s = get_global_id(0);
+  if (s >= cells) return;
+  const float v = variance[s];
+  if (v == v) variance[s] = fmin(cap, v + growth);
+}
+
+// Clears the world cells gx in [gx0, gx0 + width), gy in [gy0, gy0 + rows) except those with gx in
+// [skip_lo, skip_hi) (cleared by the previous launch), counting the known ones.
+__kernel void clear_cells(__global float* height, __global float* variance, __global float* free_height,
+                          __global float* offset_x, __global float* offset_y, int gx0, int gy0, int width,
+                          int rows, int skip_lo, int skip_hi, __global int* counters) {
+  const int k = get_global_id(0);
+  if (k >= width * rows) return;
+  const int gx = gx0 + k % width, gy = gy0 + k / width;
+  if (gx >= skip_lo && gx < skip_hi) return;
+  const int s = wrap_index(gy) * N + wrap_index(gx);
+  if (height[s] == height[s]) atomic_inc(&counters[C_CLEARED]);
+  const float nan_value = as_float(0x7fc00000);
+  height[s] = nan_value;
+  variance[s] = nan_value;
+  free_height[s] = nan_value;
+  offset_x[s] = nan_value;
+  offset_y[s] = nan_value;
+}
+
+// Pass 1, per point: eq. 3 and 4 and the cell it falls in. `rank` is the point's place in its
+// cell's bucket (arbitrary; the bucket is sorted before it is reduced). Points whose rays prove
+// free space below the base are listed in `trace`.
+__kernel void measure_points(__global const float* points, int count, __constant real* P, int ox, int oy,
+                             __global int* cell, __global float4* measured, __global int* rank,
+                             __global int* bucket_count, __global int* trace, __global int* counters) {
+  const int i = get_global_id(0);
+  if (i >= count) return;
+  cell[i] = -1;
+  const real3 p = convert_real3(vload3(i, points));
+  if (!isfinite(p.x) || !isfinite(p.y) || !isfinite(p.z)) {
+    atomic_inc(&counters[C_NONFINITE]);
+    return;
+  }
+  // The sums associate as Eigen's do in mapper.cpp (vectorised rows 0-1, scalar row 2).
+  const real r2 = (p.x * p.x + p.y * p.y) + p.z * p.z;
+  if (r2 < P_MIN_R2 || r2 > P_MAX_R2) {
+    atomic_inc(&counters[C_RANGE]);
+    return;
+  }
+  const real wx = ((P_ROT(0) * p.x + P_ROT(1) * p.y) + P_ROT(2) * p.z) + P_TRANS(0);
+  const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
+  const real gx = floor(wx / RES), gy = floor(wy / RES);
+  const real ix = gx - (real)ox, iy = gy - (real)oy;
+  if (ix < 0 || iy < 0 || ix >= N || iy >= N) {
+    atomic_inc(&counters[C_OUTSIDE]);
+    return;
+  }
+  // Eq. 3 (P = [0 0 1]) and eq. 4: sensor term (range along the beam, divergence across it),
+  // rotation term (roll and pitch; yaw does not move a height) and translation term.
+  const real zdot = P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z);
+  const real height = zdot + P_TRANS(2);
+  const real c = r2 > 0 ? zdot / sqrt(r2) : (real)0;
+  const real sensor_term = P_RANGE_SIGMA * P_RANGE_SIGMA * c * c +
+                           r2 * P_BEAM_DIVERGENCE * P_BEAM_DIVERGENCE * ((real)1 - c * c);
+  const real j0 = (P_DZ_DROLL(0) * p.x + P_DZ_DROLL(1) * p.y) + P_DZ_DROLL(2) * p.z;
+  const real j1 = (P_DZ_DPITCH(0) * p.x + P_DZ_DPITCH(1) * p.y) + P_DZ_DPITCH(2) * p.z;
+  const real s0 = P_SIGMA_RP(0) * j0 + P_SIGMA_RP(1) * j1, s1 = P_SIGMA_RP(2) * j0 + P_SIGMA_RP(3) * j1;
+  const real rotation_term = j0 * s0 + j1 * s1;
+  const real variance = sensor_term + rotation_term + P_SIGMA_Z2;
+
+  const int slot = map_slot(ox, oy, (int)ix, (int)iy);
+  const float z = (float)height;
+  cell[i] = slot;
+  measured[i] = (float4)(z, (float)variance, (float)(wx - (gx + (real)0.5) * RES),
+                         (float)(wy - (gy + (real)0.5) * RES));
+  rank[i] = atomic_inc(&bucket_count[slot]);
+  if ((real)z < P_TRACE_BELOW) trace[atomic_inc(&counters[C_TRACED])] = i;
+}
+
+// Pass 2: every point to its place in its cell's bucket (bucket_start: exclusive prefix sum
+// of bucket_count).
+__kernel void scatter_points(__global const int* cell, __global const float4* measured, __global const int* rank,
+                             __global const int* bucket_start, __global float4* bucketed, int count) {
+  const int i = get_global_id(0);
+  if (i >= count) return;
+  const int c = cell[i];
+  if (c >= 0) bucketed[bucket_start[c] + rank[i]] = measured[i];
+}
+
+// The CPU's canonical order of a cell's points: by (z, variance, dx, dy).
+inline bool point_less(float4 a, float4 b) {
+  if (a.x != b.x) return a.x < b.x;
+  if (a.y != b.y) return a.y < b.y;
+  if (a.z != b.z) return a.z < b.z;
+  return a.w < b.w;
+}
+
+inline void sift_down(__global float4* p, int root, int end) {
+  for (;;) {
+    int child = 2 * root + 1;
+    if (child >= end) return;
+    if (child + 1 < end && point_less(p[child], p[child + 1])) ++child;
+    if (!point_less(p[root], p[child])) return;
+    const float4 t = p[root];
+    p[root] = p[child];
+    p[child] = t;
+    root = child;
+  }
+}
+
+// Sorts a bucket in place: insertion sort for the usual few points, heap sort for crowded cells
+// (a wall next to the sensor). Equal keys are equal points, so any correct sort gives the same
+// sequence.
+inline void sort_bucket(__global float4* p, int n) {
+  if (n <= 32) {
+    for (int k = 1; k < n; ++k) {
+      const float4 v = p[k];
+      int j = k - 1;
+      while (j >= 0 && point_less(v, p[j])) {
+        p[j + 1] = p[j];
+        --j;
+      }
+      p[j + 1] = v;
+    }
+    return;
+  }
+  for (int root = n / 2 - 1; root >= 0; --root) sift_down(p, root, n);
+  for (int end = n - 1; end > 0; --end) {
+    const float4 t = p[0];
+    p[0] = p[end];
+    p[end] = t;
+    sift_down(p, 0, end);
+  }
+}
+
+// Pass 3, per cell: the scan's top-surface estimate, then the gated 1-D Kalman fusion.
+__kernel void fuse_cells(__global const int* bucket_count, __global const int* bucket_start,
+                         __global float4* bucketed, __constant real* P, __global float* height,
+                         __global float* variance, __global float* offset_x, __global float* offset_y,
+                         __global int* counters, int cells) {
+  const int c = get_global_id(0);
+  if (c >= cells) return;
+  const int n = bucket_count[c];
+  if (n == 0) return;
+  __global float4* p = bucketed + bucket_start[c];
+  sort_bucket(p, n);
+  // The top surface wins within a scan: points far below the highest one are box sides or
+  // ground beside an edge, not this cell's surface.
+  const real z_top = p[n - 1].x;
+  real w_sum = 0, z_sum = 0, dx_sum = 0, dy_sum = 0;
+  for (int k = 0; k < n; ++k) {
+    const float4 q = p[k];
+    const real var = q.y;
+    if ((real)q.x < z_top - P_BAND * sqrt(var)) continue;
+    const real w = (real)1 / fmax(var, (real)1e-12);
+    w_sum += w;
+    z_sum += w * q.x;
+    dx_sum += w * q.z;
+    dy_sum += w * q.w;
+  }
+  // Fusing N Gaussian measurements at once: inverse-variance weighted mean, variance 1/sum(w).
+  const real h_m = z_sum / w_sum, var_m = fmax((real)1 / w_sum, P_MIN_VAR);
+  const real dx_m = dx_sum / w_sum, dy_m = dy_sum / w_sum;
+  const real h = height[c], var = variance[c];
+  real new_h, new_var, new_dx, new_dy;
+  if (h != h) {
+    new_h = h_m;
+    new_var = var_m;
+    new_dx = dx_m;
+    new_dy = dy_m;
+    atomic_inc(&counters[C_RESET]);
+  } else {
+    const real d2 = (h_m - h) * (h_m - h) / (var + var_m);
+    if (d2 <= P_GATE2) {
+      const real gain = var / (var + var_m);
+      const real ox = offset_x[c], oy = offset_y[c];
+      new_h = h + gain * (h_m - h);
+      new_var = var * var_m / (var + var_m);
+      new_dx = ox + gain * (dx_m - ox);
+      new_dy = oy + gain * (dy_m - oy);
+      atomic_inc(&counters[C_FUSED]);
+    } else if (h_m > h) {
+      // A surface above the estimate (an obstacle appeared) replaces it at once.
+      new_h = h_m;
+      new_var = var_m;
+      new_dx = dx_m;
+      new_dy = dy_m;
+      atomic_inc(&counters[C_RESET]);
+    } else {
+      // A surface below a confident estimate: the side of what stands here.
+      atomic_inc(&counters[C_IGNORED]);
+      return;
+    }
+  }
+  height[c] = (float)new_h;
+  variance[c] = (float)clamp(new_var, P_MIN_VAR, P_MAX_VAR);
+  offset_x[c] = (float)new_dx;
+  offset_y[c] = (float)new_dy;
+}
+
+// Pass 4, per listed point: its ray, walked from the end point back to the sensor (Amanatides
+// and Woo), proves free space in every cell it crosses below the base; each cell keeps the
+// lowest crossing (an atomic minimum, so the order of rays does not matter).
+__kernel void trace_rays(__global const float* points, __global const int* trace, __constant real* P, int ox,
+                         int oy, __global float* free_height, __global const int* counters) {
+  const int k = get_global_id(0);
+  if (k >= counters[C_TRACED]) return;
+  const real3 p = convert_real3(vload3(trace[k], points));
+  const real wx = ((P_ROT(0) * p.x + P_ROT(1) * p.y) + P_ROT(2) * p.z) + P_TRANS(0);
+  const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
+  const real wz = (P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z)) + P_TRANS(2);
+  const real ax = wx / RES - (real)ox, ay = wy / RES - (real)oy;
+  const real dx = (P_TRANS(0) - wx) / RES, dy = (P_TRANS(1) - wy) / RES;
+  int cx = (int)floor(ax), cy = (int)floor(ay);
+  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+  const real inf = (real)INFINITY;
+  const real dt_x = dx != 0 ? fabs((real)1 / dx) : inf;
+  const real dt_y = dy != 0 ? fabs((real)1 / dy) : inf;
+  real t_x = dx != 0 ? ((dx > 0 ? (real)(cx + 1) - ax : ax - (real)cx) * dt_x) : inf;
+  real t_y = dy != 0 ? ((dy > 0 ? (real)(cy + 1) - ay : ay - (real)cy) * dt_y) : inf;
+  const real z0 = wz, dz = P_TRANS(2) - wz;
+  const real below = P_TRACE_BELOW;
+  for (real t_enter = fmin(t_x, t_y); t_enter < 1;) {
+    if (t_x < t_y) {
+      cx += step_x;
+      t_x += dt_x;
+    } else {
+      cy += step_y;
+      t_y += dt_y;
+    }
+    if (z0 + dz * t_enter >= below) break;
+    if (cx < 0 || cy < 0 || cx >= N || cy >= N) break;
+    const real t_exit = fmin(fmin(t_x, t_y), (real)1);
+    atomic_min_float(&free_height[map_slot(ox, oy, cx, cy)], (float)(z0 + dz * t_exit));
+    t_enter = t_exit;
+  }
+}
+
+// The layers the detection stages read, unwrapped: out[iy * N + ix] = layer[slot(ix, iy)].
+__kernel void unwrap_layers(__global const float* height, __global const float* free_height,
+                            __global const float* offset_x, __global const float* offset_y, int ox, int oy,
+                            __global float* out_height, __global float* out_free, __global float* out_offset_x,
+                            __global float* out_offset_y) {
+  const int i = get_global_id(0);
+  if (i >= N * N) return;
+  const int s = map_slot(ox, oy, i % N, i / N);
+  out_height[i] = height[s];
+  out_free[i] = free_height[s];
+  out_offset_x[i] = offset_x[s];
+  out_offset_y[i] = offset_y[s];
+}

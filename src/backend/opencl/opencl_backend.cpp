@@ -1,0 +1,680 @@
+// Host side of the OpenCL backend: owns the device buffers and launches the kernels of
+// kernels/*.cl in the order of the OpenMP code they mirror.
+#include "backend/opencl/opencl_backend.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "backend/opencl/kernel_sources.hpp"
+#include "geometry/convex_hull.hpp"
+#include "relief/error.hpp"
+
+namespace relief::opencl {
+
+namespace {
+
+constexpr std::size_t kWorkGroup = 64;       // plain per-point / per-cell kernels
+constexpr std::size_t kScanWorkGroup = 256;  // prefix sum
+constexpr std::size_t kGroundWorkGroup = 64; // one work-group per ground tile
+
+// Indices of counters[] (kernels/mapping.cl).
+enum Counter : int {
+  kNonfinite = 0,
+  kRange,
+  kOutside,
+  kFused,
+  kReset,
+  kIgnored,
+  kTraced,
+  kCleared,
+  kCounterCount = 16
+};
+
+// A device buffer that only ever grows; its contents do not survive growth.
+class Buffer {
+ public:
+  void ensure(cl_context context, std::size_t bytes) {
+    if (bytes <= bytes_ && mem_) return;
+    const std::size_t size = std::max<std::size_t>({bytes, bytes_ + bytes_ / 2, 64});
+    cl_int status = CL_SUCCESS;
+    MemHandle mem(clCreateBuffer(context, CL_MEM_READ_WRITE, size, nullptr, &status));
+    check(status, "clCreateBuffer");
+    mem_ = std::move(mem);
+    bytes_ = size;
+  }
+  cl_mem get() const { return mem_.get(); }
+  std::size_t bytes() const { return bytes_; }
+
+ private:
+  MemHandle mem_;
+  std::size_t bytes_ = 0;
+};
+
+std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m; }
+
+std::size_t pow2_at_most(std::size_t limit, std::size_t wanted) {
+  std::size_t s = 1;
+  while (s * 2 <= std::min(limit, wanted)) s *= 2;
+  return s;
+}
+
+// The parts of eq. 4 that depend on the pose only, computed as src/map/mapper.cpp does.
+struct PoseTerms {
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation, dz_droll, dz_dpitch;
+  Eigen::Matrix2d sigma_roll_pitch;
+  double sigma_z2;
+
+  explicit PoseTerms(const Pose& pose)
+      : rotation(pose.T_world_sensor.linear()), translation(pose.T_world_sensor.translation()) {
+    const double pitch = std::asin(std::clamp(-rotation(2, 0), -1.0, 1.0));
+    const double roll = std::atan2(rotation(2, 1), rotation(2, 2));
+    const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
+    dz_droll = {0.0, cp * cr, -cp * sr};
+    dz_dpitch = {-cp, -sp * sr, -sp * cr};
+    sigma_roll_pitch = pose.covariance.block<2, 2>(3, 3);
+    sigma_z2 = pose.covariance(2, 2);
+  }
+};
+
+std::string number(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  std::string text = s.str();
+  if (text.find_first_of(".eE") == std::string::npos) text += ".0";
+  return text;
+}
+
+}  // namespace
+
+struct OpenClBackend::Impl {
+  Config config;
+  DeviceChoice choice;
+  ContextHandle context;
+  QueueHandle queue;
+  bool fp64 = false;
+  int n = 0;
+  std::size_t cells = 0;
+
+  ProgramHandle mapping_program, ground_program, cluster_program, boxes_program;
+  KernelHandle k_movement, k_clear, k_measure, k_scan_blocks, k_scan_sums, k_scan_add, k_scatter, k_fuse,
+      k_trace, k_unwrap;
+  KernelHandle k_ground_tiles, k_ground_blend;
+  KernelHandle k_cluster_init, k_cluster_merge, k_cluster_resolve, k_cluster_label;
+  KernelHandle k_box_slots, k_box_count, k_box_scatter, k_box_hull, k_box_sides;
+
+  // The map (circular buffer, storage-slot order) and its host mirror, which keeps the origin
+  // and receives the layers when map() is asked for.
+  Buffer height, variance, free_height, offset_x, offset_y;
+  ElevationMap mirror;
+  bool has_last_pose = false;
+  Eigen::Vector3d last_position = Eigen::Vector3d::Zero();
+  double last_movement_stamp = 0;
+  double last_stamp = 0;  // of the last integrated pose: time may not go back
+
+  // Per scan; they grow with the largest scan.
+  Buffer points, point_cell, measured, rank, trace, bucketed;
+  std::size_t point_capacity = 0;
+  Buffer bucket_count, bucket_start, block_sums, counters, params;
+
+  // The frame (unwrapped) and the detection layers.
+  Buffer f_height, f_free, f_offset_x, f_offset_y, f_ground, f_cls;
+  Eigen::Vector2i frame_origin{0, 0};
+  Buffer ground_params, ground_ints, tile_plane, tile_flags, residual, lowest;
+  Buffer parent, root, size, label, roots, roots_count, offsets;
+  double offsets_radius = -1;
+  int offset_count = 0;
+  Buffer box_roots, member_count, member_start, slot_of, member_rank, members, box_scratch, box_axis, box_trig, box_out;
+
+  Impl(const Config& c, const OpenClOptions& options)
+      : config((validate(c), c)),
+        mirror(c.map.resolution, c.map.length, std::int64_t(c.map.max_cells)) {
+    std::string selector;
+    if (options.device) {
+      selector = *options.device;
+    } else if (const char* env = std::getenv("RELIEF_OPENCL_DEVICE")) {
+      selector = env;
+    }
+    choice = select_device(selector);
+    cl_int status = CL_SUCCESS;
+    context = ContextHandle(clCreateContext(nullptr, 1, &choice.device, nullptr, nullptr, &status));
+    check(status, "clCreateContext");
+    queue = QueueHandle(clCreateCommandQueue(context.get(), choice.device, 0, &status));
+    check(status, "clCreateCommandQueue");
+    fp64 = !options.force_fp32 && has_extension(choice.device, "cl_khr_fp64");
+
+    n = mirror.size();
+    cells = std::size_t(n) * std::size_t(n);
+    if (cells > std::size_t(std::numeric_limits<std::int32_t>::max()))
+      throw Error("backend 'opencl': map.length: " + std::to_string(cells) + " cells exceed the int32 cell index");
+    build_programs();
+    allocate_map();
+  }
+
+  cl_context ctx() const { return context.get(); }
+
+  void build_programs() {
+    std::size_t max_group = 0;
+    check(clGetDeviceInfo(choice.device, CL_DEVICE_MAX_WORK_GROUP_SIZE, sizeof(max_group), &max_group, nullptr),
+          "clGetDeviceInfo");
+    wg = pow2_at_most(max_group, kWorkGroup);
+    scan_wg = pow2_at_most(max_group, kScanWorkGroup);
+    // A CPU device runs a work-group on one thread, so the barriers of a wide tile work-group
+    // only cost it; one work-item per tile is fastest there (measured on PoCL, docs/opencl.md).
+    cl_device_type type = 0;
+    check(clGetDeviceInfo(choice.device, CL_DEVICE_TYPE, sizeof(type), &type, nullptr), "clGetDeviceInfo");
+    ground_wg = (type & CL_DEVICE_TYPE_CPU) ? 1 : pow2_at_most(max_group, kGroundWorkGroup);
+    std::string options = "-cl-std=CL1.2 -DRELIEF_N=" + std::to_string(n) +
+                          " -DRELIEF_RES=" + number(mirror.resolution()) + " -DRELIEF_WG=" + std::to_string(wg) +
+                          " -DRELIEF_SCAN_WG=" + std::to_string(scan_wg) +
+                          " -DRELIEF_GROUND_WG=" + std::to_string(ground_wg);
+    options += fp64 ? " -DRELIEF_FP64" : " -cl-single-precision-constant";
+    const std::string common(kernel_source("common"));
+    const auto source = [&](std::initializer_list<const char*> names) {
+      std::string text = common;
+      for (const char* name : names) {
+        const std::string_view part = kernel_source(name);
+        if (part.empty()) throw Error(std::string("OpenCL: kernel source '") + name + "' is not embedded");
+        text += "\n";
+        text += part;
+      }
+      return text;
+    };
+    mapping_program = build_program(ctx(), choice.device, "mapping", source({"scan", "mapping"}), options);
+    ground_program = build_program(ctx(), choice.device, "ground", source({"ground"}), options);
+    cluster_program = build_program(ctx(), choice.device, "cluster", source({"cluster"}), options);
+    boxes_program = build_program(ctx(), choice.device, "boxes", source({"boxes"}), options);
+    const cl_program m = mapping_program.get(), g = ground_program.get(), c = cluster_program.get(),
+                     b = boxes_program.get();
+    k_movement = create_kernel(m, "movement_update");
+    k_clear = create_kernel(m, "clear_cells");
+    k_measure = create_kernel(m, "measure_points");
+    k_scan_blocks = create_kernel(m, "scan_blocks");
+    k_scan_sums = create_kernel(m, "scan_block_sums");
+    k_scan_add = create_kernel(m, "scan_add");
+    k_scatter = create_kernel(m, "scatter_points");
+    k_fuse = create_kernel(m, "fuse_cells");
+    k_trace = create_kernel(m, "trace_rays");
+    k_unwrap = create_kernel(m, "unwrap_layers");
+    k_ground_tiles = create_kernel(g, "ground_tiles");
+    k_ground_blend = create_kernel(g, "ground_blend");
+    k_cluster_init = create_kernel(c, "cluster_init");
+    k_cluster_merge = create_kernel(c, "cluster_merge");
+    k_cluster_resolve = create_kernel(c, "cluster_resolve");
+    k_cluster_label = create_kernel(c, "cluster_label");
+    k_box_slots = create_kernel(b, "box_slots");
+    k_box_count = create_kernel(b, "box_count");
+    k_box_scatter = create_kernel(b, "box_scatter");
+    k_box_hull = create_kernel(b, "box_hull");
+    k_box_sides = create_kernel(b, "box_sides");
+  }
+
+  std::size_t wg = kWorkGroup, scan_wg = kScanWorkGroup, ground_wg = kGroundWorkGroup;
+
+  void allocate_map() {
+    const std::size_t bytes = cells * sizeof(float);
+    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &f_height, &f_free, &f_offset_x,
+                      &f_offset_y, &f_ground})
+      b->ensure(ctx(), bytes);
+    f_cls.ensure(ctx(), cells);
+    for (Buffer* b : {&bucket_count, &bucket_start, &parent, &root, &size, &label, &roots, &slot_of, &member_rank,
+                      &members})
+      b->ensure(ctx(), cells * sizeof(std::int32_t));
+    block_sums.ensure(ctx(), (cells + scan_wg - 1) / scan_wg * sizeof(std::int32_t));
+    counters.ensure(ctx(), kCounterCount * sizeof(std::int32_t));
+    roots_count.ensure(ctx(), sizeof(std::int32_t));
+    params.ensure(ctx(), 32 * sizeof(double));
+    ground_params.ensure(ctx(), 16 * sizeof(double));
+    ground_ints.ensure(ctx(), 16 * sizeof(std::int32_t));
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y}) fill(*b, nan, cells);
+  }
+
+  template <class T>
+  void fill(const Buffer& b, T value, std::size_t count) {
+    if (count == 0) return;
+    check(clEnqueueFillBuffer(queue.get(), b.get(), &value, sizeof(T), 0, count * sizeof(T), 0, nullptr, nullptr),
+          "clEnqueueFillBuffer");
+  }
+  void write(const Buffer& b, const void* data, std::size_t bytes) {
+    if (bytes == 0) return;
+    check(clEnqueueWriteBuffer(queue.get(), b.get(), CL_TRUE, 0, bytes, data, 0, nullptr, nullptr),
+          "clEnqueueWriteBuffer");
+  }
+  void read(const Buffer& b, void* data, std::size_t bytes, bool blocking = true) {
+    if (bytes == 0) return;
+    check(clEnqueueReadBuffer(queue.get(), b.get(), blocking ? CL_TRUE : CL_FALSE, 0, bytes, data, 0, nullptr,
+                              nullptr),
+          "clEnqueueReadBuffer");
+  }
+  // Reals in the device's precision.
+  void write_reals(const Buffer& b, const double* values, std::size_t count) {
+    if (fp64) return write(b, values, count * sizeof(double));
+    std::vector<float> f(values, values + count);
+    write(b, f.data(), count * sizeof(float));
+  }
+  std::vector<double> read_reals(const Buffer& b, std::size_t count) {
+    std::vector<double> out(count);
+    if (fp64) {
+      read(b, out.data(), count * sizeof(double));
+    } else {
+      std::vector<float> f(count);
+      read(b, f.data(), count * sizeof(float));
+      std::copy(f.begin(), f.end(), out.begin());
+    }
+    return out;
+  }
+  void launch(cl_kernel kernel, std::size_t global, std::size_t local) {
+    if (global == 0) return;
+    const std::size_t g = round_up(global, local);
+    check(clEnqueueNDRangeKernel(queue.get(), kernel, 1, nullptr, &g, &local, 0, nullptr, nullptr),
+          "clEnqueueNDRangeKernel");
+  }
+  void finish() { check(clFinish(queue.get()), "clFinish"); }
+
+  // ---- mapping ------------------------------------------------------------------------------
+
+  void ensure_points(std::size_t count) {
+    if (count <= point_capacity) return;
+    const std::size_t capacity = std::max(count, point_capacity + point_capacity / 2);
+    points.ensure(ctx(), capacity * 3 * sizeof(float));
+    point_cell.ensure(ctx(), capacity * sizeof(std::int32_t));
+    measured.ensure(ctx(), capacity * 4 * sizeof(float));
+    rank.ensure(ctx(), capacity * sizeof(std::int32_t));
+    trace.ensure(ctx(), capacity * sizeof(std::int32_t));
+    bucketed.ensure(ctx(), capacity * 4 * sizeof(float));
+    point_capacity = capacity;
+  }
+
+  void upload_points(const PointCloudView& cloud) {
+    cl_int status = CL_SUCCESS;
+    const std::size_t bytes = cloud.size() * 3 * sizeof(float);
+    void* mapped = clEnqueueMapBuffer(queue.get(), points.get(), CL_TRUE, CL_MAP_WRITE_INVALIDATE_REGION, 0, bytes,
+                                      0, nullptr, nullptr, &status);
+    check(status, "clEnqueueMapBuffer");
+    auto* out = static_cast<float*>(mapped);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3f p = cloud[i];
+      std::memcpy(out + 3 * i, p.data(), 3 * sizeof(float));
+    }
+    check(clEnqueueUnmapMemObject(queue.get(), points.get(), mapped, 0, nullptr, nullptr), "clEnqueueUnmapMemObject");
+  }
+
+  void movement_update(const Pose& pose) {
+    const Eigen::Vector3d position = pose.T_world_sensor.translation();
+    if (!has_last_pose) {
+      has_last_pose = true;
+      last_position = position;
+      last_movement_stamp = pose.stamp;
+      return;
+    }
+    if (pose.stamp - last_movement_stamp < config.mapper.movement_update_period) return;
+    // Eq. 5 (as Mapper::movement_update).
+    const double growth = std::abs(position.x() - last_position.x()) * pose.covariance(0, 0) +
+                          std::abs(position.y() - last_position.y()) * pose.covariance(1, 1);
+    last_position = position;
+    last_movement_stamp = pose.stamp;
+    if (growth <= 0) return;
+    const float g = float(growth), cap = float(config.mapper.max_variance);
+    const int count = int(cells);
+    set_args(k_movement.get(), variance.get(), g, cap, count);
+    launch(k_movement.get(), cells, wg);
+  }
+
+  void clear(int gx0, int gy0, int width, int rows, int skip_lo, int skip_hi) {
+    const std::size_t count = std::size_t(width) * std::size_t(rows);
+    set_args(k_clear.get(), height.get(), variance.get(), free_height.get(), offset_x.get(), offset_y.get(), gx0,
+             gy0, width, rows, skip_lo, skip_hi, counters.get());
+    launch(k_clear.get(), count, wg);
+  }
+
+  // The device half of ElevationMap::move_to: clears the strips that leave the window.
+  void recentre(const Eigen::Vector2i& old_origin, const Eigen::Vector2i& new_origin) {
+    const Eigen::Vector2i shift = new_origin - old_origin;
+    if (shift.isZero()) return;
+    if (std::abs(shift.x()) >= n || std::abs(shift.y()) >= n) {
+      clear(old_origin.x(), old_origin.y(), n, n, 0, 0);
+      return;
+    }
+    int skip_lo = 0, skip_hi = 0;
+    if (shift.x() != 0) {
+      const int gx0 = shift.x() > 0 ? old_origin.x() : old_origin.x() + n + shift.x();
+      clear(gx0, old_origin.y(), std::abs(shift.x()), n, 0, 0);
+      skip_lo = gx0;
+      skip_hi = gx0 + std::abs(shift.x());
+    }
+    if (shift.y() != 0) {
+      const int gy0 = shift.y() > 0 ? old_origin.y() : old_origin.y() + n + shift.y();
+      clear(old_origin.x(), gy0, n, std::abs(shift.y()), skip_lo, skip_hi);
+    }
+  }
+
+  IntegrateStats integrate(const PointCloudView& cloud, const Pose& pose) {
+    validate(pose);
+    if (has_last_pose && pose.stamp < last_stamp)
+      throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
+                  std::to_string(last_stamp) + " s)");
+    IntegrateStats stats;
+    stats.points_in = std::int64_t(cloud.size());
+    // Recentring first, as Mapper::integrate: it can still refuse the pose, before eq. 5 runs.
+    const Eigen::Vector2i old_origin = mirror.origin_index();
+    mirror.move_to(pose.T_world_sensor.translation().head<2>());  // validates the position
+    const Eigen::Vector2i origin = mirror.origin_index();
+    fill(counters, std::int32_t(0), kCounterCount);
+    recentre(old_origin, origin);
+    movement_update(pose);
+    last_stamp = pose.stamp;
+
+    const std::size_t count = cloud.size();
+    if (count > std::size_t(std::numeric_limits<std::int32_t>::max()))
+      throw Error("backend 'opencl': a scan of " + std::to_string(count) + " points exceeds the int32 point index");
+    if (count > 0) {
+      ensure_points(count);
+      upload_points(cloud);
+      const PoseTerms terms(pose);
+      const SensorModel& sensor = config.sensor;
+      const double base_z = pose.T_world_sensor.translation().z() - config.robot.sensor_height;
+      std::array<double, 32> p{};
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) p[3 * r + c] = terms.rotation(r, c);
+      for (int k = 0; k < 3; ++k) {
+        p[9 + k] = terms.translation(k);
+        p[12 + k] = terms.dz_droll(k);
+        p[15 + k] = terms.dz_dpitch(k);
+      }
+      p[18] = terms.sigma_roll_pitch(0, 0);
+      p[19] = terms.sigma_roll_pitch(0, 1);
+      p[20] = terms.sigma_roll_pitch(1, 0);
+      p[21] = terms.sigma_roll_pitch(1, 1);
+      p[22] = terms.sigma_z2;
+      p[23] = sensor.range_sigma;
+      p[24] = sensor.beam_divergence;
+      p[25] = sensor.min_range * sensor.min_range;
+      p[26] = sensor.max_range * sensor.max_range;
+      p[27] = base_z - config.mapper.free_margin;
+      p[28] = config.mapper.mahalanobis_gate * config.mapper.mahalanobis_gate;
+      p[29] = config.mapper.top_band_sigmas;
+      p[30] = config.mapper.min_variance;
+      p[31] = config.mapper.max_variance;
+      write_reals(params, p.data(), p.size());
+      fill(bucket_count, std::int32_t(0), cells);
+
+      const int icount = int(count), icells = int(cells), ox = origin.x(), oy = origin.y();
+      set_args(k_measure.get(), points.get(), icount, params.get(), ox, oy, point_cell.get(), measured.get(),
+               rank.get(), bucket_count.get(), trace.get(), counters.get());
+      launch(k_measure.get(), count, wg);
+      prefix_sum(bucket_count, bucket_start, icells);
+      set_args(k_scatter.get(), point_cell.get(), measured.get(), rank.get(), bucket_start.get(), bucketed.get(),
+               icount);
+      launch(k_scatter.get(), count, wg);
+      set_args(k_fuse.get(), bucket_count.get(), bucket_start.get(), bucketed.get(), params.get(), height.get(),
+               variance.get(), offset_x.get(), offset_y.get(), counters.get(), icells);
+      launch(k_fuse.get(), cells, wg);
+      set_args(k_trace.get(), points.get(), trace.get(), params.get(), ox, oy, free_height.get(), counters.get());
+      launch(k_trace.get(), count, wg);
+    }
+    std::array<std::int32_t, kCounterCount> c{};
+    read(counters, c.data(), sizeof(c));
+    stats.rejected_nonfinite = c[kNonfinite];
+    stats.rejected_range = c[kRange];
+    stats.rejected_outside = c[kOutside];
+    stats.points_used = stats.points_in - c[kNonfinite] - c[kRange] - c[kOutside];
+    stats.cells_fused = c[kFused];
+    stats.cells_reset = c[kReset];
+    stats.cells_ignored_below = c[kIgnored];
+    stats.rays_traced = c[kTraced];
+    stats.cells_cleared = c[kCleared];
+    return stats;
+  }
+
+  // out = exclusive prefix sum of in (count ints).
+  void prefix_sum(const Buffer& in, const Buffer& out, int count) {
+    const int blocks = int((std::size_t(count) + scan_wg - 1) / scan_wg);
+    set_args(k_scan_blocks.get(), in.get(), out.get(), block_sums.get(), count);
+    launch(k_scan_blocks.get(), std::size_t(count), scan_wg);
+    set_args(k_scan_sums.get(), block_sums.get(), blocks);
+    launch(k_scan_sums.get(), scan_wg, scan_wg);
+    set_args(k_scan_add.get(), out.get(), block_sums.get(), count);
+    launch(k_scan_add.get(), std::size_t(count), wg);
+  }
+
+  const ElevationMap& map() {
+    for (auto [layer, buffer] : {std::pair{Layer::height, &height}, std::pair{Layer::variance, &variance},
+                                 std::pair{Layer::free_height, &free_height}, std::pair{Layer::offset_x, &offset_x},
+                                 std::pair{Layer::offset_y, &offset_y}})
+      read(*buffer, mirror.raw(layer), cells * sizeof(float), false);
+    finish();
+    return mirror;
+  }
+
+  // ---- frame --------------------------------------------------------------------------------
+
+  void load_frame(FrameLayers& frame) {
+    frame.grid = {n, mirror.resolution(), mirror.origin_index()};
+    frame_origin = mirror.origin_index();
+    const int ox = frame_origin.x(), oy = frame_origin.y();
+    set_args(k_unwrap.get(), height.get(), free_height.get(), offset_x.get(), offset_y.get(), ox, oy, f_height.get(),
+             f_free.get(), f_offset_x.get(), f_offset_y.get());
+    launch(k_unwrap.get(), cells, wg);
+    for (auto [out, buffer] : {std::pair{&frame.height, &f_height}, std::pair{&frame.free_height, &f_free},
+                               std::pair{&frame.offset_x, &f_offset_x}, std::pair{&frame.offset_y, &f_offset_y}}) {
+      out->resize(cells);
+      read(*buffer, out->data(), cells * sizeof(float), false);
+    }
+    finish();
+  }
+
+  void check_grid(const Grid& grid) const {
+    if (grid.size != n)
+      throw Error("backend 'opencl': a frame of " + std::to_string(grid.size) + " cells per side on a map of " +
+                  std::to_string(n));
+  }
+
+  void upload_frame(const FrameLayers& frame) {
+    check_grid(frame.grid);
+    frame_origin = frame.grid.origin;
+    for (auto [in, buffer] : {std::pair{&frame.height, &f_height}, std::pair{&frame.free_height, &f_free},
+                              std::pair{&frame.offset_x, &f_offset_x}, std::pair{&frame.offset_y, &f_offset_y},
+                              std::pair{&frame.ground, &f_ground}})
+      if (in->size() == cells) write(*buffer, in->data(), cells * sizeof(float));
+    if (frame.cls.size() == cells) write(f_cls, frame.cls.data(), cells);
+  }
+
+  // ---- ground -------------------------------------------------------------------------------
+
+  void segment_ground(const GroundConfig& gc, const GroundPrior& prior, FrameLayers& frame) {
+    const Grid& grid = frame.grid;
+    check_grid(grid);
+    const int t = std::max(3, int(std::lround(gc.tile_size / grid.resolution)));
+    const int nt = (n + t - 1) / t;
+    const Eigen::Vector2i robot_cell = grid.cell_of(prior.robot_xy);
+    const int rtx = std::clamp(robot_cell.x() / t, 0, nt - 1);
+    const int rty = std::clamp(robot_cell.y() / t, 0, nt - 1);
+    const int rings = std::max({rtx, rty, nt - 1 - rtx, nt - 1 - rty});
+    const Eigen::Vector3d up = prior.up.z() > 0.1 ? prior.up : Eigen::Vector3d::UnitZ();
+    const double side = t * grid.resolution;
+
+    const std::size_t tiles = std::size_t(nt) * std::size_t(nt);
+    const std::size_t real_size = fp64 ? sizeof(double) : sizeof(float);
+    tile_plane.ensure(ctx(), 3 * tiles * real_size);
+    tile_flags.ensure(ctx(), 2 * tiles * sizeof(std::int32_t));
+    residual.ensure(ctx(), tiles * std::size_t(t) * std::size_t(t) * real_size);
+    lowest.ensure(ctx(), tiles * std::size_t(t) * std::size_t(t) * real_size);
+
+    const double g[12] = {gc.th_seeds,
+                          gc.th_dist,
+                          gc.seed_band,
+                          gc.max_grade,
+                          prior.robot_xy.x(),
+                          prior.robot_xy.y(),
+                          gc.min_support * side * side / 12.0,
+                          -up.x() / up.z(),
+                          -up.y() / up.z(),
+                          prior.base_height,
+                          gc.above_threshold,
+                          gc.below_threshold};
+    write_reals(ground_params, g, 12);
+    const std::int32_t ints[9] = {t,         nt,       rtx, rty, gc.n_iter, gc.n_lpr, gc.min_support,
+                                  grid.origin.x(), grid.origin.y()};
+    write(ground_ints, ints, sizeof(ints));
+
+    for (int k = 0; k <= rings; ++k) {
+      set_args(k_ground_tiles.get(), f_height.get(), ground_params.get(), ground_ints.get(), k, tile_plane.get(),
+               tile_flags.get(), residual.get(), lowest.get());
+      launch(k_ground_tiles.get(), std::size_t(k == 0 ? 1 : 8 * k) * ground_wg, ground_wg);
+    }
+    set_args(k_ground_blend.get(), f_height.get(), ground_params.get(), ground_ints.get(), tile_plane.get(),
+             f_ground.get(), f_cls.get());
+    launch(k_ground_blend.get(), cells, wg);
+    frame.ground.resize(cells);
+    frame.cls.resize(cells);
+    read(f_ground, frame.ground.data(), cells * sizeof(float), false);
+    read(f_cls, frame.cls.data(), cells, false);
+    finish();
+  }
+
+  // ---- clustering ---------------------------------------------------------------------------
+
+  void set_offsets(double radius, double resolution) {
+    if (radius == offsets_radius) return;
+    // The half disc of cluster_cells (src/cluster/clustering.cpp).
+    const double r_cells = radius / resolution + 1e-9;
+    const int reach = int(std::floor(r_cells));
+    std::vector<cl_int2> list;
+    for (int dy = 0; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx)
+        if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r_cells * r_cells) list.push_back({{dx, dy}});
+    offsets.ensure(ctx(), std::max<std::size_t>(1, list.size()) * sizeof(cl_int2));
+    write(offsets, list.data(), list.size() * sizeof(cl_int2));
+    offset_count = int(list.size());
+    offsets_radius = radius;
+  }
+
+  std::vector<std::int32_t> cluster_above(const FrameLayers& frame, const ClusterConfig& cc,
+                                          std::vector<std::int32_t>& out_label) {
+    check_grid(frame.grid);
+    set_offsets(cc.radius, frame.grid.resolution);
+    set_args(k_cluster_init.get(), f_cls.get(), parent.get(), size.get());
+    launch(k_cluster_init.get(), cells, wg);
+    set_args(k_cluster_merge.get(), f_cls.get(), parent.get(), offsets.get(), offset_count);
+    launch(k_cluster_merge.get(), cells, wg);
+    set_args(k_cluster_resolve.get(), f_cls.get(), parent.get(), root.get(), size.get());
+    launch(k_cluster_resolve.get(), cells, wg);
+    const int min_cells = cc.min_cells;
+    fill(roots_count, std::int32_t(0), 1);
+    set_args(k_cluster_label.get(), root.get(), size.get(), min_cells, label.get(), roots.get(), roots_count.get());
+    launch(k_cluster_label.get(), cells, wg);
+    out_label.resize(cells);
+    read(label, out_label.data(), cells * sizeof(std::int32_t), false);
+    std::int32_t count = 0;
+    read(roots_count, &count, sizeof(count));
+    std::vector<std::int32_t> kept(std::size_t(std::max(0, count)));
+    read(roots, kept.data(), kept.size() * sizeof(std::int32_t));
+    std::sort(kept.begin(), kept.end());
+    return kept;
+  }
+
+  // ---- positive obstacles -------------------------------------------------------------------
+
+  std::vector<PositiveObstacle> fit_positive(const FrameLayers& frame, const std::vector<std::int32_t>& cluster_roots) {
+    check_grid(frame.grid);
+    const std::size_t clusters = cluster_roots.size();
+    if (clusters == 0) return {};
+    const std::size_t real_size = fp64 ? sizeof(double) : sizeof(float);
+    constexpr std::size_t kBoxReals = 17;  // BOX_REALS in kernels/boxes.cl
+    for (Buffer* b : {&box_roots, &member_count, &member_start}) b->ensure(ctx(), clusters * sizeof(std::int32_t));
+    box_scratch.ensure(ctx(), 7 * cells * real_size);
+    box_out.ensure(ctx(), kBoxReals * clusters * real_size);
+    box_axis.ensure(ctx(), 4 * clusters * real_size);
+    box_trig.ensure(ctx(), 3 * clusters * real_size);
+    write(box_roots, cluster_roots.data(), clusters * sizeof(std::int32_t));
+    fill(member_count, std::int32_t(0), clusters);
+    const int k = int(clusters), ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
+    set_args(k_box_slots.get(), box_roots.get(), k, slot_of.get());
+    launch(k_box_slots.get(), clusters, wg);
+    set_args(k_box_count.get(), label.get(), slot_of.get(), member_count.get(), member_rank.get());
+    launch(k_box_count.get(), cells, wg);
+    prefix_sum(member_count, member_start, k);
+    set_args(k_box_scatter.get(), label.get(), slot_of.get(), member_rank.get(), member_start.get(), members.get());
+    launch(k_box_scatter.get(), cells, wg);
+    set_args(k_box_hull.get(), k, member_count.get(), member_start.get(), members.get(), f_offset_x.get(),
+             f_offset_y.get(), ox, oy, box_scratch.get(), box_axis.get());
+    // One work-item per cluster, each its own work-group: clusters differ wildly in size, and a
+    // CPU device runs one work-group per thread.
+    launch(k_box_hull.get(), clusters, 1);
+    // The rectangles' yaws and their cosines and sines with the CPU's libm (see boxes.cl).
+    const std::vector<double> axis = read_reals(box_axis, 4 * clusters);
+    std::vector<double> trig(3 * clusters);
+    for (std::size_t c = 0; c < clusters; ++c) {
+      const double* a = axis.data() + 4 * c;
+      const double yaw = a[0] != 0 ? normalize_axis_yaw(std::atan2(a[2], a[1]) + (a[3] != 0 ? std::numbers::pi / 2 : 0.0)) : 0.0;
+      trig[3 * c] = yaw;
+      trig[3 * c + 1] = std::cos(yaw);
+      trig[3 * c + 2] = std::sin(yaw);
+    }
+    write_reals(box_trig, trig.data(), trig.size());
+    set_args(k_box_sides.get(), k, box_roots.get(), member_count.get(), member_start.get(), members.get(),
+             label.get(), f_height.get(), f_ground.get(), ox, oy, box_scratch.get(), box_trig.get(), box_out.get());
+    launch(k_box_sides.get(), clusters, 1);
+    const std::vector<double> out = read_reals(box_out, kBoxReals * clusters);
+    std::vector<PositiveObstacle> boxes(clusters);
+    for (std::size_t c = 0; c < clusters; ++c) {
+      const double* o = out.data() + kBoxReals * c;
+      PositiveObstacle& box = boxes[c];
+      box.center = {o[0], o[1], o[2]};
+      box.length = o[3];
+      box.width = o[4];
+      box.height = o[5];
+      box.yaw = o[6];
+      for (int j = 0; j < 4; ++j) box.footprint[std::size_t(j)] = {o[7 + 2 * j], o[8 + 2 * j]};
+      box.ground_height = o[15];
+      box.cells = int(o[16]);
+    }
+    return boxes;
+  }
+};
+
+OpenClBackend::OpenClBackend(const Config& config, const OpenClOptions& options)
+    : impl_(std::make_unique<Impl>(config, options)) {}
+OpenClBackend::~OpenClBackend() = default;
+
+IntegrateStats OpenClBackend::integrate(const PointCloudView& cloud, const Pose& pose) {
+  return impl_->integrate(cloud, pose);
+}
+const ElevationMap& OpenClBackend::map() { return impl_->map(); }
+void OpenClBackend::load_frame(FrameLayers& frame) { impl_->load_frame(frame); }
+void OpenClBackend::segment_ground(const GroundConfig& config, const GroundPrior& prior, FrameLayers& frame) {
+  impl_->segment_ground(config, prior, frame);
+}
+std::vector<std::int32_t> OpenClBackend::cluster_above(const FrameLayers& frame, const ClusterConfig& config,
+                                                       std::vector<std::int32_t>& label) {
+  return impl_->cluster_above(frame, config, label);
+}
+std::vector<PositiveObstacle> OpenClBackend::fit_positive(const FrameLayers& frame,
+                                                          const std::vector<std::int32_t>&,
+                                                          const std::vector<std::int32_t>& roots) {
+  return impl_->fit_positive(frame, roots);
+}
+const std::string& OpenClBackend::device_description() const { return impl_->choice.description; }
+bool OpenClBackend::double_precision() const { return impl_->fp64; }
+void OpenClBackend::upload_frame(const FrameLayers& frame) { impl_->upload_frame(frame); }
+void OpenClBackend::upload_labels(const std::vector<std::int32_t>& label) {
+  impl_->write(impl_->label, label.data(), std::min(label.size(), impl_->cells) * sizeof(std::int32_t));
+}
+
+}  // namespace relief::opencl
+
+namespace relief {
+
+std::unique_ptr<Backend> make_opencl_backend(const Config& config) {
+  return std::make_unique<opencl::OpenClBackend>(config);
+}
+
+}  // namespace relief
