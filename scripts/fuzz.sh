@@ -16,9 +16,12 @@ for name in pcd ply kitti poses config; do
   dict=()
   [[ -f tests/fuzz/$name.dict ]] && dict=(-dict=tests/fuzz/$name.dict)
   echo "fuzz_$name: ${seconds}s"
+  log=$(mktemp)
+  status=0
   "$build_dir/tests/fuzz/fuzz_$name" "${dict[@]}" -max_total_time="$seconds" -print_final_stats=1 \
-    "$corpus" 2>&1 | grep -E "stat::number_of_executed_units|ERROR|SUMMARY|crash-" || true
-  status=${PIPESTATUS[0]}
-  rm -rf "$corpus"
+    "$corpus" > "$log" 2>&1 || status=$?
+  grep -E "stat::number_of_executed_units|ERROR|SUMMARY|crash-" "$log" || true
+  if [[ $status -ne 0 ]]; then tail -40 "$log"; fi
+  rm -rf "$corpus" "$log"
   if [[ $status -ne 0 ]]; then echo "fuzz_$name failed (exit $status)"; exit 1; fi
 done
