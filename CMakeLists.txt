@@ -42,6 +42,9 @@ target_include_directories(relief
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(relief PUBLIC Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
 relief_warnings(relief)
+# No fused multiply-adds: the kernels say FP_CONTRACT OFF, and the two backends must round alike
+# whatever compiler or -march builds the library.
+target_compile_options(relief PRIVATE -ffp-contract=off)
 set_target_properties(relief PROPERTIES EXPORT_NAME relief)
 
 # ---- OpenCL backend: kernels/*.cl embedded as strings in a generated source ----------------------

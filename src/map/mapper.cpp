@@ -127,6 +127,9 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   if (has_last_pose_ && pose.stamp < last_stamp_)
     throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
                 std::to_string(last_stamp_) + " s)");
+  if (cloud.size() > std::size_t(std::numeric_limits<std::int32_t>::max()))
+    throw Error("Mapper::integrate: a scan of " + std::to_string(cloud.size()) +
+                " points exceeds the 2^31 - 1 that the per-point indices address");
   IntegrateStats stats;
   stats.points_in = std::int64_t(cloud.size());
   // Recentring first: it is the last check that can refuse the pose (a position beyond the
