@@ -48,58 +48,6 @@ __kernel void box_scatter(__global const int* label, __global const int* slot_of
   if (at < N * N) members[at] = i;  // always true; it also keeps PoCL from a very slow vectorised scatter
 }
 
-// ---- in-place heap sorts in global memory ----------------------------------------------------
-
-inline void sort_ints(__global int* v, int n) {
-  for (int start = n / 2 - 1, end = n; end > 1;) {
-    int root;
-    if (start >= 0) {
-      root = start--;
-    } else {
-      --end;
-      const int t = v[0];
-      v[0] = v[end];
-      v[end] = t;
-      root = 0;
-    }
-    for (;;) {
-      int child = 2 * root + 1;
-      if (child >= end) break;
-      if (child + 1 < end && v[child] < v[child + 1]) ++child;
-      if (v[root] >= v[child]) break;
-      const int t = v[root];
-      v[root] = v[child];
-      v[child] = t;
-      root = child;
-    }
-  }
-}
-
-inline void sort_reals(__global real* v, int n) {
-  for (int start = n / 2 - 1, end = n; end > 1;) {
-    int root;
-    if (start >= 0) {
-      root = start--;
-    } else {
-      --end;
-      const real t = v[0];
-      v[0] = v[end];
-      v[end] = t;
-      root = 0;
-    }
-    for (;;) {
-      int child = 2 * root + 1;
-      if (child >= end) break;
-      if (child + 1 < end && v[child] < v[child + 1]) ++child;
-      if (!(v[root] < v[child])) break;
-      const real t = v[root];
-      v[root] = v[child];
-      v[child] = t;
-      root = child;
-    }
-  }
-}
-
 // Graham's order about the pivot (points relative to it): by polar angle, nearer first on ties.
 inline bool polar_less(real ax, real ay, real bx, real by) {
   const real c = ax * by - ay * bx;

@@ -43,3 +43,33 @@ inline void atomic_min_float(volatile __global float* address, float value) {
   else
     atomic_max((volatile __global uint*)address, as_uint(value));
 }
+
+// In-place heap sorts in global memory, for one work-item (a cluster's members, a tile's
+// residuals); NaN-free input.
+#define RELIEF_HEAP_SORT(NAME, T)                                   \
+  inline void NAME(__global T* v, int n) {                          \
+    for (int start = n / 2 - 1, end = n; end > 1;) {                \
+      int root;                                                     \
+      if (start >= 0) {                                             \
+        root = start--;                                             \
+      } else {                                                      \
+        --end;                                                      \
+        const T t = v[0];                                           \
+        v[0] = v[end];                                              \
+        v[end] = t;                                                 \
+        root = 0;                                                   \
+      }                                                             \
+      for (;;) {                                                    \
+        int child = 2 * root + 1;                                   \
+        if (child >= end) break;                                    \
+        if (child + 1 < end && v[child] < v[child + 1]) ++child;    \
+        if (!(v[root] < v[child])) break;                           \
+        const T t = v[root];                                        \
+        v[root] = v[child];                                         \
+        v[child] = t;                                               \
+        root = child;                                               \
+      }                                                             \
+    }                                                               \
+  }
+RELIEF_HEAP_SORT(sort_ints, int)
+RELIEF_HEAP_SORT(sort_reals, real)

@@ -29,32 +29,6 @@
 #define I_OX I[7]
 #define I_OY I[8]
 
-// In-place heap sort of n reals (global memory).
-inline void sort_reals(__global real* v, int n) {
-  for (int start = n / 2 - 1, end = n; end > 1;) {
-    int root;
-    if (start >= 0) {
-      root = start--;
-    } else {
-      --end;
-      const real t = v[0];
-      v[0] = v[end];
-      v[end] = t;
-      root = 0;
-    }
-    for (;;) {
-      int child = 2 * root + 1;
-      if (child >= end) break;
-      if (child + 1 < end && v[child] < v[child + 1]) ++child;
-      if (!(v[root] < v[child])) break;
-      const real t = v[root];
-      v[root] = v[child];
-      v[child] = t;
-      root = child;
-    }
-  }
-}
-
 // z = a (x - robot_x) + b (y - robot_y) + c
 inline real plane_at(real a, real b, real c, real x, real y, __constant real* G) {
   return a * (x - G_ROBOT_X) + b * (y - G_ROBOT_Y) + c;

@@ -4,8 +4,8 @@
 //
 // Order independence: points are bucketed per cell by a counting sort (the atomic increment
 // only decides where in its bucket a point lands), every bucket is sorted by value, and only
-// then reduced in double precision: the same canonical order the CPU uses, whatever the order
-// in which work-items run.
+// then reduced in `real` (double where the device has cl_khr_fp64), in the canonical order the
+// CPU uses, whatever the order in which work-items run.
 
 // Per-scan parameters, P[...] (real): pose terms of eq. 4 and the mapper's configuration.
 #define P_ROT(i) P[(i)]  // row-major 3x3 rotation of T_world_sensor

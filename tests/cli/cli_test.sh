@@ -66,5 +66,15 @@ expect_error "truncated cloud names the file" "000001.bin" detect --sequence "$w
 expect_error "neither cloud nor sequence" "either" detect
 expect_error "unknown scene lists the names" "regular" simulate --scene bogus --out "$work/x"
 
+# Device faults: an ICD loader that finds no platform (OCL_ICD_VENDORS names an empty folder).
+mkdir -p "$work/no_vendors"
+one_cloud=(--cloud "$work/seq/velodyne/000000.bin" --pose 0,0,0.8,0,0,0)
+OCL_ICD_VENDORS="$work/no_vendors" expect_error "opencl without a platform is an error" "OpenCL" \
+  detect "${one_cloud[@]}" --backend opencl
+OCL_ICD_VENDORS="$work/no_vendors" "$relief" detect "${one_cloud[@]}" --backend auto > /dev/null 2> "$work/err"
+check "auto without a platform runs on the CPU" test $? -eq 0
+check "auto says so once" test "$(grep -c 'notice: backend auto' "$work/err")" -eq 1
+RELIEF_BACKEND=cuda expect_error "a bad RELIEF_BACKEND names itself" "RELIEF_BACKEND" detect "${one_cloud[@]}" --backend auto
+
 echo "$passed passed, $failures failed"
 [[ $failures -eq 0 ]]

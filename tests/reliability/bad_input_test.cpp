@@ -142,8 +142,17 @@ TEST(BadPoints, ViewsThatCannotHoldPointsAreRejected) {
 // Each bad pose is refused with an error that says what is wrong with it. The map and the
 // detection layers are bit-for-bit as before, and the next valid frame gives exactly what a
 // pipeline that never saw the bad pose gives.
-TEST(BadPoses, AreRejectedNamingTheProblemAndLeaveNoTrace) {
-  const Drive& drive = complex_drive();
+// On each backend: the OpenCL one keeps the map on the device and must refuse as cleanly.
+class BadPosesOnBackend : public testing::TestWithParam<const char*> {};
+
+TEST_P(BadPosesOnBackend, AreRejectedNamingTheProblemAndLeaveNoTrace) {
+  Drive drive = complex_drive();
+  drive.config.backend = GetParam();
+  try {
+    Pipeline probe(drive.config);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no " << GetParam() << " backend here: " << e.what();
+  }
   const std::vector<FrameRecord> reference = run_drive(drive);
   const int bad_at = 3;
   struct Case {
@@ -195,6 +204,9 @@ TEST(BadPoses, AreRejectedNamingTheProblemAndLeaveNoTrace) {
           << "frame " << f << " differs from a run without the bad pose";
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, BadPosesOnBackend, testing::Values("cpu", "opencl"),
+                         [](const testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
 
 // With movement updates every 0.5 s the stamp check must still see every frame, not only those
 // that triggered a movement update.
