@@ -73,7 +73,11 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
       continue;
     }
     ++s.found;
-    add(s.depth_err, s.depth_rel, result.negatives[k].depth, t.depth);
+    const NegativeObstacle& found = result.negatives[std::size_t(k)];
+    if (found.depth_is_lower_bound)
+      s.depth_bound_excess.push_back(found.depth - t.depth);
+    else
+      add(s.depth_err, s.depth_rel, found.depth, t.depth);
   }
   for (const Trench& t : truth.trenches) {
     if (!in_range(t.edge.center)) continue;

@@ -14,6 +14,9 @@ struct SceneScore {
   int truths = 0, found = 0, false_obstacles = 0;
   std::vector<double> length_err, width_err, height_err, depth_err, span_err;  // |detected - truth|
   std::vector<double> length_rel, width_rel, height_rel, depth_rel, span_rel;  // relative
+  // Holes whose floor was not seen report the depth the rays prove, flagged as a lower bound:
+  // those are kept apart from depth_err as detected - truth, which must not be positive.
+  std::vector<double> depth_bound_excess;
   double frame_ms = 0;
 };
 

@@ -43,7 +43,8 @@ struct Totals {
     all.false_obstacles += s.false_obstacles;
     for (auto [to, from] : {std::pair{&all.length_err, &s.length_err}, std::pair{&all.width_err, &s.width_err},
                             std::pair{&all.height_err, &s.height_err}, std::pair{&all.depth_err, &s.depth_err},
-                            std::pair{&all.span_err, &s.span_err}})
+                            std::pair{&all.span_err, &s.span_err},
+                            std::pair{&all.depth_bound_excess, &s.depth_bound_excess}})
       to->insert(to->end(), from->begin(), from->end());
   }
 };
@@ -84,6 +85,12 @@ TEST(SyntheticScenes, PitsAreNegativeObstacles) {
   const Totals t = run("pit", 3);
   EXPECT_EQ(t.all.found, t.all.truths);
   EXPECT_EQ(t.all.false_obstacles, 0);
+  // A depth is measured where the floor is seen, else a lower bound the rays prove: never deeper
+  // than the pit (range noise allowed).
+  if (!t.all.depth_err.empty()) {
+    EXPECT_LT(mean(t.all.depth_err), 0.03);
+  }
+  for (double excess : t.all.depth_bound_excess) EXPECT_LT(excess, 0.02);
 }
 
 TEST(SyntheticScenes, TrenchesAreFoundWithTheirSpan) {
