@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 #include <numbers>
 
 #include "reliability_support.hpp"
@@ -96,6 +97,7 @@ TEST(Soak, LapsOfACircuitKeepTheMapSoundTheMemoryFlatAndFindEveryBox) {
   const int warm_up = std::min(100, frames / 4);
   std::int64_t resident_warm = 0;
   int false_detections = 0, wraps = 0;
+  std::ostringstream false_report;
   Eigen::Vector2i last_buffer_turn = Eigen::Vector2i::Zero();
   const auto start = std::chrono::steady_clock::now();
 
@@ -113,11 +115,24 @@ TEST(Soak, LapsOfACircuitKeepTheMapSoundTheMemoryFlatAndFindEveryBox) {
 
     const Eigen::Vector2d robot = pose.T_world_sensor.translation().head<2>();
     const int lap = int(kSpeed * (f / kRate) / (2 * kPi * kRadius));
+    // A detection is a box if its centre lies on a box's footprint (grown by 0.1 m of range
+    // noise): a box cut by the map's edge or seen edge-on from afar is a strip of it.
     for (const PositiveObstacle& detected : result.positives) {
-      bool matches = false;
-      for (const PositiveObstacle& truth : scene.truth().positives)
-        matches |= (detected.center.head<2>() - truth.center.head<2>()).norm() < 0.5;
-      false_detections += !matches;
+      double nearest = 1e300;
+      bool on_a_box = false;
+      for (const PositiveObstacle& truth : scene.truth().positives) {
+        const Eigen::Vector2d d = detected.center.head<2>() - truth.center.head<2>();
+        const Eigen::Vector2d along(std::cos(truth.yaw), std::sin(truth.yaw));
+        on_a_box |= std::abs(d.dot(along)) <= 0.5 * truth.length + 0.1 &&
+                    std::abs(d.x() * along.y() - d.y() * along.x()) <= 0.5 * truth.width + 0.1;
+        nearest = std::min(nearest, d.norm());
+      }
+      if (on_a_box) continue;
+      if (++false_detections <= 5)
+        false_report << "\n  frame " << f << ": " << detected.length << " x " << detected.width << " x "
+                     << detected.height << " m at (" << detected.center.x() << ", " << detected.center.y() << "), "
+                     << (detected.center.head<2>() - robot).norm() << " m from the robot, " << nearest
+                     << " m from the nearest box centre";
     }
     for (int k = 0; k < kBoxes; ++k) {
       const Eigen::Vector2d box = scene.truth().positives[k].center.head<2>();
@@ -139,7 +154,7 @@ TEST(Soak, LapsOfACircuitKeepTheMapSoundTheMemoryFlatAndFindEveryBox) {
                             << pass.frames_near << " frames near it)";
   }
   EXPECT_GE(int(passes.size()), kBoxes * frames / 400 * 9 / 10) << "the drive passed too few boxes";
-  EXPECT_EQ(false_detections, 0);
+  EXPECT_EQ(false_detections, 0) << false_report.str();
   EXPECT_GE(wraps, frames / 100) << "the map's buffer should wrap over and over";
   // Flat after warm-up: the scratch buffers are sized by then and nothing else may grow.
   EXPECT_LT(resident_end - resident_warm, 4 << 20)
