@@ -1,6 +1,6 @@
 # Google Benchmark programs (docs/benchmarks.md; scripts/bench.sh runs them):
 #   relief_bench       every stage and the whole frame per backend, the point-count and map-size
-#                      sweeps, and the memory-bandwidth reference
+#                      sweeps, the memory-bandwidth reference and the simulator's scan rate
 #   relief_bench_pcl   the PCL peer pipeline on the same scans (RELIEF_BENCH_PCL=ON, PCL found)
 # The inputs come from the Embree simulator, so relief::sim is required.
 option(RELIEF_BENCH_PCL "Build the PCL peer benchmark (needs libpcl-dev: scripts/setup.sh --with-pcl)" OFF)
@@ -16,7 +16,7 @@ target_include_directories(relief_bench_inputs PUBLIC ${PROJECT_SOURCE_DIR}/src 
 target_link_libraries(relief_bench_inputs PUBLIC relief::relief relief::sim benchmark::benchmark OpenMP::OpenMP_CXX)
 relief_warnings(relief_bench_inputs)
 
-add_executable(relief_bench stage_bench.cpp frame_bench.cpp bandwidth_bench.cpp)
+add_executable(relief_bench stage_bench.cpp frame_bench.cpp bandwidth_bench.cpp sim_bench.cpp)
 # The benchmarks register themselves from static initialisers; keep every object file.
 target_link_libraries(relief_bench PRIVATE relief_bench_inputs benchmark::benchmark_main)
 relief_warnings(relief_bench)

@@ -13,8 +13,6 @@
 
 namespace relief::bench {
 
-namespace {
-
 const sim::Scene& scene() {
   static const sim::Scene s = sim::Scene::preset("complex", kSceneSeed);
   return s;
@@ -31,6 +29,8 @@ const sim::Trajectory& trajectory() {
   }();
   return t;
 }
+
+namespace {
 
 std::mutex& cache_mutex() {
   static std::mutex m;

@@ -14,12 +14,19 @@
 #include "relief/config.hpp"
 #include "relief/pose.hpp"
 #include "relief/sim/lidar.hpp"
+#include "relief/sim/scene.hpp"
+#include "relief/sim/sequence.hpp"
 
 namespace relief::bench {
 
 inline constexpr std::uint64_t kSceneSeed = 7;
 inline constexpr std::uint64_t kScanSeed = 11;
 inline constexpr int kDriveFrames = 10;  // 1 m of drive at 1 m/s and 10 Hz
+
+// The scene every benchmark scans, and the drive through it: true poses for the scans,
+// reported poses (with covariance) for the mapper.
+const sim::Scene& scene();
+const sim::Trajectory& trajectory();
 
 // The sensors of the suite: 16x1800, 64x1024, 64x2048 and 128x1024 beams x columns.
 const std::vector<std::string>& sensors();

@@ -43,7 +43,7 @@ run() {  # program json-name filter
     --benchmark_report_aggregates_only=true --benchmark_min_time="$min_time" \
     --benchmark_out="$out_dir/$2.json" --benchmark_out_format=json
 }
-rm -f "$out_dir/relief.json" "$out_dir/opencl.json" "$out_dir/pcl.json"
+rm -f "$out_dir/relief.json" "$out_dir/opencl.json" "$out_dir/pcl.json" "$out_dir/sim.json"
 if [[ "$filter" == . ]]; then
   # The OpenCL backend runs in a process of its own, so that a driver that fails cannot take the
   # CPU results with it.

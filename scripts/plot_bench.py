@@ -68,7 +68,7 @@ def load(path):
 class Results:
     def __init__(self, results_dir):
         self.r, self.skipped, self.context = load(os.path.join(results_dir, "relief.json"))
-        for extra in ("opencl.json", "pcl.json"):
+        for extra in ("opencl.json", "pcl.json", "sim.json"):
             more, more_skipped, _ = load(os.path.join(results_dir, extra))
             self.r.update(more)
             self.skipped.update(more_skipped)
@@ -228,6 +228,17 @@ def reference_table(res):
                 rows.append([f"touch map, {length} m", threads, f"{e.get('map_cells', 0) * 20 / 1024:.0f} KiB",
                              fmt_ms(e["ms"]), fmt_rate(e.get("bytes_per_second")) + "B/s"])
     return table(["reference", "threads", "bytes", "ms", "bandwidth"], rows)
+
+
+def sim_table(res):
+    rows = []
+    for sensor in SENSORS:
+        for threads in (1, 2):
+            e = res.get(f"sim/scan/{sensor}/threads:{threads}")
+            if e:
+                rows.append([SENSOR_LABEL[sensor], threads, f"{e.get('rays', 0):,.0f}",
+                             f"{e.get('scan_points', 0):,.0f}", fmt_ms(e["ms"]), fmt_rate(e.get("rays/s"))])
+    return table(["sensor", "threads", "rays", "points", "ms per scan", "rays/s"], rows)
 
 
 def point_sweep_table(res):
@@ -527,6 +538,7 @@ def main():
             "map": map_sweep_table(res),
             "pcl": pcl_table(res),
             "opencl": opencl_table(res),
+            "sim": sim_table(res),
         })
         print(f"plot_bench: regenerated the tables of {args.doc}")
 

@@ -1,5 +1,6 @@
 #include <cstdlib>
 #include <iostream>
+#include <mutex>
 
 #include "backend/backend.hpp"
 #include "relief/error.hpp"
@@ -23,7 +24,11 @@ std::unique_ptr<Backend> make_backend(const Config& config) {
   try {
     return make_opencl_backend(config);
   } catch (const Error& e) {
-    std::cerr << "relief: notice: backend auto: no usable OpenCL device (" << e.what() << "); using the CPU\n";
+    // Once per process: a stack that builds a pipeline per sensor or per thread hears it once.
+    static std::once_flag noticed;
+    std::call_once(noticed, [&] {
+      std::cerr << "relief: notice: backend auto: no usable OpenCL device (" << e.what() << "); using the CPU\n";
+    });
     return make_cpu_backend(config);
   }
 }
