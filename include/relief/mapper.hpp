@@ -32,6 +32,27 @@ struct PointMeasurement {
 PointMeasurement measure_point(const Eigen::Vector3d& p_sensor, const Pose& pose,
                                const SensorModel& sensor);
 
+namespace detail {
+
+// What a map keeps of the poses it was given, for both backends: time may not go back, and
+// eq. 5 grows the variances by the displacement since the last movement update.
+class PoseHistory {
+ public:
+  // Throws relief::Error when the stamp is earlier than the last accepted one.
+  void check_stamp(const Pose& pose) const;
+  // Takes the pose as the last one and returns eq. 5's variance growth for it: 0 for the first
+  // pose and within movement_update_period of the last movement update.
+  double accept(const Pose& pose, double movement_update_period);
+
+ private:
+  bool has_last_ = false;
+  Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
+  double last_movement_stamp_ = 0;
+  double last_stamp_ = 0;
+};
+
+}  // namespace detail
+
 class Mapper {
  public:
   // Throws relief::Error naming the key of an invalid configuration. Allocates every buffer a
@@ -41,7 +62,7 @@ class Mapper {
   Mapper(Mapper&&) noexcept;
   Mapper& operator=(Mapper&&) noexcept;
 
-  // Movement update, recentring, then the measurement update of one scan (sensor frame).
+  // Recentring, the movement update (eq. 5), then the measurement update of one scan (sensor frame).
   // Invalid points are skipped and counted. Throws relief::Error for an invalid pose, before the
   // map is touched.
   IntegrateStats integrate(const PointCloudView& cloud, const Pose& pose);
@@ -56,10 +77,7 @@ class Mapper {
   Config config_;
   ElevationMap map_;
   std::unique_ptr<Scratch> scratch_;
-  bool has_last_pose_ = false;
-  Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
-  double last_movement_stamp_ = 0;
-  double last_stamp_ = 0;  // of the last integrated pose: time may not go back
+  detail::PoseHistory history_;
 };
 
 }  // namespace relief

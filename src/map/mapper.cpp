@@ -11,48 +11,12 @@
 #include <cmath>
 #include <limits>
 
+#include "map/pose_terms.hpp"
 #include "relief/error.hpp"
 
 namespace relief {
 
 namespace {
-
-
-// The parts of eq. 4 that depend on the pose only: d z / d(roll, pitch) rows, Σ_R and Σ_r(z, z).
-struct PoseTerms {
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation;
-  Eigen::Vector3d dz_droll, dz_dpitch;
-  Eigen::Matrix2d sigma_roll_pitch;
-  double sigma_z2;
-
-  explicit PoseTerms(const Pose& pose)
-      : rotation(pose.T_world_sensor.linear()), translation(pose.T_world_sensor.translation()) {
-    // R = Rz(yaw) Ry(pitch) Rx(roll); its z row is [-sθ, cθ sφ, cθ cφ] and does not depend on yaw.
-    const double pitch = std::asin(std::clamp(-rotation(2, 0), -1.0, 1.0));
-    const double roll = std::atan2(rotation(2, 1), rotation(2, 2));
-    const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
-    dz_droll = {0.0, cp * cr, -cp * sr};
-    dz_dpitch = {-cp, -sp * sr, -sp * cr};
-    sigma_roll_pitch = pose.covariance.block<2, 2>(3, 3);
-    sigma_z2 = pose.covariance(2, 2);
-  }
-
-  PointMeasurement measure(const Eigen::Vector3d& p, const SensorModel& sensor) const {
-    const double height = rotation.row(2).dot(p) + translation.z();  // eq. 3, P = [0 0 1]
-    // Sensor term J_S Σ_S J_S^T with J_S = P R and Σ_S = σ_r² u uᵀ + (r σ_θ)² (I - u uᵀ):
-    // range noise along the beam direction u, divergence across it.
-    const double r2 = p.squaredNorm();
-    const double c = r2 > 0 ? rotation.row(2).dot(p) / std::sqrt(r2) : 0.0;  // z of u in the map
-    const double sensor_term = sensor.range_sigma * sensor.range_sigma * c * c +
-                               r2 * sensor.beam_divergence * sensor.beam_divergence * (1.0 - c * c);
-    // Rotation term J_R Σ_R J_R^T; yaw does not move a height.
-    const Eigen::Vector2d j_r(dz_droll.dot(p), dz_dpitch.dot(p));
-    const double rotation_term = j_r.dot(sigma_roll_pitch * j_r);
-    // Translation term J_r Σ_r J_r^T with J_r = P.
-    return {height, sensor_term + rotation_term + sigma_z2};
-  }
-};
 
 struct CellPoint {
   float z, variance, dx, dy;
@@ -99,20 +63,37 @@ Mapper::~Mapper() = default;
 Mapper::Mapper(Mapper&&) noexcept = default;
 Mapper& Mapper::operator=(Mapper&&) noexcept = default;
 
-void Mapper::movement_update(const Pose& pose) {
+namespace detail {
+
+void PoseHistory::check_stamp(const Pose& pose) const {
+  if (has_last_ && pose.stamp < last_stamp_)
+    throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
+                std::to_string(last_stamp_) + " s)");
+}
+
+double PoseHistory::accept(const Pose& pose, double movement_update_period) {
   const Eigen::Vector3d position = pose.T_world_sensor.translation();
-  if (!has_last_pose_) {
-    has_last_pose_ = true;
+  last_stamp_ = pose.stamp;
+  if (!has_last_) {
+    has_last_ = true;
     last_position_ = position;
     last_movement_stamp_ = pose.stamp;
-    return;
+    return 0;
   }
-  if (pose.stamp - last_movement_stamp_ < config_.mapper.movement_update_period) return;
-  // Eq. 5: heights stay, variances grow by the displacement times the position covariance.
+  if (pose.stamp - last_movement_stamp_ < movement_update_period) return 0;
+  // Eq. 5: variances grow by the displacement times the position covariance.
   const double growth = std::abs(position.x() - last_position_.x()) * pose.covariance(0, 0) +
                         std::abs(position.y() - last_position_.y()) * pose.covariance(1, 1);
   last_position_ = position;
   last_movement_stamp_ = pose.stamp;
+  return growth;
+}
+
+}  // namespace detail
+
+void Mapper::movement_update(const Pose& pose) {
+  // Eq. 5: heights stay, variances grow.
+  const double growth = history_.accept(pose, config_.mapper.movement_update_period);
   if (growth <= 0) return;
   float* variance = map_.raw(Layer::variance);
   const float cap = float(config_.mapper.max_variance);
@@ -124,9 +105,7 @@ void Mapper::movement_update(const Pose& pose) {
 
 IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) {
   validate(pose);
-  if (has_last_pose_ && pose.stamp < last_stamp_)
-    throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
-                std::to_string(last_stamp_) + " s)");
+  history_.check_stamp(pose);
   if (cloud.size() > std::size_t(std::numeric_limits<std::int32_t>::max()))
     throw Error("Mapper::integrate: a scan of " + std::to_string(cloud.size()) +
                 " points exceeds the 2^31 - 1 that the per-point indices address");
@@ -137,7 +116,6 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   // not change the result: the cells that leave are cleared, and eq. 5 skips unknown cells.
   stats.cells_cleared = map_.move_to(pose.T_world_sensor.translation().head<2>());
   movement_update(pose);
-  last_stamp_ = pose.stamp;
 
   Scratch& s = *scratch_;
   const int n = map_.size();

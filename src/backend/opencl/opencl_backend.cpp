@@ -13,6 +13,7 @@
 
 #include "backend/opencl/kernel_sources.hpp"
 #include "geometry/convex_hull.hpp"
+#include "map/pose_terms.hpp"
 #include "relief/error.hpp"
 
 namespace relief::opencl {
@@ -64,25 +65,6 @@ std::size_t pow2_at_most(std::size_t limit, std::size_t wanted) {
   return s;
 }
 
-// The parts of eq. 4 that depend on the pose only, computed as src/map/mapper.cpp does.
-struct PoseTerms {
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation, dz_droll, dz_dpitch;
-  Eigen::Matrix2d sigma_roll_pitch;
-  double sigma_z2;
-
-  explicit PoseTerms(const Pose& pose)
-      : rotation(pose.T_world_sensor.linear()), translation(pose.T_world_sensor.translation()) {
-    const double pitch = std::asin(std::clamp(-rotation(2, 0), -1.0, 1.0));
-    const double roll = std::atan2(rotation(2, 1), rotation(2, 2));
-    const double sr = std::sin(roll), cr = std::cos(roll), sp = std::sin(pitch), cp = std::cos(pitch);
-    dz_droll = {0.0, cp * cr, -cp * sr};
-    dz_dpitch = {-cp, -sp * sr, -sp * cr};
-    sigma_roll_pitch = pose.covariance.block<2, 2>(3, 3);
-    sigma_z2 = pose.covariance(2, 2);
-  }
-};
-
 std::string number(double v) {
   std::ostringstream s;
   s.precision(17);
@@ -114,10 +96,7 @@ struct OpenClBackend::Impl {
   // and receives the layers when map() is asked for.
   Buffer height, variance, free_height, offset_x, offset_y;
   ElevationMap mirror;
-  bool has_last_pose = false;
-  Eigen::Vector3d last_position = Eigen::Vector3d::Zero();
-  double last_movement_stamp = 0;
-  double last_stamp = 0;  // of the last integrated pose: time may not go back
+  detail::PoseHistory history;
 
   // Per scan; they grow with the largest scan.
   Buffer points, point_cell, measured, rank, trace, bucketed;
@@ -308,19 +287,8 @@ struct OpenClBackend::Impl {
   }
 
   void movement_update(const Pose& pose) {
-    const Eigen::Vector3d position = pose.T_world_sensor.translation();
-    if (!has_last_pose) {
-      has_last_pose = true;
-      last_position = position;
-      last_movement_stamp = pose.stamp;
-      return;
-    }
-    if (pose.stamp - last_movement_stamp < config.mapper.movement_update_period) return;
-    // Eq. 5 (as Mapper::movement_update).
-    const double growth = std::abs(position.x() - last_position.x()) * pose.covariance(0, 0) +
-                          std::abs(position.y() - last_position.y()) * pose.covariance(1, 1);
-    last_position = position;
-    last_movement_stamp = pose.stamp;
+    // Eq. 5, as Mapper::movement_update.
+    const double growth = history.accept(pose, config.mapper.movement_update_period);
     if (growth <= 0) return;
     const float g = float(growth), cap = float(config.mapper.max_variance);
     const int count = int(cells);
@@ -358,9 +326,7 @@ struct OpenClBackend::Impl {
 
   IntegrateStats integrate(const PointCloudView& cloud, const Pose& pose) {
     validate(pose);
-    if (has_last_pose && pose.stamp < last_stamp)
-      throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
-                  std::to_string(last_stamp) + " s)");
+    history.check_stamp(pose);
     IntegrateStats stats;
     stats.points_in = std::int64_t(cloud.size());
     // Recentring first, as Mapper::integrate: it can still refuse the pose, before eq. 5 runs.
@@ -370,7 +336,6 @@ struct OpenClBackend::Impl {
     fill(counters, std::int32_t(0), kCounterCount);
     recentre(old_origin, origin);
     movement_update(pose);
-    last_stamp = pose.stamp;
 
     const std::size_t count = cloud.size();
     if (count > std::size_t(std::numeric_limits<std::int32_t>::max()))
