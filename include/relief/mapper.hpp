@@ -62,9 +62,9 @@ class Mapper {
   Mapper(Mapper&&) noexcept;
   Mapper& operator=(Mapper&&) noexcept;
 
-  // Recentring, the movement update (eq. 5), then the measurement update of one scan (sensor frame).
-  // Invalid points are skipped and counted. Throws relief::Error for an invalid pose, before the
-  // map is touched.
+  // Recentring, the movement update (eq. 5), then the measurement update of one scan (sensor
+  // frame). Invalid points are skipped and counted. Throws relief::Error for an invalid pose,
+  // before the map is touched.
   IntegrateStats integrate(const PointCloudView& cloud, const Pose& pose);
 
   const ElevationMap& map() const { return map_; }
