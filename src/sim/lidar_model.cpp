@@ -17,6 +17,15 @@ std::vector<double> evenly_spaced(int beams, double lowest_deg, double highest_d
   return elevations;
 }
 
+// The HDL-64E's two laser blocks, ascending: 32 lower beams from -24.8 to -8.83 deg (about
+// 1/2 deg apart) and 32 upper beams from -8.33 to +2.0 deg (1/3 deg apart).
+std::vector<double> hdl64_elevations() {
+  std::vector<double> elevations = evenly_spaced(32, -24.8, -8.83);
+  const std::vector<double> upper = evenly_spaced(32, -8.33, 2.0);
+  elevations.insert(elevations.end(), upper.begin(), upper.end());
+  return elevations;
+}
+
 LidarModel make(const std::string& name, std::vector<double> elevations, int columns) {
   LidarModel model;
   model.name = name;
@@ -35,6 +44,16 @@ const std::map<std::string, std::function<LidarModel()>>& presets() {
       {"os1-64-512", [] { return make("os1-64-512", evenly_spaced(64, -16.6, 16.6), 512); }},
       {"os1-64-2048", [] { return make("os1-64-2048", evenly_spaced(64, -16.6, 16.6), 2048); }},
       {"os1-128", [] { return make("os1-128", evenly_spaced(128, -22.5, 22.5), 1024); }},
+      // KITTI's sensor: about 1.3 million points/s in 2083 azimuths per turn at 10 Hz, 120 m
+      // range, nothing reported nearer than about 0.9 m, 2 mrad divergence.
+      {"hdl64",
+       [] {
+         LidarModel model = make("hdl64", hdl64_elevations(), 2083);
+         model.min_range = 0.9;
+         model.max_range = 120;
+         model.beam_divergence = 0.002;
+         return model;
+       }},
   };
   return table;
 }
@@ -56,7 +75,7 @@ LidarModel LidarModel::preset(const std::string& name) {
 }
 
 std::vector<std::string> LidarModel::preset_names() {
-  return {"vlp16", "hdl32", "os1-64", "os1-64-512", "os1-64-2048", "os1-128"};
+  return {"vlp16", "hdl32", "hdl64", "os1-64", "os1-64-512", "os1-64-2048", "os1-128"};
 }
 
 SensorModel LidarModel::sensor_model() const {
@@ -85,6 +104,10 @@ void LidarModel::validate() const {
           "max_range must be > min_range");
   require(std::isfinite(beam_divergence) && beam_divergence >= 0, *this,
           "beam_divergence must be >= 0");
+  for (std::size_t i = 0; i < body.size(); ++i)
+    require(body[i].min().allFinite() && body[i].max().allFinite() &&
+                (body[i].min().array() <= body[i].max().array()).all(),
+            *this, "body[" + std::to_string(i) + "] must be finite with min <= max");
 }
 
 }  // namespace relief::sim

@@ -1,5 +1,5 @@
-// Named scenes: the paper's five simulation scenarios (section 4.1, figure 7) and one scene per
-// topic. Every layout is drawn from the seed; the robot starts at the origin facing +x.
+// Named scenes: the paper's five simulation scenarios (section 4.1, figure 7), one scene per
+// topic, and the field scenes (field_presets.cpp). Every layout is drawn from the seed; the robot starts at the origin facing +x.
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -8,6 +8,7 @@
 
 #include "relief/error.hpp"
 #include "relief/sim/scene.hpp"
+#include "sim/field_presets.hpp"
 #include "sim/random.hpp"
 
 namespace relief::sim {
@@ -176,6 +177,16 @@ const std::map<std::string, Builder>& builders() {
          wall.center = {rng.uniform(4.0, 6.0), rng.uniform(-0.5, 0.5)};
          s.boxes.push_back(wall);
        }},
+      {"cars", build_cars_preset},
+      {"street", build_street_preset},
+      {"moving", build_moving_preset},
+      {"body",
+       [](SceneSpec& s, SceneRng& rng) {
+         // The scene is plain; the ego body comes from LidarModel::body (vehicle_body).
+         Layout layout(rng);
+         const int count = rng.uniform(0, 1) < 0.5 ? 1 : 2;
+         for (int i = 0; i < count; ++i) s.boxes.push_back(random_box(rng, layout, 0.0));
+       }},
   };
   return table;
 }
@@ -184,8 +195,9 @@ const std::map<std::string, Builder>& builders() {
 
 std::vector<std::string> preset_names() {
   // The paper's scenarios first, then the single-topic scenes.
-  return {"regular", "irregular", "trench",  "complex", "inclined", "flat", "slope",
-          "rough",   "pit",       "dropoff", "boxes",   "rocks",    "tall"};
+  return {"regular", "irregular", "trench",  "complex", "inclined", "flat",   "slope",
+          "rough",   "pit",       "dropoff", "boxes",   "rocks",    "tall",   "cars",
+          "street",  "moving",    "body"};
 }
 
 SceneSpec preset_spec(const std::string& name, std::uint64_t seed) {

@@ -8,6 +8,9 @@
 #include "relief/error.hpp"
 #include "relief/sim/lidar.hpp"
 #include "sim/embree_scene.hpp"
+#include "sim/hedges.hpp"
+#include "sim/movers.hpp"
+#include "sim/oriented_box.hpp"
 #include "sim/random.hpp"
 
 namespace relief::sim {
@@ -15,7 +18,17 @@ namespace relief::sim {
 namespace {
 
 // Mesh order in the Embree scene; a hit's geometry index is its Surface.
-constexpr double kReflectivity[] = {0.3, 0.6};  // terrain, obstacle
+constexpr double kReflectivity[] = {0.3, 0.6, 0.5, 0.6};  // terrain, obstacle, body, moving
+
+// Names the stream of the hedges' depth draws, apart from the range noise and dropout streams.
+constexpr std::uint64_t kHedgeStream = 0x6865646765735f31ULL;
+
+// The nearest analytic return along one ray, if nearer than `best`.
+struct AnalyticHit {
+  double t = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  Surface surface = Surface::obstacle;
+};
 
 LidarModel validated(LidarModel model) {
   model.validate();
@@ -29,9 +42,18 @@ struct Scanner::Impl {
   EmbreeScene embree;
   std::vector<double> directions;  // sensor frame, unit, 3 per ray, ray = ring * columns + column
   int threads = 0;
+  std::vector<HedgeVolume> hedges;
+  std::vector<OrientedBox> body;  // sensor frame; boxes around the origin left out
+  // The scene again, only when it has movers: their boxes at a scan's time need its ground.
+  std::unique_ptr<const Scene> mover_scene;
 
   Impl(const Scene& scene, LidarModel m)
-      : model(validated(std::move(m))), embree({&scene.terrain(), &scene.obstacles()}) {
+      : model(validated(std::move(m))),
+        embree({&scene.terrain(), &scene.obstacles()}),
+        hedges(hedge_volumes(scene)) {
+    for (const Eigen::AlignedBox3d& box : model.body)
+      if (!box.contains(Eigen::Vector3d::Zero())) body.push_back(from_aligned(box));
+    if (!scene.spec().movers.empty()) mover_scene = std::make_unique<const Scene>(scene);
     const std::size_t rays = std::size_t(model.beams()) * model.columns;
     directions.resize(3 * rays);
     for (int ring = 0; ring < model.beams(); ++ring) {
@@ -88,6 +110,45 @@ Scan Scanner::scan(const Eigen::Isometry3d& T_world_sensor, std::uint64_t seed,
   const EmbreeScene& embree = impl_->embree;
   const int threads = impl_->threads > 0 ? impl_->threads : omp_get_max_threads();
 
+  // What is met analytically: hedges, movers where they are at this scan's time, the body.
+  const std::vector<HedgeVolume>& hedges = impl_->hedges;
+  const std::vector<OrientedBox>& body = impl_->body;
+  std::vector<OrientedBox> movers;
+  if (impl_->mover_scene) {
+    const double time = double(frame) / model.rotation_hz;
+    for (const MoverSpec& mover : impl_->mover_scene->spec().movers)
+      append_mover_boxes(*impl_->mover_scene, mover, time, movers);
+  }
+  const bool analytic = !hedges.empty() || !movers.empty() || !body.empty();
+  const std::uint64_t hedge_key = stream_key(seed ^ kHedgeStream, frame);
+  const Eigen::Vector3d world_origin = T_world_sensor.translation();
+  // The first analytic surface nearer than t_max along one ray.
+  const auto analytic_hit = [&](std::size_t ray, double t_max) {
+    AnalyticHit hit;
+    hit.t = t_max;
+    bool found = false;
+    const Eigen::Vector3d sensor_d = Eigen::Map<const Eigen::Vector3d>(directions + 3 * ray);
+    const Eigen::Vector3d world_d = R * sensor_d;
+    for (std::size_t h = 0; h < hedges.size(); ++h) {
+      Eigen::Vector3d normal;
+      const double u = counter_uniform(stream_key(hedge_key, h), ray);
+      const auto t = hedge_return(hedges[h], world_origin, world_d, hit.t, u, &normal);
+      if (t && *t < hit.t) hit = {*t, normal, Surface::obstacle}, found = true;
+    }
+    for (const OrientedBox& box : movers) {
+      const auto crossing = cross_box(box, world_origin, world_d, 0, hit.t);
+      if (crossing && crossing->enter < hit.t)
+        hit = {crossing->enter, crossing->normal, Surface::moving}, found = true;
+    }
+    for (const OrientedBox& box : body) {  // in the sensor frame, where the body is fixed
+      const auto crossing = cross_box(box, Eigen::Vector3d::Zero(), sensor_d, 0, hit.t);
+      if (crossing && crossing->enter < hit.t)
+        hit = {crossing->enter, R * crossing->normal, Surface::body}, found = true;
+    }
+    if (!found) hit.t = std::numeric_limits<double>::infinity();
+    return hit;
+  };
+
 #pragma omp parallel num_threads(threads)
   {
     TracingThreadScope fp_mode;
@@ -115,19 +176,32 @@ Scan Scanner::scan(const Eigen::Isometry3d& T_world_sensor, std::uint64_t seed,
       }
       embree.intersect16(packet, hits);
       for (int k = 0; k < 16; ++k) {
-        if (!packet.valid[k] || hits.geometry[k] == kNoGeometry) continue;
+        if (!packet.valid[k]) continue;
         const std::size_t ray = std::size_t(ring) * columns + first_column + k;
+        const bool mesh_hit = hits.geometry[k] != kNoGeometry;
+        AnalyticHit other;
+        if (analytic)
+          other = analytic_hit(ray, mesh_hit ? double(hits.t[k]) : model.max_range);
+        const bool from_mesh = mesh_hit && !(other.t < double(hits.t[k]));
+        if (!from_mesh && std::isinf(other.t)) continue;
         if (model.dropout > 0 && counter_uniform(dropout_key, ray) < model.dropout) continue;
-        double range = hits.t[k];
+        double range = from_mesh ? double(hits.t[k]) : other.t;
         if (model.range_sigma > 0) range += model.range_sigma * counter_gaussian(noise_key, ray);
         if (range < model.min_range || range > model.max_range) continue;
-        const Eigen::Vector3d normal(hits.normal_x[k], hits.normal_y[k], hits.normal_z[k]);
         const Eigen::Vector3d d(packet.direction_x[k], packet.direction_y[k],
                                 packet.direction_z[k]);
-        const double cosine = std::abs(normal.dot(d)) / std::max(normal.norm() * d.norm(), 1e-30);
+        double cosine = 0;
+        Surface surface = other.surface;
+        if (from_mesh) {
+          const Eigen::Vector3d normal(hits.normal_x[k], hits.normal_y[k], hits.normal_z[k]);
+          cosine = std::abs(normal.dot(d)) / std::max(normal.norm() * d.norm(), 1e-30);
+          surface = Surface(hits.geometry[k]);
+        } else {
+          cosine = std::abs(other.normal.dot(d)) / std::max(d.norm(), 1e-30);
+        }
         ranges[ray] = float(range);
-        intensities[ray] = float(kReflectivity[hits.geometry[k]] * cosine);
-        surfaces[ray] = Surface(hits.geometry[k]);
+        intensities[ray] = float(kReflectivity[int(surface)] * cosine);
+        surfaces[ray] = surface;
       }
     }
   }
@@ -166,8 +240,23 @@ std::optional<RayHit> Scanner::cast(const Eigen::Vector3d& origin, const Eigen::
     TracingThreadScope fp_mode;
     hit = impl_->embree.intersect1(o, d, 0.0f, t_far);
   }
-  if (hit.geometry == kNoGeometry) return std::nullopt;
+  // Hedges as solid boxes: their outer envelope, nearer than the mesh hit.
+  double hedge_t = hit.geometry == kNoGeometry ? max_distance : double(hit.t);
+  std::optional<BoxCrossing> hedge_hit;
+  for (const HedgeVolume& hedge : impl_->hedges) {
+    const auto crossing = cross_box(hedge.box, origin, unit, 0, hedge_t);
+    if (crossing && (!hedge_hit || crossing->enter < hedge_hit->enter))
+      hedge_hit = crossing, hedge_t = crossing->enter;
+  }
   RayHit result;
+  if (hedge_hit) {
+    result.distance = hedge_hit->enter;
+    result.point = origin + hedge_hit->enter * unit;
+    result.normal = hedge_hit->normal;
+    result.surface = Surface::obstacle;
+    return result;
+  }
+  if (hit.geometry == kNoGeometry) return std::nullopt;
   result.distance = hit.t;
   result.point = origin + hit.t * unit;
   result.normal = Eigen::Vector3d(hit.normal[0], hit.normal[1], hit.normal[2]).normalized();

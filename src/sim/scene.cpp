@@ -13,6 +13,7 @@
 #include "sim/convex_hull_3d.hpp"
 #include "sim/polygon.hpp"
 #include "sim/random.hpp"
+#include "sim/scene_parts.hpp"
 
 namespace relief::sim {
 
@@ -20,49 +21,10 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw Error("Scene: " + what);
-}
-
-void require_positive(double value, const std::string& field) {
-  require(std::isfinite(value) && value > 0,
-          field + " must be positive and finite, got " + std::to_string(value));
-}
-
-void require_finite(double value, const std::string& field) {
-  require(std::isfinite(value), field + " must be finite, got " + std::to_string(value));
-}
-
-void require_finite(const Eigen::Vector2d& value, const std::string& field) {
-  require(value.allFinite(), field + " must be finite");
-}
-
-Eigen::Vector2d heading(double yaw) { return {std::cos(yaw), std::sin(yaw)}; }
+void require(bool ok, const std::string& what) { scene_require(ok, what); }
 
 // The wrap of relief's box convention, for a heading of a normal (any angle): (-pi, pi].
 double wrap_angle(double angle) { return std::atan2(std::sin(angle), std::cos(angle)); }
-
-int add_vertex(Mesh& mesh, const Eigen::Vector2d& xy, double z) {
-  mesh.vertices.emplace_back(float(xy.x()), float(xy.y()), float(z));
-  return int(mesh.vertices.size()) - 1;
-}
-
-// A vertical prism over a convex CCW outline: sides, top and bottom.
-void add_prism(Mesh& mesh, const Polygon& outline, double z_bottom, double z_top) {
-  const int n = int(outline.size());
-  const int first = int(mesh.vertices.size());
-  for (const auto& p : outline) add_vertex(mesh, p, z_bottom);
-  for (const auto& p : outline) add_vertex(mesh, p, z_top);
-  for (int i = 0; i < n; ++i) {
-    const int j = (i + 1) % n;
-    mesh.triangles.emplace_back(first + i, first + j, first + n + j);
-    mesh.triangles.emplace_back(first + i, first + n + j, first + n + i);
-  }
-  for (int i = 1; i + 1 < n; ++i) {
-    mesh.triangles.emplace_back(first + n, first + n + i, first + n + i + 1);  // top, facing up
-    mesh.triangles.emplace_back(first, first + i + 1, first + i);              // bottom, down
-  }
-}
 
 // The hole edge that faces `robot` most directly (paper eq. 9's near edge), for a CCW outline.
 HoleEdge near_edge(const Polygon& outline, const Eigen::Vector2d& robot) {
@@ -98,20 +60,6 @@ bool on_border(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double half_e
   return false;
 }
 
-PositiveObstacle box_truth(const Rectangle& footprint, double height, double ground_height) {
-  const Rectangle box = normalized(footprint);
-  PositiveObstacle truth;
-  truth.center = {box.center.x(), box.center.y(), ground_height + 0.5 * height};
-  truth.length = box.length;
-  truth.width = box.width;
-  truth.height = height;
-  truth.yaw = box.yaw;
-  const Polygon corner_list = corners(box);
-  std::copy(corner_list.begin(), corner_list.end(), truth.footprint.begin());
-  truth.ground_height = ground_height;
-  return truth;
-}
-
 }  // namespace
 
 Scene::Scene(SceneSpec spec) : spec_(std::move(spec)) {
@@ -133,6 +81,8 @@ Scene::Scene(SceneSpec spec) : spec_(std::move(spec)) {
   build_holes();
   build_terrain_mesh();
   build_obstacles();
+  build_street_objects();
+  check_movers();
 }
 
 void Scene::build_ground_grid() {
@@ -415,23 +365,11 @@ void Scene::build_terrain_mesh() {
 }
 
 void Scene::build_obstacles() {
-  const double half = 0.5 * spec_.ground.extent;
   const auto check_placement = [&](const Polygon& footprint, const std::string& name) {
-    for (const auto& p : footprint)
-      require(std::abs(p.x()) < half && std::abs(p.y()) < half,
-              name + " does not fit on the ground");
-    for (const HoleOutline& hole : holes_)
-      require(!convex_overlap(hole.polygon, footprint), name + " stands in or over a hole");
+    sim::check_placement(*this, footprint, name);
   };
-  // Lowest ground under a footprint, so an obstacle's base can sink below it on any terrain.
   const auto lowest_ground = [&](const Polygon& footprint) {
-    double z = std::numeric_limits<double>::infinity();
-    Eigen::Vector2d center = Eigen::Vector2d::Zero();
-    for (const auto& p : footprint) center += p / double(footprint.size());
-    for (const auto& corner : footprint)
-      for (double f : {0.0, 0.5, 1.0})
-        z = std::min(z, ground_height(center + f * (corner - center)));
-    return z;
+    return sim::lowest_ground(*this, footprint);
   };
 
   for (std::size_t i = 0; i < spec_.boxes.size(); ++i) {

@@ -50,7 +50,11 @@ void write_sequence(const std::filesystem::path& dir, const Scene& scene, const 
   io::write_poses(dir / "poses_true.txt", trajectory.true_poses);
 
   TruthRecord record;
-  record.truth = scene.truth();
+  // Movers where the last scan saw them (scans are taken at frame / rotation_hz).
+  record.truth = trajectory.true_poses.empty()
+                     ? scene.truth()
+                     : scene.truth_at(double(trajectory.true_poses.size() - 1) /
+                                      scanner.model().rotation_hz);
   record.scene = scene.name();
   record.seed = scene.spec().seed;
   record.sensor = scanner.model().name;

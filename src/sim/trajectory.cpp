@@ -59,6 +59,10 @@ Trajectory make_trajectory(const Scene& scene, const TrajectoryOptions& options)
           "position_sigma must be >= 0");
   require(std::isfinite(options.angle_sigma) && options.angle_sigma >= 0,
           "angle_sigma must be >= 0");
+  require(options.glitch_frame >= -1 && options.glitch_frame < options.frames,
+          "glitch_frame must be in [-1, frames), got " + std::to_string(options.glitch_frame));
+  require(options.glitch_offset.allFinite(), "glitch_offset must be finite");
+  require(std::isfinite(options.glitch_yaw), "glitch_yaw must be finite");
   const Eigen::Vector2d start = options.start.value_or(scene.spec().robot_start);
   const double yaw = options.yaw.value_or(scene.spec().robot_yaw);
   require(start.allFinite() && std::isfinite(yaw), "start and yaw must be finite");
@@ -108,6 +112,14 @@ Trajectory make_trajectory(const Scene& scene, const TrajectoryOptions& options)
                                       Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
                                       Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
                                          .toRotationMatrix();
+    }
+    if (k == options.glitch_frame) {
+      // A jump of the localiser (a bad loop closure, a GNSS multipath fix): moved and turned
+      // about the world's vertical through the sensor, while the covariance stays confident.
+      pose.T_world_sensor.translation() += options.glitch_offset;
+      pose.T_world_sensor.linear() =
+          Eigen::AngleAxisd(options.glitch_yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+          pose.T_world_sensor.linear();
     }
     trajectory.poses.push_back(pose);
   }

@@ -282,7 +282,7 @@ TEST(Lidar, PresetBeamTables) {
     EXPECT_DOUBLE_EQ(model.sensor_model().range_sigma, 0.02);
     EXPECT_EQ(model.sensor_model().name, name);
   }
-  EXPECT_THROW(LidarModel::preset("hdl64"), Error);
+  EXPECT_THROW(LidarModel::preset("hdl128"), Error);
 }
 
 TEST(Lidar, InvalidModelsAndPosesAreRefused) {

@@ -33,6 +33,11 @@ void expect_error_mentions(const SceneSpec& spec, const std::string& needle) {
   }
 }
 
+// The field scenes spread over the road ahead and behind; the others stand 3-8 m ahead.
+bool is_field_scene(const std::string& name) {
+  return name == "cars" || name == "street" || name == "moving" || name == "body";
+}
+
 TEST(Scene, EveryPresetBuildsWithTruthInRelief_sConventions) {
   for (const std::string& name : preset_names()) {
     for (std::uint64_t seed = 0; seed < 4; ++seed) {
@@ -47,9 +52,18 @@ TEST(Scene, EveryPresetBuildsWithTruthInRelief_sConventions) {
         EXPECT_NEAR(signed_area(box.footprint), box.length * box.width, 1e-9);  // CCW
         EXPECT_NEAR(box.center.z(), box.ground_height + 0.5 * box.height, 1e-12);
         EXPECT_GT(box.height, 0.1);
-        // Obstacles stand ahead of the robot, 3-8 m out.
-        for (const auto& corner : box.footprint) EXPECT_GT(corner.x(), 2.5);
-        EXPECT_LT(box.center.x(), 8.0);
+        if (is_field_scene(name)) {
+          // Within the 20 m around the path: x in [-4, 20], |y| <= 10.
+          for (const auto& corner : box.footprint) {
+            EXPECT_GE(corner.x(), -4.01);
+            EXPECT_LE(corner.x(), 20.01);
+            EXPECT_LE(std::abs(corner.y()), 10.0);
+          }
+        } else {
+          // Obstacles stand ahead of the robot, 3-8 m out.
+          for (const auto& corner : box.footprint) EXPECT_GT(corner.x(), 2.5);
+          EXPECT_LT(box.center.x(), 8.0);
+        }
       }
       const auto check_edge = [&](const HoleEdge& edge) {
         // The normal points from the robot (at the origin) into the hole.

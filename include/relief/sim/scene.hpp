@@ -73,6 +73,68 @@ struct DropoffSpec {
   double truth_length = 10;  // m of the edge reported as truth, centred in front of the robot
 };
 
+// A parked car: a body from `clearance` up to a belt line, a narrower, shorter cabin on it up to
+// `height`, and four wheels (12-sided prisms, axles 0.75 m in from the ends, outer faces flush
+// with the sides) that stand on the ground, so rays pass under the body between the wheels.
+// Defaults: a generic compact car. Stands on the ground at its centre.
+struct CarSpec {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double yaw = 0;                               // rad, heading of the car's front
+  double length = 4.5, width = 1.8, height = 1.5;  // m, outer size (truth box)
+  double clearance = 0.3;                       // m, underbody above the ground
+  double wheel_radius = 0.33, wheel_width = 0.22;  // m
+};
+
+// A straight wall: a box `thickness` across, centred on the line start->end.
+struct WallSpec {
+  Eigen::Vector2d start = Eigen::Vector2d::Zero(), end = Eigen::Vector2d(2, 0);
+  double height = 2.5, thickness = 0.25;  // m
+};
+
+// A pole (lamp post, sign post): a 12-sided prism. radius in (0, 0.5] m; 0.05-0.15 is typical.
+struct PoleSpec {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double radius = 0.08, height = 3.0;  // m
+};
+
+// A kerb: a low box `width` across along start->end. height in (0, 0.3] m (0.12-0.15 typical),
+// width in (0, 1] m.
+struct CurbSpec {
+  Eigen::Vector2d start = Eigen::Vector2d::Zero(), end = Eigen::Vector2d(5, 0);
+  double height = 0.13, width = 0.15;  // m
+};
+
+// A hedge: a porous box `thickness` across along start->end. It is not a mesh: the scanner
+// intersects its box analytically, and a ray that enters it returns at a depth drawn from an
+// exponential distribution with mean `mean_free_path` (after the bumps of the outer surface,
+// up to `surface_noise` deep), or passes through to whatever lies behind when that depth is
+// past the box. Truth: its box.
+struct HedgeSpec {
+  Eigen::Vector2d start = Eigen::Vector2d::Zero(), end = Eigen::Vector2d(2, 0);
+  double height = 1.2, thickness = 0.8;  // m
+  double mean_free_path = 0.25;          // m, mean depth a ray travels into the foliage
+  double surface_noise = 0.05;           // m, deepest bump of the outer surface
+  std::uint64_t seed = 0;                // pattern of the bumps
+};
+
+// Something that moves through the scene at constant velocity: at time t (s) its centre is
+// start + speed * max(0, t - start_time) * (cos heading, sin heading), on the ground there, and
+// it faces its heading. Movers are not meshes: the scanner intersects them analytically at each
+// scan's time (frame / LidarModel::rotation_hz), and Scene::truth_at reports them.
+enum class MoverKind : std::uint8_t {
+  pedestrian = 0,  // a box 0.35 m along the heading, 0.5 m across, 1.75 m tall
+  car = 1,         // the shape `car` describes (body, cabin and four box wheels)
+};
+
+struct MoverSpec {
+  MoverKind kind = MoverKind::pedestrian;
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  double heading = 0;     // rad
+  double speed = 1.4;     // m/s, >= 0
+  double start_time = 0;  // s; it stands at `start` until then
+  CarSpec car;            // shape of a car mover (its center and yaw are not used)
+};
+
 // Everything a scene is built from. Holes must not overlap each other, and obstacles must not
 // stand in or over a hole.
 struct SceneSpec {
@@ -86,10 +148,17 @@ struct SceneSpec {
   std::vector<PitSpec> pits;
   std::vector<TrenchSpec> trenches;
   std::vector<DropoffSpec> dropoffs;
+  std::vector<CarSpec> cars;
+  std::vector<WallSpec> walls;
+  std::vector<PoleSpec> poles;
+  std::vector<CurbSpec> curbs;
+  std::vector<HedgeSpec> hedges;
+  std::vector<MoverSpec> movers;  // not part of terrain(), obstacles() or truth()
 };
 
 // The obstacles of a scene as relief should report them (world frame):
-// - positive: boxes and rocks. center.z is half-way up from the ground under the centre,
+// - positive: boxes, rocks, cars, walls, poles, curbs and hedges, in that order (movers only in
+//   Scene::truth_at). center.z is half-way up from the ground under the centre,
 //   height is the top over that ground, length >= width, yaw in [-pi/2, pi/2), footprint CCW.
 // - negative: pits and drop-offs. The edge is the outline's side that faces the robot's start
 //   (for a drop-off: truth_length of the step edge, centred on the point nearest the start);
@@ -125,7 +194,11 @@ class Scene {
   // The ground with its holes (pit walls and floors included), and the obstacles on it.
   const Mesh& terrain() const { return terrain_; }
   const Mesh& obstacles() const { return obstacles_; }
+  // The static world: everything but the movers.
   const GroundTruth& truth() const { return truth_; }
+  // truth() plus each mover as a positive obstacle where it is at time t (s), appended in the
+  // order of spec().movers. Throws relief::Error for a non-finite t.
+  GroundTruth truth_at(double t) const;
   const std::vector<HoleOutline>& holes() const { return holes_; }
 
   // Height of the ground at world xy as the mesh has it, ignoring holes (the rim height of a
@@ -143,6 +216,8 @@ class Scene {
   void build_holes();
   void build_terrain_mesh();
   void build_obstacles();
+  void build_street_objects();  // cars, walls, poles, curbs, hedges (street_objects.cpp)
+  void check_movers() const;    // movers.cpp
 
   SceneSpec spec_;
   Mesh terrain_;
@@ -157,15 +232,29 @@ class Scene {
   std::vector<double> nodes_;
 };
 
+// Where a mover's centre is at time t (see MoverSpec).
+Eigen::Vector2d position_at(const MoverSpec& mover, double t);
+
 // Names accepted by Scene::preset and preset_spec: the paper's five simulation scenarios
 // "regular" (axis-aligned boxes), "irregular" (rocks and an irregular pit), "trench",
-// "complex" (boxes, a rock and a pit), "inclined" (boxes at yaw angles), and the single-topic
+// "complex" (boxes, a rock and a pit), "inclined" (boxes at yaw angles), the single-topic
 // scenes "flat", "slope" (15 % uphill), "rough", "pit", "dropoff", "boxes", "rocks", "tall"
-// (a box taller than the sensor, whose shadow is unknown space but not a hole).
+// (a box taller than the sensor, whose shadow is unknown space but not a hole), and the field
+// scenes:
+// - "cars": a flat road between kerbs (0.12-0.15 m) with 3-5 parked cars 4-18 m ahead, one of
+//   them 7-10 m ahead on the robot's path or just beside it, the others along the kerbs;
+// - "street": an L of two walls at an angle, a hedge along a curve (several segments), 2-4
+//   poles and kerbs, no cars;
+// - "moving": flat ground, a pedestrian crossing the path 4-7 m ahead at 1.2-1.6 m/s and a car
+//   crossing 8-14 m ahead at 3-8 m/s, both off the path again within 1.9 s (20 frames at 10 Hz);
+// - "body": flat ground and 1-2 boxes ahead, for scans that include the ego vehicle's body
+//   (LidarModel::body).
 std::vector<std::string> preset_names();
 
 // The spec behind Scene::preset, to adjust before building. The robot starts at the origin
-// facing +x; obstacles stand 3-8 m ahead. Throws relief::Error for an unknown name.
+// facing +x; in the paper's and the single-topic scenes obstacles stand 3-8 m ahead, in the
+// field scenes everything lies within 20 m of the path (x in [-4, 20], |y| <= 10). Throws
+// relief::Error for an unknown name.
 SceneSpec preset_spec(const std::string& name, std::uint64_t seed = 0);
 
 }  // namespace relief::sim

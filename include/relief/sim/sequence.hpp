@@ -35,6 +35,13 @@ struct TrajectoryOptions {
   double position_sigma = 0;  // m
   double angle_sigma = 0;     // rad
   std::uint64_t noise_seed = 0;
+  // A localisation glitch: the reported pose of frame glitch_frame (-1: none) is moved by
+  // glitch_offset (world frame, m) and turned by glitch_yaw (rad, about the world z axis
+  // through the sensor), on top of the noise above; its covariance does not say so. The scan
+  // is still taken from the true pose, and every other frame is as without the glitch.
+  int glitch_frame = -1;
+  Eigen::Vector3d glitch_offset = Eigen::Vector3d(0, 0, 5);
+  double glitch_yaw = 0;
 };
 
 struct Trajectory {
@@ -50,12 +57,14 @@ struct Trajectory {
 
 // A straight drive from the start along the heading at constant speed, stopping before the
 // first obstacle or hole in the corridor (see free_distance). Throws relief::Error naming the
-// field for frames < 1 or a non-positive or non-finite rate, speed or height, or negative sigma.
+// field for frames < 1 or a non-positive or non-finite rate, speed or height, negative sigma,
+// glitch_frame outside [-1, frames) or a non-finite glitch offset or yaw.
 Trajectory make_trajectory(const Scene& scene, const TrajectoryOptions& options = {});
 
 // How far the robot's centre can move from `start` along `yaw` before its corridor
-// (±half_width across the heading, from the centre forward) meets an obstacle footprint or a
-// hole outline. Infinity when nothing lies ahead.
+// (±half_width across the heading, from the centre forward) meets an obstacle footprint (any
+// of truth(): boxes, rocks, cars, walls, poles, curbs, hedges) or a hole outline. Movers are
+// ignored. Infinity when nothing lies ahead.
 double free_distance(const Scene& scene, const Eigen::Vector2d& start, double yaw,
                      double half_width);
 
@@ -93,10 +102,12 @@ struct SequenceData {
   TruthRecord truth;
 };
 
-// Scans every frame from its true pose (noise from scan_seed and the frame number) and writes
-// the sequence into `dir` (created if missing; .bin files already in DIR/velodyne are removed
-// first, so that the frames always match poses.txt). Throws
-// relief::Error naming the file that could not be written.
+// Scans every frame from its true pose (noise from scan_seed and the frame number, movers where
+// they are at frame / model.rotation_hz) and writes the sequence into `dir`. truth.json holds
+// scene.truth_at(time of the last frame): the static world and the movers where the last scan
+// saw them. `dir` is created if missing; .bin files already in DIR/velodyne are removed
+// first, so that the frames always match poses.txt. Throws relief::Error naming the file that
+// could not be written.
 void write_sequence(const std::filesystem::path& dir, const Scene& scene, const Scanner& scanner,
                     const Trajectory& trajectory, std::uint64_t scan_seed);
 
