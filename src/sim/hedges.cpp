@@ -42,10 +42,12 @@ std::vector<HedgeVolume> hedge_volumes(const Scene& scene) {
 }
 
 std::optional<double> hedge_return(const HedgeVolume& hedge, const Eigen::Vector3d& origin,
-                                   const Eigen::Vector3d& direction, double t_max, double u,
+                                   const Eigen::Vector3d& direction, double t_max,
+                                   std::uint64_t key, std::uint64_t counter,
                                    Eigen::Vector3d* normal) {
   const auto crossing = cross_box(hedge.box, origin, direction, 0, t_max);
   if (!crossing) return std::nullopt;
+  const double u = counter_uniform(key, counter);
   const double surface = crossing->enter + hedge.inset(origin + crossing->enter * direction);
   const double t = surface - hedge.mean_free_path * std::log1p(-u);  // -log(1 - u) >= 0
   if (t > crossing->exit) return std::nullopt;

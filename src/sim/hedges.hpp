@@ -3,6 +3,7 @@
 // random depth, or passes through.
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -27,13 +28,14 @@ struct HedgeVolume {
 // The hedges of a scene, in the order of spec().hedges.
 std::vector<HedgeVolume> hedge_volumes(const Scene& scene);
 
-// Where a ray (unit direction) returns from the hedge, given its draw u in [0, 1): it enters
-// the envelope, travels the surface inset there, then an exponential depth with the mean free
-// path (the inverse CDF of u). nullopt when the ray misses the envelope within [0, t_max] or
-// the depth takes it out of the far side (it passes through). `normal` gets the face it came in
-// through.
+// Where a ray (unit direction) returns from the hedge: it enters the envelope, travels the
+// surface inset there, then an exponential depth with the mean free path, drawn as
+// counter_uniform(key, counter) through the inverse CDF (only for rays that enter, which keeps
+// the misses cheap). nullopt when the ray misses the envelope within [0, t_max] or the depth
+// takes it out of the far side (it passes through). `normal` gets the face it came in through.
 std::optional<double> hedge_return(const HedgeVolume& hedge, const Eigen::Vector3d& origin,
-                                   const Eigen::Vector3d& direction, double t_max, double u,
+                                   const Eigen::Vector3d& direction, double t_max,
+                                   std::uint64_t key, std::uint64_t counter,
                                    Eigen::Vector3d* normal = nullptr);
 
 }  // namespace relief::sim

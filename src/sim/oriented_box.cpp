@@ -9,6 +9,11 @@ namespace relief::sim {
 std::optional<BoxCrossing> cross_box(const OrientedBox& box, const Eigen::Vector3d& origin,
                                      const Eigen::Vector3d& direction, double t_min,
                                      double t_max) {
+  // Most rays pass far from a given box: its bounding sphere turns them away cheaply.
+  const Eigen::Vector3d to_center = box.center - origin;
+  const double r2 = box.half.squaredNorm(), v2 = to_center.squaredNorm();
+  const double along = to_center.dot(direction), d2 = direction.squaredNorm();
+  if (v2 > r2 && (along < 0 || v2 - along * along / d2 > r2)) return std::nullopt;
   const Eigen::Vector3d o = box.axes.transpose() * (origin - box.center);
   const Eigen::Vector3d d = box.axes.transpose() * direction;
   double enter = -std::numeric_limits<double>::infinity();

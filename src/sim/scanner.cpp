@@ -120,7 +120,10 @@ Scan Scanner::scan(const Eigen::Isometry3d& T_world_sensor, std::uint64_t seed,
       append_mover_boxes(*impl_->mover_scene, mover, time, movers);
   }
   const bool analytic = !hedges.empty() || !movers.empty() || !body.empty();
-  const std::uint64_t hedge_key = stream_key(seed ^ kHedgeStream, frame);
+  // One stream per hedge, so that overlapping hedges draw independent depths.
+  std::vector<std::uint64_t> hedge_keys;
+  for (std::size_t h = 0; h < hedges.size(); ++h)
+    hedge_keys.push_back(stream_key(stream_key(seed ^ kHedgeStream, frame), h));
   const Eigen::Vector3d world_origin = T_world_sensor.translation();
   // The first analytic surface nearer than t_max along one ray.
   const auto analytic_hit = [&](std::size_t ray, double t_max) {
@@ -131,8 +134,8 @@ Scan Scanner::scan(const Eigen::Isometry3d& T_world_sensor, std::uint64_t seed,
     const Eigen::Vector3d world_d = R * sensor_d;
     for (std::size_t h = 0; h < hedges.size(); ++h) {
       Eigen::Vector3d normal;
-      const double u = counter_uniform(stream_key(hedge_key, h), ray);
-      const auto t = hedge_return(hedges[h], world_origin, world_d, hit.t, u, &normal);
+      const auto t =
+          hedge_return(hedges[h], world_origin, world_d, hit.t, hedge_keys[h], ray, &normal);
       if (t && *t < hit.t) hit = {*t, normal, Surface::obstacle}, found = true;
     }
     for (const OrientedBox& box : movers) {
