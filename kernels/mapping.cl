@@ -1,5 +1,6 @@
 // The mapping stage (paper section 3.1) on the device: movement update (eq. 5), recentring,
-// measurement update (eqs. 3-4 and the gated 1-D Kalman fusion) and free-space ray tracing.
+// measurement update (eqs. 3-4 and the gated 1-D Kalman fusion) and the ray walk (free space and
+// seeing through, kernels/ray_walk.cl, the very code the CPU runs).
 // The twin of src/map/mapper.cpp, operation for operation, so that the map is the same.
 //
 // Order independence: points are bucketed per cell by a counting sort (the atomic increment
@@ -23,6 +24,10 @@
 #define P_BAND P[29]
 #define P_MIN_VAR P[30]
 #define P_MAX_VAR P[31]
+#define P_BODY(i) P[32 + (i)]  // robot.body: min corner, max corner (sensor frame)
+#define P_HAS_BODY P[38]       // 1 when robot.body is set
+#define P_CLEAR_MARGIN P[39]
+#define P_GATE P[40]
 
 // counters[...] (int), read back after every scan.
 #define C_NONFINITE 0
@@ -33,6 +38,8 @@
 #define C_IGNORED 5
 #define C_TRACED 6
 #define C_CLEARED 7
+#define C_BODY 8
+#define C_SEEN_THROUGH 9
 
 // Eq. 5: variances grow by the displacement times the position covariance, up to the cap.
 __kernel void movement_update(__global float* variance, float growth, float cap, int cells) {
@@ -62,17 +69,22 @@ __kernel void clear_cells(__global float* height, __global float* variance, __gl
 }
 
 // Pass 1, per point: eq. 3 and 4 and the cell it falls in. `rank` is the point's place in its
-// cell's bucket (arbitrary; the bucket is sorted before it is reduced). Points whose rays prove
-// free space below the base are listed in `trace`.
+// cell's bucket (arbitrary; the bucket is sorted before it is reduced). A return outside the map
+// gets cell -2: it adds no height, but its ray is walked.
 __kernel void measure_points(__global const float* points, int count, __constant real* P, int ox, int oy,
                              __global int* cell, __global float4* measured, __global int* rank,
-                             __global int* bucket_count, __global int* trace, __global int* counters) {
+                             __global int* bucket_count, __global int* counters) {
   const int i = get_global_id(0);
   if (i >= count) return;
   cell[i] = -1;
   const real3 p = convert_real3(vload3(i, points));
   if (!isfinite(p.x) || !isfinite(p.y) || !isfinite(p.z)) {
     atomic_inc(&counters[C_NONFINITE]);
+    return;
+  }
+  if (P_HAS_BODY != 0 && p.x >= P_BODY(0) && p.y >= P_BODY(1) && p.z >= P_BODY(2) && p.x <= P_BODY(3) &&
+      p.y <= P_BODY(4) && p.z <= P_BODY(5)) {
+    atomic_inc(&counters[C_BODY]);
     return;
   }
   // The sums associate as Eigen's do in mapper.cpp (vectorised rows 0-1, scalar row 2).
@@ -85,10 +97,6 @@ __kernel void measure_points(__global const float* points, int count, __constant
   const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
   const real gx = floor(wx / RES), gy = floor(wy / RES);
   const real ix = gx - (real)ox, iy = gy - (real)oy;
-  if (ix < 0 || iy < 0 || ix >= N || iy >= N) {
-    atomic_inc(&counters[C_OUTSIDE]);
-    return;
-  }
   // Eq. 3 (P = [0 0 1]) and eq. 4: sensor term (range along the beam, divergence across it),
   // rotation term (roll and pitch; yaw does not move a height) and translation term.
   const real zdot = P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z);
@@ -102,13 +110,16 @@ __kernel void measure_points(__global const float* points, int count, __constant
   const real rotation_term = j0 * s0 + j1 * s1;
   const real variance = sensor_term + rotation_term + P_SIGMA_Z2;
 
-  const int slot = map_slot(ox, oy, (int)ix, (int)iy);
-  const float z = (float)height;
-  cell[i] = slot;
-  measured[i] = (float4)(z, (float)variance, (float)(wx - (gx + (real)0.5) * RES),
+  measured[i] = (float4)((float)height, (float)variance, (float)(wx - (gx + (real)0.5) * RES),
                          (float)(wy - (gy + (real)0.5) * RES));
+  if (ix < 0 || iy < 0 || ix >= N || iy >= N) {
+    atomic_inc(&counters[C_OUTSIDE]);
+    cell[i] = -2;
+    return;
+  }
+  const int slot = map_slot(ox, oy, (int)ix, (int)iy);
+  cell[i] = slot;
   rank[i] = atomic_inc(&bucket_count[slot]);
-  if ((real)z < P_TRACE_BELOW) trace[atomic_inc(&counters[C_TRACED])] = i;
 }
 
 // Pass 2: every point to its place in its cell's bucket (bucket_start: exclusive prefix sum
@@ -171,11 +182,19 @@ inline void sort_bucket(__global float4* p, int n) {
 __kernel void fuse_cells(__global const int* bucket_count, __global const int* bucket_start,
                          __global float4* bucketed, __constant real* P, __global float* height,
                          __global float* variance, __global float* offset_x, __global float* offset_y,
-                         __global int* counters, int cells) {
+                         __global const int* seen_through, __global int* counters, int cells) {
   const int c = get_global_id(0);
   if (c >= cells) return;
   const int n = bucket_count[c];
-  if (n == 0) return;
+  if (n == 0) {
+    // Seen through and not hit: nothing is known to be there any more.
+    if (seen_through[c]) {
+      const float nan_value = as_float(0x7fc00000);
+      height[c] = variance[c] = offset_x[c] = offset_y[c] = nan_value;
+      atomic_inc(&counters[C_SEEN_THROUGH]);
+    }
+    return;
+  }
   __global float4* p = bucketed + bucket_start[c];
   sort_bucket(p, n);
   // The top surface wins within a scan: points far below the highest one are box sides or
@@ -220,6 +239,13 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
       new_dx = dx_m;
       new_dy = dy_m;
       atomic_inc(&counters[C_RESET]);
+    } else if (seen_through[c]) {
+      // Below the estimate, and a ray passed below it too: the lower surface is what is there.
+      new_h = h_m;
+      new_var = var_m;
+      new_dx = dx_m;
+      new_dy = dy_m;
+      atomic_inc(&counters[C_SEEN_THROUGH]);
     } else {
       // A surface below a confident estimate: the side of what stands here.
       atomic_inc(&counters[C_IGNORED]);
@@ -232,42 +258,47 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
   offset_y[c] = (float)new_dy;
 }
 
-// Pass 4, per listed point: its ray, walked from the end point back to the sensor (Amanatides
-// and Woo), proves free space in every cell it crosses below the base; each cell keeps the
-// lowest crossing (an atomic minimum, so the order of rays does not matter).
-__kernel void trace_rays(__global const float* points, __global const int* trace, __constant real* P, int ox,
-                         int oy, __global float* free_height, __global const int* counters) {
-  const int k = get_global_id(0);
-  if (k >= counters[C_TRACED]) return;
-  const real3 p = convert_real3(vload3(trace[k], points));
+// The highest known surface of each walk tile, then (tile_top_all, one work-item) of the map.
+__kernel void tile_tops(__global const float* height, int ox, int oy, int tiles, __global float* tile_top) {
+  const int t = get_global_id(0);
+  if (t >= tiles * tiles) return;
+  tile_top[t] = walk_tile_top(t % tiles, t / tiles, N, ox, oy, height);
+}
+
+__kernel void tile_top_all(__global float* tile_top, int tiles) {
+  if (get_global_id(0) != 0) return;
+  float top = -INFINITY;
+  for (int t = 0; t < tiles * tiles; ++t) top = fmax(top, tile_top[t]);
+  tile_top[tiles * tiles] = top;
+}
+
+// Pass 3, per ray, on the map as it was before this scan (kernels/ray_walk.cl): free space below
+// the base, and the surfaces the ray saw through.
+__kernel void walk_rays(__global const float* points, __global const int* cell, __global const float4* measured,
+                        int count, __constant real* P, int ox, int oy, int tiles, __global const float* tile_top,
+                        __global const float* height, __global const float* variance,
+                        __global const float* offset_x, __global const float* offset_y,
+                        __global float* free_height, __global int* seen_through, __global int* counters) {
+  const int i = get_global_id(0);
+  if (i >= count || cell[i] == -1) return;
+  atomic_inc(&counters[C_TRACED]);
+  const real3 p = convert_real3(vload3(i, points));
   const real wx = ((P_ROT(0) * p.x + P_ROT(1) * p.y) + P_ROT(2) * p.z) + P_TRANS(0);
   const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
   const real wz = (P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z)) + P_TRANS(2);
-  const real ax = wx / RES - (real)ox, ay = wy / RES - (real)oy;
-  const real dx = (P_TRANS(0) - wx) / RES, dy = (P_TRANS(1) - wy) / RES;
-  int cx = (int)floor(ax), cy = (int)floor(ay);
-  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
-  const real inf = (real)INFINITY;
-  const real dt_x = dx != 0 ? fabs((real)1 / dx) : inf;
-  const real dt_y = dy != 0 ? fabs((real)1 / dy) : inf;
-  real t_x = dx != 0 ? ((dx > 0 ? (real)(cx + 1) - ax : ax - (real)cx) * dt_x) : inf;
-  real t_y = dy != 0 ? ((dy > 0 ? (real)(cy + 1) - ay : ay - (real)cy) * dt_y) : inf;
-  const real z0 = wz, dz = P_TRANS(2) - wz;
-  const real below = P_TRACE_BELOW;
-  for (real t_enter = fmin(t_x, t_y); t_enter < 1;) {
-    if (t_x < t_y) {
-      cx += step_x;
-      t_x += dt_x;
-    } else {
-      cy += step_y;
-      t_y += dt_y;
-    }
-    if (z0 + dz * t_enter >= below) break;
-    if (cx < 0 || cy < 0 || cx >= N || cy >= N) break;
-    const real t_exit = fmin(fmin(t_x, t_y), (real)1);
-    atomic_min_float(&free_height[map_slot(ox, oy, cx, cy)], (float)(z0 + dz * t_exit));
-    t_enter = t_exit;
-  }
+  const real range = sqrt((p.x * p.x + p.y * p.y) + p.z * p.z);
+  const WalkRay ray = make_walk_ray(wx, wy, wz, P_TRANS(0), P_TRANS(1), P_TRANS(2), range, (real)measured[i].y,
+                                    P_RANGE_SIGMA, RES, ox, oy);
+  WalkParams w;
+  w.n = N;
+  w.ox = ox;
+  w.oy = oy;
+  w.tiles = tiles;
+  w.resolution = RES;
+  w.trace_below = P_TRACE_BELOW;
+  w.clear_margin = P_CLEAR_MARGIN;
+  w.gate = P_GATE;
+  walk_ray(ray, w, tile_top, height, variance, offset_x, offset_y, free_height, seen_through);
 }
 
 // The layers the detection stages read, unwrapped: out[iy * N + ix] = layer[slot(ix, iy)].

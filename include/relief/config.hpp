@@ -23,6 +23,9 @@ struct MapperConfig {
   double max_variance = 1.0;          // m², cap of a cell's variance (the cell is kept, not erased)
   double movement_update_period = 0;  // s between movement updates (eq. 5); 0 = every frame
   double free_margin = 0.0;           // m; rays are traced where they pass this far below the base
+  // A ray that passes this far (and mahalanobis_gate σ) below a cell's surface proves the surface
+  // is gone: a moved object, or a frame with a bad pose (docs/algorithms.md, "Seeing through").
+  double clear_margin = 0.05;         // m
 };
 
 struct GroundConfig {
@@ -63,6 +66,25 @@ struct RobotConfig {
   double max_step_height = 0.15;  // m
   double max_gap = 0.3;           // m
   double max_drop = 0.15;         // m
+  // The robot's own body as a box in the sensor frame: x_min, y_min, z_min, x_max, y_max, z_max
+  // (m). Returns inside it are dropped before mapping and counted (rejected_body). Empty: none.
+  std::vector<double> body;
+};
+
+// What a pose may do between frames, and the uncertainty of poses that carry none.
+struct PoseConfig {
+  // 1σ of the position (m) and of roll, pitch, yaw (rad) for poses without a covariance of
+  // their own (poses.txt, --pose): they become Σ_r and Σ_R of eq. 4.
+  double position_sigma = 0.0;
+  double angle_sigma = 0.0;
+  // A pose that moved faster than this since the last accepted one is refused for its frame and
+  // the map is not touched.
+  double max_speed = 30.0;          // m/s along the ground (108 km/h)
+  double max_vertical_speed = 3.0;  // m/s up or down
+  double max_turn_rate = 3.0;       // rad/s, the angle of the rotation between the two poses
+  // After this many refused poses in a row the robot was relocalised, not glitched: the map is
+  // cleared and the pose taken.
+  int relocalize_after = 10;
 };
 
 struct Config {
@@ -73,6 +95,7 @@ struct Config {
   ClusterConfig cluster;
   NegativeConfig negative;
   RobotConfig robot;
+  PoseConfig pose;
   std::string backend = "cpu";  // cpu | opencl | auto
 };
 
@@ -88,6 +111,9 @@ std::vector<ParameterInfo> parameter_table();
 // value does not parse, or when it is out of range.
 void set_parameter(Config& config, std::string_view key, std::string_view value);
 std::string get_parameter(const Config& config, std::string_view key);
+// Whether the key takes a list of numbers (robot.body) rather than one value; false for an
+// unknown key.
+bool is_list_parameter(std::string_view key);
 // Checks ranges and the consistency of the whole configuration; throws relief::Error naming the key.
 void validate(const Config& config);
 

@@ -15,12 +15,14 @@ struct IntegrateStats {
   std::int64_t points_in = 0;
   std::int64_t points_used = 0;
   std::int64_t rejected_nonfinite = 0;  // NaN or Inf coordinates
+  std::int64_t rejected_body = 0;       // inside robot.body
   std::int64_t rejected_range = 0;      // outside [min_range, max_range]
-  std::int64_t rejected_outside = 0;    // outside the map
+  std::int64_t rejected_outside = 0;    // outside the map (their rays still clear cells)
   std::int64_t cells_fused = 0;         // Kalman-fused with the previous estimate
   std::int64_t cells_reset = 0;         // new, or a surface above the estimate (box appeared)
   std::int64_t cells_ignored_below = 0; // a surface below the estimate (sides under a top)
-  std::int64_t rays_traced = 0;         // rays that proved free space below the base
+  std::int64_t cells_seen_through = 0;  // a ray passed clearly below them: forgotten or lowered
+  std::int64_t rays_traced = 0;         // rays walked through the map (free space, seeing through)
   std::int64_t cells_cleared = 0;       // left the map when it recentred
 };
 

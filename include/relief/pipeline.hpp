@@ -32,6 +32,8 @@ struct FrameResult {
   std::vector<Trench> trenches;
   std::vector<std::pair<std::string, double>> timing_ms;     // per stage, then "total"
   std::vector<std::pair<std::string, std::int64_t>> counters;
+  // What went wrong in this frame without stopping it, one sentence each (a refused pose).
+  std::vector<std::string> warnings;
 };
 
 class Pipeline {
@@ -42,7 +44,12 @@ class Pipeline {
   Pipeline(Pipeline&&) noexcept;
   Pipeline& operator=(Pipeline&&) noexcept;
 
-  // Integrates one scan and detects obstacles in the updated map.
+  // Integrates one scan and detects obstacles in the updated map. A pose that moved faster than
+  // config.pose allows since the last accepted one (a localisation glitch) is refused: the scan
+  // is not integrated, the map is not touched, the obstacles are those of the map as it was,
+  // seen from the last accepted pose, and the result carries a warning and poses_refused = 1.
+  // After pose.relocalize_after refusals in a row the map is cleared and the pose accepted
+  // (map_resets = 1). Throws relief::Error for an invalid pose or a stamp that goes back.
   FrameResult process(const PointCloudView& cloud, const Pose& pose);
   // Runs only the detection stages on the current map, as seen from `pose`.
   FrameResult detect(const Pose& pose);

@@ -24,6 +24,15 @@ Config build_config(const ConfigOptions& o) {
   if (!o.config_file.empty()) io::load_config(o.config_file, config);
   if (o.sensor_height) set_parameter(config, "robot.sensor_height", std::to_string(*o.sensor_height));
   if (!o.backend.empty()) set_parameter(config, "backend", o.backend);
+  if (!o.pose_sigma.empty()) {
+    const auto comma = o.pose_sigma.find(',');
+    try {
+      set_parameter(config, "pose.position_sigma", o.pose_sigma.substr(0, comma));
+      if (comma != std::string::npos) set_parameter(config, "pose.angle_sigma", o.pose_sigma.substr(comma + 1));
+    } catch (const Error& e) {
+      throw Error("--pose-sigma '" + o.pose_sigma + "': " + e.what());
+    }
+  }
   for (const std::string& kv : o.sets) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos) throw Error("--set '" + kv + "': expected key=value");
@@ -52,6 +61,13 @@ Pose parse_pose(const std::string& text) {
   Pose pose = Pose::from_xyz_rpy(v[0], v[1], v[2], v[3], v[4], v[5]);
   validate(pose);
   return pose;
+}
+
+// Poses from poses.txt and --pose carry no covariance: eq. 4 gets the configured pose noise.
+void set_covariance(Pose& pose, const PoseConfig& noise) {
+  pose.covariance.setZero();
+  const double p2 = noise.position_sigma * noise.position_sigma, a2 = noise.angle_sigma * noise.angle_sigma;
+  pose.covariance.diagonal() << p2, p2, p2, a2, a2, a2;
 }
 
 void write_map_pcd(const std::string& path, const ElevationMap& map) {
@@ -90,6 +106,7 @@ int run_detect(const DetectOptions& o) {
   if (!o.cloud.empty()) {
     clouds.push_back(o.cloud);
     poses.push_back(parse_pose(o.pose));
+    set_covariance(poses.back(), config.pose);
   } else {
     clouds = io::list_sequence_clouds(o.sequence);
     const auto poses_path = std::filesystem::path(o.sequence) / "poses.txt";
@@ -101,6 +118,7 @@ int run_detect(const DetectOptions& o) {
       Pose pose;
       pose.T_world_sensor = transforms[i];
       pose.stamp = 0.1 * double(i);
+      set_covariance(pose, config.pose);
       poses.push_back(pose);
     }
   }
@@ -110,6 +128,9 @@ int run_detect(const DetectOptions& o) {
   for (std::size_t i = 0; i < clouds.size(); ++i) {
     const io::Cloud cloud = io::read_cloud(clouds[i]);
     last = pipeline.process(cloud.view(), poses[i]);
+    for (const std::string& warning : last.warnings)
+      std::cerr << (progress ? "\n" : "") << "relief: frame " << i << " (" << clouds[i].string() << "): " << warning
+                << "\n";
     frames.push_back(frame_json(int(i), clouds[i].string(), last));
     if (progress) std::cerr << "\rframe " << i + 1 << "/" << clouds.size() << std::flush;
   }

@@ -12,6 +12,7 @@ struct ConfigOptions {
   std::optional<double> sensor_height;
   std::string sensor;             // preset name of the noise model
   std::string backend;
+  std::string pose_sigma;         // "position[,angle]": pose.position_sigma, pose.angle_sigma
 };
 
 struct DetectOptions {

@@ -65,7 +65,7 @@ nlohmann::json frame_json(int index, const std::string& source, const FrameResul
   for (const auto& [stage, ms] : result.timing_ms) timing[stage] = ms;
   for (const auto& [name, value] : result.counters) counters[name] = value;
   return {{"index", index}, {"source", source}, {"timing_ms", timing}, {"counters", counters},
-          {"obstacles", obstacles_json(result)}};
+          {"warnings", result.warnings}, {"obstacles", obstacles_json(result)}};
 }
 
 }  // namespace relief::cli

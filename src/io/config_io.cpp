@@ -41,10 +41,24 @@ void apply_node(const YAML::Node& node, const std::string& prefix, const std::st
       } catch (const Error& e) {
         fail_at_line(name, line_of(value), e.what());
       }
+    } else if (value.IsSequence() && is_list_parameter(path) &&
+               std::all_of(value.begin(), value.end(), [](const YAML::Node& v) { return v.IsScalar(); })) {
+      // A list of numbers (robot.body): the same text as `--set key=a,b,c`.
+      std::string text;
+      for (const auto& item : value) {
+        if (!text.empty()) text += ',';
+        text += item.Scalar();
+      }
+      try {
+        set_parameter(config, path, text);
+      } catch (const Error& e) {
+        fail_at_line(name, line_of(value), e.what());
+      }
     } else {
       fail_at_line(
           name, line,
-          path + ": expected a single value, not " + (value.IsSequence() ? "a list" : "nothing"));
+          path + ": expected " + (is_list_parameter(path) ? "a list of numbers" : "a single value") + ", not " +
+              (value.IsSequence() ? "a list" : value.IsMap() ? "a map" : "nothing"));
     }
   }
 }

@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "map/pose_terms.hpp"
+#include "map/ray_walk.hpp"
 #include "relief/error.hpp"
 
 namespace relief {
@@ -36,18 +37,19 @@ struct Mapper::Scratch {
   std::vector<CellPoint> bucketed;
   std::vector<std::int32_t> start;    // counting-sort offsets, size cells + 1
   std::vector<std::int32_t> occupied; // slots touched by this scan
-  std::vector<std::int32_t> trace;    // points whose rays are traced as free space
+  std::vector<std::int32_t> seen_through;  // per slot: a ray passed clearly below its surface
+  std::vector<float> tile_top;        // highest known surface per walk tile (ray_walk.cl)
 
   void reserve(std::size_t points, std::size_t cells) {
     if (cell.size() < points) {
       cell.resize(points);
       point.resize(points);
       bucketed.resize(points);
-      trace.reserve(points);
     }
     if (start.size() != cells + 1) {
       start.assign(cells + 1, 0);
       occupied.reserve(cells);
+      seen_through.assign(cells, 0);
     }
   }
 };
@@ -130,15 +132,27 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   const double trace_below = base_z - config_.mapper.free_margin;
   const Eigen::Vector2i origin = map_.origin_index();
 
-  // Pass 1, per point: eq. 3 and 4, and the cell it falls in.
-  std::int64_t nonfinite = 0, out_of_range = 0, outside = 0;
+  const bool has_body = !config_.robot.body.empty();
+  const Eigen::AlignedBox3d body =
+      has_body ? Eigen::AlignedBox3d(Eigen::Vector3d(config_.robot.body[0], config_.robot.body[1], config_.robot.body[2]),
+                                     Eigen::Vector3d(config_.robot.body[3], config_.robot.body[4], config_.robot.body[5]))
+               : Eigen::AlignedBox3d();
+
+  // Pass 1, per point: eq. 3 and 4, and the cell it falls in. A return outside the map gets
+  // cell kOutside: it adds no height, but its ray still crosses the map (pass 3).
+  constexpr std::int32_t kRejected = -1, kOutside = -2;
+  std::int64_t nonfinite = 0, in_body = 0, out_of_range = 0, outside = 0;
   const std::int64_t count = std::int64_t(cloud.size());
-#pragma omp parallel for schedule(static) reduction(+ : nonfinite, out_of_range, outside)
+#pragma omp parallel for schedule(static) reduction(+ : nonfinite, in_body, out_of_range, outside)
   for (std::int64_t i = 0; i < count; ++i) {
-    s.cell[i] = -1;
+    s.cell[i] = kRejected;
     const Eigen::Vector3d p = cloud[std::size_t(i)].cast<double>();
     if (!p.allFinite()) {
       ++nonfinite;
+      continue;
+    }
+    if (has_body && body.contains(p)) {
+      ++in_body;
       continue;
     }
     const double r2 = p.squaredNorm();
@@ -149,46 +163,82 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     const Eigen::Vector3d w = terms.rotation * p + terms.translation;
     const double gx = std::floor(w.x() / res), gy = std::floor(w.y() / res);
     const double ix = gx - origin.x(), iy = gy - origin.y();
-    if (ix < 0 || iy < 0 || ix >= n || iy >= n) {
-      ++outside;
-      continue;
-    }
     const PointMeasurement m = terms.measure(p, sensor);
-    s.cell[i] = std::int32_t(map_.slot(int(ix), int(iy)));
     s.point[i] = {float(m.height), float(m.variance), float(w.x() - (gx + 0.5) * res),
                   float(w.y() - (gy + 0.5) * res)};
+    if (ix < 0 || iy < 0 || ix >= n || iy >= n) {
+      ++outside;
+      s.cell[i] = kOutside;
+      continue;
+    }
+    s.cell[i] = std::int32_t(map_.slot(int(ix), int(iy)));
   }
   stats.rejected_nonfinite = nonfinite;
+  stats.rejected_body = in_body;
   stats.rejected_range = out_of_range;
   stats.rejected_outside = outside;
+  stats.points_used = count - nonfinite - in_body - out_of_range - outside;
 
   // Pass 2: counting sort by cell (serial, O(points + cells)).
   std::fill(s.start.begin(), s.start.end(), 0);
   s.occupied.clear();
-  s.trace.clear();
   for (std::int64_t i = 0; i < count; ++i) {
     if (s.cell[i] < 0) continue;
     if (s.start[s.cell[i] + 1]++ == 0) s.occupied.push_back(s.cell[i]);
-    if (s.point[i].z < trace_below) s.trace.push_back(std::int32_t(i));
   }
-  stats.points_used = count - nonfinite - out_of_range - outside;
   for (std::size_t c = 0; c < cells; ++c) s.start[c + 1] += s.start[c];
   for (std::int64_t i = 0; i < count; ++i)
     if (s.cell[i] >= 0) s.bucketed[s.start[s.cell[i]]++] = s.point[i];
   // start[c] now holds the end of bucket c; the bucket begins at the previous cell's end.
   std::sort(s.occupied.begin(), s.occupied.end());
 
-  // Pass 3, per cell: the scan's top-surface estimate, then a gated 1-D Kalman fusion.
+  // Pass 3, per ray, on the map as it was before this scan: free space below the base, and
+  // the surfaces the ray saw through (kernels/ray_walk.cl).
   float* height = map_.raw(Layer::height);
   float* variance = map_.raw(Layer::variance);
   float* offset_x = map_.raw(Layer::offset_x);
   float* offset_y = map_.raw(Layer::offset_y);
+  float* free_height = map_.raw(Layer::free_height);
+  walk::WalkParams walk_params;
+  walk_params.n = n;
+  walk_params.ox = origin.x();
+  walk_params.oy = origin.y();
+  walk_params.tiles = (n + RELIEF_WALK_TILE - 1) / RELIEF_WALK_TILE;
+  walk_params.resolution = res;
+  walk_params.trace_below = trace_below;
+  walk_params.clear_margin = config_.mapper.clear_margin;
+  walk_params.gate = config_.mapper.mahalanobis_gate;
+  const int tiles = walk_params.tiles;
+  s.tile_top.resize(std::size_t(tiles) * tiles + 1);
+#pragma omp parallel for schedule(static)
+  for (int t = 0; t < tiles * tiles; ++t)
+    s.tile_top[t] = walk::walk_tile_top(t % tiles, t / tiles, n, origin.x(), origin.y(), height);
+  s.tile_top.back() = *std::max_element(s.tile_top.begin(), s.tile_top.end() - 1);
+  std::fill(s.seen_through.begin(), s.seen_through.end(), 0);
+  const Eigen::Vector3d sensor_w = terms.translation;
+  std::int64_t walked = 0;
+#pragma omp parallel for schedule(dynamic, 256) reduction(+ : walked)
+  for (std::int64_t i = 0; i < count; ++i) {
+    if (s.cell[i] == kRejected) continue;
+    const Eigen::Vector3d p = cloud[std::size_t(i)].cast<double>();
+    const Eigen::Vector3d w = terms.rotation * p + terms.translation;
+    const walk::WalkRay ray =
+        walk::make_walk_ray(w.x(), w.y(), w.z(), sensor_w.x(), sensor_w.y(), sensor_w.z(),
+                            std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
+                            s.point[i].variance, sensor.range_sigma, res, origin.x(), origin.y());
+    walk::walk_ray(ray, walk_params, s.tile_top.data(), height, variance, offset_x, offset_y, free_height,
+                   s.seen_through.data());
+    ++walked;
+  }
+  stats.rays_traced = walked;
+
+  // Pass 4, per cell: the scan's top-surface estimate, then a gated 1-D Kalman fusion.
   const double gate2 = config_.mapper.mahalanobis_gate * config_.mapper.mahalanobis_gate;
   const double band = config_.mapper.top_band_sigmas;
   const double min_var = config_.mapper.min_variance, max_var = config_.mapper.max_variance;
-  std::int64_t fused = 0, reset = 0, ignored = 0;
+  std::int64_t fused = 0, reset = 0, ignored = 0, seen_through = 0;
   const std::int64_t occupied = std::int64_t(s.occupied.size());
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fused, reset, ignored)
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fused, reset, ignored, seen_through)
   for (std::int64_t k = 0; k < occupied; ++k) {
     const std::int32_t c = s.occupied[k];
     CellPoint* begin = s.bucketed.data() + (c == 0 ? 0 : s.start[c - 1]);
@@ -223,7 +273,9 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     }
     const double d2 = (h_m - h) * (h_m - h) / (var + var_m);
     if (d2 <= gate2) {
-      const double gain = var / (var + var_m);  // 1-D Kalman update
+      // 1-D Kalman update. Also where a ray passed below the surface: this scan's own returns
+      // say it is still there (a ray under a car's body while its side is hit).
+      const double gain = var / (var + var_m);
       assign(h + gain * (h_m - h), var * var_m / (var + var_m), offset_x[c] + gain * (dx_m - offset_x[c]),
              offset_y[c] + gain * (dy_m - offset_y[c]));
       ++fused;
@@ -232,53 +284,28 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
       // replaces it at once.
       assign(h_m, var_m, dx_m, dy_m);
       ++reset;
+    } else if (s.seen_through[c]) {
+      // A surface below the estimate, and a ray passed below the estimate too: what stood here
+      // has gone, and the lower surface is what is there now.
+      assign(h_m, var_m, dx_m, dy_m);
+      ++seen_through;
     } else {
       // A surface below a confident estimate: the side of what stands here. Ignored, counted.
       ++ignored;
     }
   }
+  // Cells seen through that this scan did not hit: nothing is known to be there any more.
+  const std::int64_t all_cells = std::int64_t(cells);
+#pragma omp parallel for schedule(static) reduction(+ : seen_through)
+  for (std::int64_t c = 0; c < all_cells; ++c) {
+    if (!s.seen_through[c] || s.start[c] != (c == 0 ? 0 : s.start[c - 1])) continue;
+    height[c] = variance[c] = offset_x[c] = offset_y[c] = std::numeric_limits<float>::quiet_NaN();
+    ++seen_through;
+  }
   stats.cells_fused = fused;
   stats.cells_reset = reset;
   stats.cells_ignored_below = ignored;
-
-  // Pass 4: rays that end below the base height prove free space above their path. Each cell a
-  // ray crosses below `trace_below` keeps the lowest such crossing height (a min, so the order
-  // of rays does not matter). Only rays ending below the base are traced, which on level ground
-  // is a small fraction of a scan.
-  float* free_height = map_.raw(Layer::free_height);
-  const Eigen::Vector3d sensor_w = terms.translation;
-  for (const std::int32_t i : s.trace) {
-    const Eigen::Vector3d p = cloud[std::size_t(i)].cast<double>();
-    const Eigen::Vector3d end_w = terms.rotation * p + terms.translation;
-    // Walk the cells from the end point back to the sensor (Amanatides & Woo traversal).
-    const Eigen::Vector2d a = end_w.head<2>() / res - origin.cast<double>();
-    const Eigen::Vector2d d = (sensor_w.head<2>() - end_w.head<2>()) / res;
-    int cx = int(std::floor(a.x())), cy = int(std::floor(a.y()));
-    const int step_x = d.x() > 0 ? 1 : -1, step_y = d.y() > 0 ? 1 : -1;
-    const double inf = std::numeric_limits<double>::infinity();
-    const double dt_x = d.x() != 0 ? std::abs(1.0 / d.x()) : inf;
-    const double dt_y = d.y() != 0 ? std::abs(1.0 / d.y()) : inf;
-    double t_x = d.x() != 0 ? ((d.x() > 0 ? cx + 1 - a.x() : a.x() - cx) * dt_x) : inf;
-    double t_y = d.y() != 0 ? ((d.y() > 0 ? cy + 1 - a.y() : a.y() - cy) * dt_y) : inf;
-    const double z0 = end_w.z(), dz = sensor_w.z() - end_w.z();
-    ++stats.rays_traced;
-    for (double t_enter = std::min(t_x, t_y); t_enter < 1.0;) {
-      if (t_x < t_y) {
-        cx += step_x;
-        t_x += dt_x;
-      } else {
-        cy += step_y;
-        t_y += dt_y;
-      }
-      if (z0 + dz * t_enter >= trace_below) break;
-      if (cx < 0 || cy < 0 || cx >= n || cy >= n) break;
-      const double t_exit = std::min({t_x, t_y, 1.0});
-      const std::size_t slot = map_.slot(cx, cy);
-      const float crossing = float(z0 + dz * t_exit);  // highest point of the ray in this cell
-      if (!(free_height[slot] <= crossing)) free_height[slot] = crossing;
-      t_enter = t_exit;
-    }
-  }
+  stats.cells_seen_through = seen_through;
   return stats;
 }
 

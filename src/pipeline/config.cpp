@@ -14,7 +14,7 @@ namespace relief {
 
 namespace {
 
-using FieldRef = std::variant<double*, int*, std::string*>;
+using FieldRef = std::variant<double*, int*, std::string*, std::vector<double>*>;
 
 struct Entry {
   const char* key;
@@ -37,6 +37,7 @@ const std::vector<Entry>& entries() {
       {"mapper.max_variance", RELIEF_FIELD(mapper.max_variance), 1e-9, 1e6, "m², cap of a cell's variance; the cell keeps its height"},
       {"mapper.movement_update_period", RELIEF_FIELD(mapper.movement_update_period), 0, 1e6, "s between movement updates (eq. 5); 0 = every frame"},
       {"mapper.free_margin", RELIEF_FIELD(mapper.free_margin), 0, 10, "m below the base height from which rays are traced as free space"},
+      {"mapper.clear_margin", RELIEF_FIELD(mapper.clear_margin), 0, 100, "m (and mahalanobis_gate σ) below a cell's surface that a ray must pass to prove the surface gone"},
       {"sensor.name", RELIEF_FIELD(sensor.name), 0, 0, "sensor model name (informational; presets set the numbers)"},
       {"sensor.range_sigma", RELIEF_FIELD(sensor.range_sigma), 1e-4, 10, "m, 1-σ range noise along the beam"},
       {"sensor.beam_divergence", RELIEF_FIELD(sensor.beam_divergence), 0, 1, "rad, 1-σ angular spread of the beam"},
@@ -70,6 +71,13 @@ const std::vector<Entry>& entries() {
       {"robot.max_step_height", RELIEF_FIELD(robot.max_step_height), 0, 100, "m, tallest step the robot climbs"},
       {"robot.max_gap", RELIEF_FIELD(robot.max_gap), 0, 100, "m, widest gap the robot spans"},
       {"robot.max_drop", RELIEF_FIELD(robot.max_drop), 0, 100, "m, deepest drop the robot drives down and out of"},
+      {"robot.body", RELIEF_FIELD(robot.body), -1e3, 1e3, "x_min,y_min,z_min,x_max,y_max,z_max (m, sensor frame): returns inside are the robot's own body and dropped; empty: none"},
+      {"pose.position_sigma", RELIEF_FIELD(pose.position_sigma), 0, 100, "m, 1σ of x y z given to poses without a covariance (poses.txt, --pose); eq. 4's Σ_r"},
+      {"pose.angle_sigma", RELIEF_FIELD(pose.angle_sigma), 0, 1, "rad, 1σ of roll pitch yaw given to poses without a covariance; eq. 4's Σ_R"},
+      {"pose.max_speed", RELIEF_FIELD(pose.max_speed), 1e-3, 1e4, "m/s along the ground since the last accepted pose; faster poses are refused for their frame"},
+      {"pose.max_vertical_speed", RELIEF_FIELD(pose.max_vertical_speed), 1e-3, 1e4, "m/s up or down since the last accepted pose; faster poses are refused"},
+      {"pose.max_turn_rate", RELIEF_FIELD(pose.max_turn_rate), 1e-3, 1e4, "rad/s of rotation since the last accepted pose; faster poses are refused"},
+      {"pose.relocalize_after", RELIEF_FIELD(pose.relocalize_after), 1, 1e9, "refused poses in a row after which the map is cleared and the pose taken (a relocalisation)"},
       {"backend", RELIEF_FIELD(backend), 0, 0, "cpu | opencl | auto (env RELIEF_BACKEND overrides auto)"},
   };
   return table;
@@ -93,6 +101,14 @@ std::string format_number(double v) {
 std::string to_text(const FieldRef& ref) {
   if (auto d = std::get_if<double*>(&ref)) return format_number(**d);
   if (auto i = std::get_if<int*>(&ref)) return std::to_string(**i);
+  if (auto list = std::get_if<std::vector<double>*>(&ref)) {
+    std::string text;
+    for (const double v : **list) {
+      if (!text.empty()) text += ',';
+      text += format_number(v);
+    }
+    return text;
+  }
   return *std::get<std::string*>(ref);
 }
 
@@ -100,6 +116,34 @@ void check_range(const Entry& e, double v) {
   if (!std::isfinite(v) || v < e.min || v > e.max)
     throw Error("configuration key '" + std::string(e.key) + "': value " + format_number(v) +
                 " is out of range [" + format_number(e.min) + ", " + format_number(e.max) + "]");
+}
+
+// A box as six numbers (min corner, then max corner), or none.
+constexpr const char* kAxisMin[] = {"x_min", "y_min", "z_min"};
+constexpr const char* kAxisMax[] = {"x_max", "y_max", "z_max"};
+void check_box(const Entry& e, const std::vector<double>& box) {
+  if (box.empty()) return;
+  if (box.size() != 6)
+    throw Error("configuration key '" + std::string(e.key) + "': " + std::to_string(box.size()) +
+                " numbers, expected 6 (x_min,y_min,z_min,x_max,y_max,z_max) or none");
+  for (const double v : box) check_range(e, v);
+  for (int k = 0; k < 3; ++k)
+    if (box[k] > box[k + 3])
+      throw Error(std::string("configuration key '") + e.key + "': " + kAxisMin[k] + " " + format_number(box[k]) +
+                  " is above " + kAxisMax[k] + " " + format_number(box[k + 3]));
+}
+
+double parse_number(const std::string& key, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size())
+    throw Error("configuration key '" + key + "': '" + text + "' is not a number");
+  return v;
 }
 
 }  // namespace
@@ -132,14 +176,25 @@ void set_parameter(Config& config, std::string_view key, std::string_view value)
     **i = v;
     return;
   }
-  std::size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    throw bad_value("a number");
+  if (auto list = std::get_if<std::vector<double>*>(&ref)) {
+    // Comma-separated numbers, optionally in brackets; empty for none.
+    std::string inner = text;
+    if (inner.size() >= 2 && inner.front() == '[' && inner.back() == ']') inner = inner.substr(1, inner.size() - 2);
+    std::vector<double> values;
+    if (inner.find_first_not_of(" \t") != std::string::npos) {
+      std::stringstream in(inner);
+      std::string item;
+      while (std::getline(in, item, ',')) {
+        const auto first = item.find_first_not_of(" \t"), last = item.find_last_not_of(" \t");
+        values.push_back(parse_number(e.key, first == std::string::npos ? "" : item.substr(first, last - first + 1)));
+      }
+      if (!inner.empty() && inner.back() == ',') values.push_back(parse_number(e.key, ""));
+    }
+    check_box(e, values);
+    **list = values;
+    return;
   }
-  if (used != text.size()) throw bad_value("a number");
+  const double v = parse_number(e.key, text);
   check_range(e, v);
   *std::get<double*>(ref) = v;
 }
@@ -148,12 +203,20 @@ std::string get_parameter(const Config& config, std::string_view key) {
   return to_text(find(key).field(const_cast<Config&>(config)));
 }
 
+bool is_list_parameter(std::string_view key) {
+  Config probe;
+  for (const Entry& e : entries())
+    if (key == e.key) return std::holds_alternative<std::vector<double>*>(e.field(probe));
+  return false;
+}
+
 void validate(const Config& config) {
   Config copy = config;
   for (const Entry& e : entries()) {
     const FieldRef ref = e.field(copy);
     if (auto d = std::get_if<double*>(&ref)) check_range(e, **d);
     if (auto i = std::get_if<int*>(&ref)) check_range(e, **i);
+    if (auto list = std::get_if<std::vector<double>*>(&ref)) check_box(e, **list);
   }
   if (config.backend != "cpu" && config.backend != "opencl" && config.backend != "auto")
     throw Error("configuration key 'backend': '" + config.backend + "' is not one of cpu, opencl, auto");

@@ -1,6 +1,9 @@
 #include "relief/pipeline.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
 
 #include "backend/backend.hpp"
 #include "pipeline/stages.hpp"
@@ -13,6 +16,54 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
+
+std::string format(const char* pattern, double a, double b, double c) {
+  char text[256];
+  std::snprintf(text, sizeof(text), pattern, a, b, c);
+  return text;
+}
+
+// Why `pose` cannot follow `last` (the last accepted pose), or nothing when it can: it moved or
+// turned faster than config.pose allows. Each limit gets three σ of the two poses' own
+// uncertainty on top, so that a localiser's jitter at a standstill is never a glitch.
+std::optional<std::string> implausible_motion(const PoseConfig& limits, const Pose& last, const Pose& pose) {
+  const double dt = std::max(0.0, pose.stamp - last.stamp);
+  const Eigen::Vector3d step = pose.T_world_sensor.translation() - last.T_world_sensor.translation();
+  const Eigen::Matrix<double, 6, 6> cov = pose.covariance + last.covariance;
+  const double slack_xy = 3 * std::sqrt(std::max(0.0, cov(0, 0) + cov(1, 1)));
+  const double slack_z = 3 * std::sqrt(std::max(0.0, cov(2, 2)));
+  const double slack_angle = 3 * std::sqrt(std::max(0.0, cov(3, 3) + cov(4, 4) + cov(5, 5)));
+  const double xy = step.head<2>().norm(), z = std::abs(step.z());
+  const double turn = Eigen::AngleAxisd(last.T_world_sensor.linear().transpose() * pose.T_world_sensor.linear()).angle();
+  if (xy > limits.max_speed * dt + slack_xy)
+    return format("pose refused: it moved %.3g m along the ground in %.3g s (pose.max_speed %.3g m/s)", xy, dt,
+                  limits.max_speed);
+  if (z > limits.max_vertical_speed * dt + slack_z)
+    return format("pose refused: it moved %.3g m up or down in %.3g s (pose.max_vertical_speed %.3g m/s)", z, dt,
+                  limits.max_vertical_speed);
+  if (turn > limits.max_turn_rate * dt + slack_angle)
+    return format("pose refused: it turned %.3g rad in %.3g s (pose.max_turn_rate %.3g rad/s)", turn, dt,
+                  limits.max_turn_rate);
+  return std::nullopt;
+}
+std::vector<std::pair<std::string, std::int64_t>> frame_counters(const IntegrateStats& stats, std::int64_t refused,
+                                                                std::int64_t resets) {
+  return {{"points_in", stats.points_in},
+          {"points_used", stats.points_used},
+          {"rejected_nonfinite", stats.rejected_nonfinite},
+          {"rejected_body", stats.rejected_body},
+          {"rejected_range", stats.rejected_range},
+          {"rejected_outside", stats.rejected_outside},
+          {"cells_fused", stats.cells_fused},
+          {"cells_reset", stats.cells_reset},
+          {"cells_ignored_below", stats.cells_ignored_below},
+          {"cells_seen_through", stats.cells_seen_through},
+          {"rays_traced", stats.rays_traced},
+          {"cells_cleared", stats.cells_cleared},
+          {"poses_refused", refused},
+          {"map_resets", resets}};
+}
+
 }  // namespace
 
 struct Pipeline::Impl {
@@ -20,6 +71,8 @@ struct Pipeline::Impl {
   std::unique_ptr<Backend> backend;
   FrameLayers frame;
   DetectionLayers layers;
+  std::optional<Pose> last_accepted;  // the motion check's reference
+  int refused_in_a_row = 0;
 
   explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {}
 
@@ -70,20 +123,36 @@ Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
 
 FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
   const auto start = Clock::now();
+  validate(pose);
+  Impl& impl = *impl_;
   FrameResult result;
-  const IntegrateStats stats = impl_->backend->integrate(cloud, pose);
+  std::int64_t resets = 0;
+  if (impl.last_accepted) {
+    if (pose.stamp < impl.last_accepted->stamp)
+      throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
+                  std::to_string(impl.last_accepted->stamp) + " s)");
+    if (auto why = implausible_motion(impl.config.pose, *impl.last_accepted, pose)) {
+      if (++impl.refused_in_a_row < impl.config.pose.relocalize_after) {
+        result.warnings.push_back(*why);
+        IntegrateStats none;
+        none.points_in = std::int64_t(cloud.size());
+        result.timing_ms.emplace_back("mapping", 0.0);
+        result.counters = frame_counters(none, 1, 0);
+        return impl.detect(*impl.last_accepted, std::move(result), start);
+      }
+      // The new poses agree with each other, not with the map: a relocalisation. Start over.
+      result.warnings.push_back(*why + "; " + std::to_string(impl.refused_in_a_row) +
+                                " in a row, so the map was cleared and the pose taken");
+      impl.backend = make_backend(impl.config);
+      resets = 1;
+    }
+  }
+  const IntegrateStats stats = impl.backend->integrate(cloud, pose);
+  impl.last_accepted = pose;
+  impl.refused_in_a_row = 0;
   result.timing_ms.emplace_back("mapping", ms_since(start));
-  result.counters = {{"points_in", stats.points_in},
-                     {"points_used", stats.points_used},
-                     {"rejected_nonfinite", stats.rejected_nonfinite},
-                     {"rejected_range", stats.rejected_range},
-                     {"rejected_outside", stats.rejected_outside},
-                     {"cells_fused", stats.cells_fused},
-                     {"cells_reset", stats.cells_reset},
-                     {"cells_ignored_below", stats.cells_ignored_below},
-                     {"rays_traced", stats.rays_traced},
-                     {"cells_cleared", stats.cells_cleared}};
-  return impl_->detect(pose, std::move(result), start);
+  result.counters = frame_counters(stats, 0, resets);
+  return impl.detect(pose, std::move(result), start);
 }
 
 FrameResult Pipeline::detect(const Pose& pose) {

@@ -22,7 +22,7 @@ TEST(ConfigYaml, NestedMapsSetDottedKeys) {
   EXPECT_EQ(c.ground.n_iter, 5);
   EXPECT_DOUBLE_EQ(c.map.resolution, 0.2);
   EXPECT_EQ(c.backend, "opencl");
-  EXPECT_DOUBLE_EQ(c.ground.th_seeds, Config{}.ground.th_seeds);  // untouched keys keep defaults
+  EXPECT_DOUBLE_EQ(c.ground.th_seeds, GroundConfig{}.th_seeds);  // untouched keys keep defaults
 }
 
 TEST(ConfigYaml, LoadsAFile) {
@@ -37,7 +37,8 @@ TEST(ConfigYaml, LoadsAFile) {
 TEST(ConfigYaml, EmptyDocumentChangesNothing) {
   Config c;
   apply_config_yaml("# only a comment\n", "c.yaml", c);
-  EXPECT_EQ(dump_config_yaml(c), dump_config_yaml(Config{}));
+  const Config defaults;
+  EXPECT_EQ(dump_config_yaml(c), dump_config_yaml(defaults));
 }
 
 TEST(ConfigYaml, UnknownKeyNamesFileLineAndKey) {
@@ -102,6 +103,19 @@ TEST(ConfigYaml, DumpReadsBackToTheSameConfig) {
   apply_config_yaml(dump_config_yaml(c), "dump.yaml", back);
   for (const auto& p : parameter_table())
     EXPECT_EQ(get_parameter(back, p.key), get_parameter(c, p.key)) << p.key;
+}
+
+TEST(ConfigYaml, TheBodyBoxIsAListAndRoundTrips) {
+  Config c;
+  apply_config_yaml("robot:\n  body: [-2.8, -1.5, -1.73, 2.2, 1.5, 0.1]\n", "b.yaml", c);
+  EXPECT_EQ(c.robot.body, (std::vector<double>{-2.8, -1.5, -1.73, 2.2, 1.5, 0.1}));
+  Config back;
+  apply_config_yaml(dump_config_yaml(c), "dump.yaml", back);
+  EXPECT_EQ(back.robot.body, c.robot.body);
+  EXPECT_TRUE(throws_error([&] { apply_config_yaml("robot:\n  body: [1, 0, 0, 0, 1, 1]\n", "o.yaml", c); },
+                           {"o.yaml:2:", "robot.body", "x_min"}));
+  EXPECT_TRUE(throws_error([&] { apply_config_yaml("robot:\n  body: [[1, 2]]\n", "l.yaml", c); },
+                           {"l.yaml:2:", "robot.body", "a list of numbers"}));
 }
 
 }  // namespace

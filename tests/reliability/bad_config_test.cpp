@@ -31,6 +31,7 @@ TEST(BadConfig, EveryNumericKeyRefusesNonNumbersNamingItself) {
   for (const ParameterInfo& p : parameter_table()) {
     if (is_text_key(p.key)) continue;
     for (const char* value : {"nan", "inf", "-inf", "1e400", "-1e9", "", "0.1x", "ten"}) {
+      if (is_list_parameter(p.key) && std::string(value).empty()) continue;  // an empty list: none
       Config config;
       const std::string message = error_of([&] { set_parameter(config, p.key, value); });
       EXPECT_NE(message.find(p.key), std::string::npos) << p.key << " = '" << value << "': " << message;
@@ -138,4 +139,30 @@ TEST(BadConfig, DegenerateButValidMapsRunAFrame) {
     EXPECT_NO_THROW(pipeline.process(view(drive.clouds[0]), drive.poses[0]));
     EXPECT_GE(pipeline.map().size(), 1);
   }
+}
+
+TEST(BadConfig, TheBodyBoxTakesSixOrderedFiniteNumbers) {
+  Config config;
+  set_parameter(config, "robot.body", "-2.8,-1.5,-1.73,2.2,1.5,0.1");
+  EXPECT_EQ(config.robot.body, (std::vector<double>{-2.8, -1.5, -1.73, 2.2, 1.5, 0.1}));
+  EXPECT_EQ(get_parameter(config, "robot.body"), "-2.8,-1.5,-1.73,2.2,1.5,0.1");
+  set_parameter(config, "robot.body", "[ -1, -1, -1, 1, 1, 1 ]");
+  EXPECT_EQ(config.robot.body, (std::vector<double>{-1, -1, -1, 1, 1, 1}));
+  for (const char* bad : {"1,2,3", "0,0,0,1,1,1,1", "1,0,0,0,1,1", "0,0,1,1,1,0", "0,0,0,1,1,nan", "0,0,0,1,1,",
+                          "0,0,0,1,x,1", "0,0,0,1,1,1e400"}) {
+    Config c;
+    const std::string message = error_of([&] { set_parameter(c, "robot.body", bad); });
+    EXPECT_NE(message.find("robot.body"), std::string::npos) << bad << ": " << message;
+    EXPECT_TRUE(c.robot.body.empty()) << bad;
+  }
+  EXPECT_NE(error_of([&] {
+              Config c;
+              set_parameter(c, "robot.body", "2,0,0,1,1,1");
+            }).find("x_min 2 is above x_max 1"),
+            std::string::npos);
+  set_parameter(config, "robot.body", "");
+  EXPECT_TRUE(config.robot.body.empty());
+  Config direct;
+  direct.robot.body = {0, 0, 0, 1, 1};
+  EXPECT_NE(error_of([&] { validate(direct); }).find("robot.body"), std::string::npos);
 }

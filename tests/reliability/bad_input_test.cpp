@@ -177,8 +177,6 @@ TEST_P(BadPosesOnBackend, AreRejectedNamingTheProblemAndLeaveNoTrace) {
        [](Pose& p) { p.covariance(0, 1) = p.covariance(1, 0) = 2 * p.covariance(0, 0); },
        "not positive semi-definite"},
       {"stamp going back", [](Pose& p) { p.stamp -= 0.15; }, "back in time", false},
-      {"position beyond the addressable range", [](Pose& p) { p.T_world_sensor.translation().x() = 1e12; },
-       "addressable range", false},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -228,10 +226,10 @@ TEST(BadPoses, AnEqualStampIsAccepted) {
   EXPECT_NO_THROW(pipeline.process(view(drive.clouds[0]), drive.poses[0]));
 }
 
-// A robot that jumps farther than the map (a relocalisation) keeps nothing of the old map: the
-// map is what a fresh pipeline makes of the scan at the new place, and the cleared cells are
-// counted.
-TEST(BadPoses, AJumpFartherThanTheMapStartsAFreshMap) {
+// A robot that jumps farther than the map is refused as a glitch while the jump is new; when the
+// poses keep agreeing with each other it was a relocalisation: the map keeps nothing of the old
+// place and is what a fresh pipeline makes of the scan at the new one, the cleared cells counted.
+TEST(BadPoses, AJumpFartherThanTheMapStartsAFreshMapOnceItPersists) {
   const Drive& drive = complex_drive();
   Pipeline pipeline(drive.config);
   for (int f = 0; f < 3; ++f) pipeline.process(view(drive.clouds[f]), drive.poses[f]);
@@ -239,13 +237,49 @@ TEST(BadPoses, AJumpFartherThanTheMapStartsAFreshMap) {
   ASSERT_GT(known, 0);
   Pose far = drive.poses[3];
   far.T_world_sensor.translation().x() += 2.5 * drive.config.map.length;
-  const FrameResult jumped = pipeline.process(view(drive.clouds[3]), far);
-  EXPECT_EQ(counter(jumped, "cells_cleared"), known);
+  const int needed = drive.config.pose.relocalize_after;
+  FrameResult jumped;
+  for (int k = 1; k <= needed; ++k) {
+    far.stamp = drive.poses[3].stamp + 0.1 * k;
+    jumped = pipeline.process(view(drive.clouds[3]), far);
+    ASSERT_EQ(jumped.warnings.size(), 1u) << k;
+    EXPECT_EQ(counter(jumped, "poses_refused"), k < needed ? 1 : 0) << k;
+    EXPECT_EQ(counter(jumped, "map_resets"), k < needed ? 0 : 1) << k;
+    if (k < needed) {
+      EXPECT_EQ(pipeline.map().known_cells(), known) << "a refused pose touched the map";
+    }
+  }
+  EXPECT_NE(jumped.warnings[0].find("map was cleared"), std::string::npos) << jumped.warnings[0];
 
   Pipeline fresh(drive.config);
   const FrameResult expected = fresh.process(view(drive.clouds[3]), far);
   EXPECT_TRUE(record_frame(pipeline, jumped).map == record_frame(fresh, expected).map);
   EXPECT_EQ(without_counters(record_frame(pipeline, jumped)), without_counters(record_frame(fresh, expected)));
+}
+
+// A first pose beyond what the map's indices address is refused with an error; later, the same
+// pose is a glitch: refused for its frame, the map untouched.
+TEST(BadPoses, APositionBeyondTheAddressableRangeIsRefused) {
+  const Drive& drive = complex_drive();
+  Pose far = drive.poses[0];
+  far.T_world_sensor.translation().x() = 1e12;
+  Pipeline first(drive.config);
+  EXPECT_THROW(
+      {
+        try {
+          first.process(view(drive.clouds[0]), far);
+        } catch (const Error& e) {
+          EXPECT_NE(std::string(e.what()).find("addressable range"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      Error);
+  Pipeline later(drive.config);
+  const FrameResult before = later.process(view(drive.clouds[0]), drive.poses[0]);
+  far.stamp = drive.poses[1].stamp;
+  const FrameResult refused = later.process(view(drive.clouds[1]), far);
+  EXPECT_EQ(counter(refused, "poses_refused"), 1);
+  EXPECT_EQ(without_counters(record_frame(later, refused)), without_counters(record_frame(later, before)));
 }
 
 // Large but addressable coordinates: the same drive 10 km and 10,000 km from the origin finds the

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "backend/opencl/kernel_sources.hpp"
+#include "map/ray_walk.hpp"
 #include "geometry/convex_hull.hpp"
 #include "map/pose_terms.hpp"
 #include "relief/error.hpp"
@@ -23,6 +24,8 @@ namespace {
 constexpr std::size_t kWorkGroup = 64;       // plain per-point / per-cell kernels
 constexpr std::size_t kScanWorkGroup = 256;  // prefix sum
 constexpr std::size_t kGroundWorkGroup = 64; // one work-group per ground tile
+constexpr std::size_t kMappingParams = 41;    // P[...] of kernels/mapping.cl
+constexpr int kWalkTile = RELIEF_WALK_TILE;    // kernels/ray_walk.cl
 
 // Indices of counters[] (kernels/mapping.cl).
 enum Counter : int {
@@ -34,6 +37,8 @@ enum Counter : int {
   kIgnored,
   kTraced,
   kCleared,
+  kBody,
+  kSeenThrough,
   kCounterCount = 16
 };
 
@@ -87,7 +92,7 @@ struct OpenClBackend::Impl {
 
   ProgramHandle mapping_program, ground_program, cluster_program, boxes_program;
   KernelHandle k_movement, k_clear, k_measure, k_scan_blocks, k_scan_sums, k_scan_add, k_scatter, k_fuse,
-      k_trace, k_unwrap;
+      k_tile_tops, k_tile_top_all, k_walk, k_unwrap;
   KernelHandle k_ground_tiles, k_ground_blend;
   KernelHandle k_cluster_init, k_cluster_merge, k_cluster_resolve, k_cluster_label;
   KernelHandle k_box_slots, k_box_count, k_box_scatter, k_box_hull, k_box_sides;
@@ -99,7 +104,9 @@ struct OpenClBackend::Impl {
   detail::PoseHistory history;
 
   // Per scan; they grow with the largest scan.
-  Buffer points, point_cell, measured, rank, trace, bucketed;
+  Buffer points, point_cell, measured, rank, bucketed;
+  Buffer tile_top, seen_through;  // the ray walk's tile summary and per-cell marks
+  int tile_tops_count = 0;        // walk tiles per side
   std::size_t point_capacity = 0;
   Buffer bucket_count, bucket_start, block_sums, counters, params;
 
@@ -166,7 +173,7 @@ struct OpenClBackend::Impl {
       }
       return text;
     };
-    mapping_program = build_program(ctx(), choice.device, "mapping", source({"scan", "mapping"}), options);
+    mapping_program = build_program(ctx(), choice.device, "mapping", source({"scan", "ray_walk", "mapping"}), options);
     ground_program = build_program(ctx(), choice.device, "ground", source({"ground"}), options);
     cluster_program = build_program(ctx(), choice.device, "cluster", source({"cluster"}), options);
     boxes_program = build_program(ctx(), choice.device, "boxes", source({"boxes"}), options);
@@ -180,7 +187,9 @@ struct OpenClBackend::Impl {
     k_scan_add = create_kernel(m, "scan_add");
     k_scatter = create_kernel(m, "scatter_points");
     k_fuse = create_kernel(m, "fuse_cells");
-    k_trace = create_kernel(m, "trace_rays");
+    k_tile_tops = create_kernel(m, "tile_tops");
+    k_tile_top_all = create_kernel(m, "tile_top_all");
+    k_walk = create_kernel(m, "walk_rays");
     k_unwrap = create_kernel(m, "unwrap_layers");
     k_ground_tiles = create_kernel(g, "ground_tiles");
     k_ground_blend = create_kernel(g, "ground_blend");
@@ -209,7 +218,10 @@ struct OpenClBackend::Impl {
     block_sums.ensure(ctx(), (cells + scan_wg - 1) / scan_wg * sizeof(std::int32_t));
     counters.ensure(ctx(), kCounterCount * sizeof(std::int32_t));
     roots_count.ensure(ctx(), sizeof(std::int32_t));
-    params.ensure(ctx(), 32 * sizeof(double));
+    params.ensure(ctx(), kMappingParams * sizeof(double));
+    tile_tops_count = (n + kWalkTile - 1) / kWalkTile;
+    tile_top.ensure(ctx(), (std::size_t(tile_tops_count) * tile_tops_count + 1) * sizeof(float));
+    seen_through.ensure(ctx(), cells * sizeof(std::int32_t));
     ground_params.ensure(ctx(), 16 * sizeof(double));
     ground_ints.ensure(ctx(), 16 * sizeof(std::int32_t));
     const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -267,7 +279,6 @@ struct OpenClBackend::Impl {
     point_cell.ensure(ctx(), capacity * sizeof(std::int32_t));
     measured.ensure(ctx(), capacity * 4 * sizeof(float));
     rank.ensure(ctx(), capacity * sizeof(std::int32_t));
-    trace.ensure(ctx(), capacity * sizeof(std::int32_t));
     bucketed.ensure(ctx(), capacity * 4 * sizeof(float));
     point_capacity = capacity;
   }
@@ -346,7 +357,7 @@ struct OpenClBackend::Impl {
       const PoseTerms terms(pose);
       const SensorModel& sensor = config.sensor;
       const double base_z = pose.T_world_sensor.translation().z() - config.robot.sensor_height;
-      std::array<double, 32> p{};
+      std::array<double, kMappingParams> p{};
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) p[3 * r + c] = terms.rotation(r, c);
       for (int k = 0; k < 3; ++k) {
@@ -368,32 +379,48 @@ struct OpenClBackend::Impl {
       p[29] = config.mapper.top_band_sigmas;
       p[30] = config.mapper.min_variance;
       p[31] = config.mapper.max_variance;
+      const std::vector<double>& body = config.robot.body;
+      for (std::size_t k = 0; k < body.size(); ++k) p[32 + k] = body[k];
+      p[38] = body.empty() ? 0 : 1;
+      p[39] = config.mapper.clear_margin;
+      p[40] = config.mapper.mahalanobis_gate;
       write_reals(params, p.data(), p.size());
       fill(bucket_count, std::int32_t(0), cells);
+      fill(seen_through, std::int32_t(0), cells);
 
       const int icount = int(count), icells = int(cells), ox = origin.x(), oy = origin.y();
+      const int tiles = tile_tops_count;
       set_args(k_measure.get(), points.get(), icount, params.get(), ox, oy, point_cell.get(), measured.get(),
-               rank.get(), bucket_count.get(), trace.get(), counters.get());
+               rank.get(), bucket_count.get(), counters.get());
       launch(k_measure.get(), count, wg);
+      // The walk reads the map as it was before this scan, so it runs before the fusion.
+      set_args(k_tile_tops.get(), height.get(), ox, oy, tiles, tile_top.get());
+      launch(k_tile_tops.get(), std::size_t(tiles) * tiles, wg);
+      set_args(k_tile_top_all.get(), tile_top.get(), tiles);
+      launch(k_tile_top_all.get(), 1, 1);
+      set_args(k_walk.get(), points.get(), point_cell.get(), measured.get(), icount, params.get(), ox, oy, tiles,
+               tile_top.get(), height.get(), variance.get(), offset_x.get(), offset_y.get(), free_height.get(),
+               seen_through.get(), counters.get());
+      launch(k_walk.get(), count, wg);
       prefix_sum(bucket_count, bucket_start, icells);
       set_args(k_scatter.get(), point_cell.get(), measured.get(), rank.get(), bucket_start.get(), bucketed.get(),
                icount);
       launch(k_scatter.get(), count, wg);
       set_args(k_fuse.get(), bucket_count.get(), bucket_start.get(), bucketed.get(), params.get(), height.get(),
-               variance.get(), offset_x.get(), offset_y.get(), counters.get(), icells);
+               variance.get(), offset_x.get(), offset_y.get(), seen_through.get(), counters.get(), icells);
       launch(k_fuse.get(), cells, wg);
-      set_args(k_trace.get(), points.get(), trace.get(), params.get(), ox, oy, free_height.get(), counters.get());
-      launch(k_trace.get(), count, wg);
     }
     std::array<std::int32_t, kCounterCount> c{};
     read(counters, c.data(), sizeof(c));
     stats.rejected_nonfinite = c[kNonfinite];
+    stats.rejected_body = c[kBody];
     stats.rejected_range = c[kRange];
     stats.rejected_outside = c[kOutside];
-    stats.points_used = stats.points_in - c[kNonfinite] - c[kRange] - c[kOutside];
+    stats.points_used = stats.points_in - c[kNonfinite] - c[kBody] - c[kRange] - c[kOutside];
     stats.cells_fused = c[kFused];
     stats.cells_reset = c[kReset];
     stats.cells_ignored_below = c[kIgnored];
+    stats.cells_seen_through = c[kSeenThrough];
     stats.rays_traced = c[kTraced];
     stats.cells_cleared = c[kCleared];
     return stats;

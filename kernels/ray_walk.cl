@@ -1,0 +1,188 @@
+// The walk of one lidar ray through the map, written once in the common subset of C++ and
+// OpenCL C: src/map/mapper.cpp includes it (through src/map/ray_walk.hpp) and the mapping
+// program is built with it, so both backends visit the same cells and decide alike.
+//
+// A ray runs from its return back to the sensor. In every cell it crosses it proves two things:
+//  - free space: below the base height, the lowest crossing is kept in `free_height` (the hole
+//    detector's proof that the ground is missing);
+//  - visibility: a ray that passes clearly below a cell's stored surface proves that surface is
+//    not there any more (a person who walked on, a car that drove off, a frame with a bad pose).
+//    The cell is marked `seen_through`; the fusion that follows forgets or lowers it.
+// "Clearly" means below the surface by more than clear_margin and by the gate in σ of the
+// cell's and the ray's variances together. It is never claimed in the first range_sigma * 3 of
+// the ray before its return (noise puts a return that far behind the surface it hit), nor in a
+// cell whose surface centroid lies farther than `lateral` cells from the ray's line: a ray that
+// passes beside a thin pole in the corner of its cell proves nothing about the pole.
+//
+// Most rays can clear nothing: they pass far above every surface. The map is summarised in
+// square tiles of RELIEF_WALK_TILE cells holding their highest known surface; a tile that the
+// ray crosses above that height and above the base is skipped whole, and the walk stops where
+// the rising ray passes the highest surface of the whole map.
+//
+// The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier), `real`,
+// floor/fabs/fmin/fmax/sqrt for `real`, INFINITY, atomic_min_float and mark_seen_through.
+
+#define RELIEF_WALK_TILE 8
+// Range noise of how many σ may put a return behind the surface it hit.
+#define RELIEF_WALK_NOISE_SIGMAS 3
+// A cell is seen through only by a ray that passes this close (in cells) to its surface
+// centroid: objects thinner than twice this can hide in a cell corner and are left alone.
+#define RELIEF_WALK_LATERAL 0.3
+
+inline int walk_wrap(int g, int n) {
+  const int r = g % n;
+  return r < 0 ? r + n : r;
+}
+
+inline int walk_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+typedef struct {
+  real ax, ay;    // the return, in local cell units (world / resolution - map origin)
+  real dx, dy;    // sensor minus return, in cell units
+  real z0, dz;    // the return's height, sensor minus return height (m)
+  real t_noise;   // fraction of the ray, from its return, where range noise may still lie
+  real variance;  // m², the return's height variance (eq. 4)
+} WalkRay;
+
+typedef struct {
+  int n;              // cells per side
+  int ox, oy;         // world index of local cell (0, 0)
+  int tiles;          // tiles per side
+  real resolution;    // m per cell
+  real trace_below;   // m: free space is recorded below this height
+  real clear_margin;  // m
+  real gate;          // σ
+} WalkParams;
+
+// The ray from the sensor (sx, sy, sz) to its return (wx, wy, wz), world frame, m.
+inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real sz, real range, real variance,
+                             real range_sigma, real resolution, int ox, int oy) {
+  WalkRay r;
+  r.ax = wx / resolution - (real)ox;
+  r.ay = wy / resolution - (real)oy;
+  r.dx = (sx - wx) / resolution;
+  r.dy = (sy - wy) / resolution;
+  r.z0 = wz;
+  r.dz = sz - wz;
+  r.t_noise = range > 0 ? (real)RELIEF_WALK_NOISE_SIGMAS * range_sigma / range : (real)1;
+  r.variance = variance;
+  return r;
+}
+
+// The highest known surface of tile (tx, ty); -inf when it has none.
+inline float walk_tile_top(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL const float* height) {
+  float top = -INFINITY;
+  const int x1 = tx * RELIEF_WALK_TILE + RELIEF_WALK_TILE, y1 = ty * RELIEF_WALK_TILE + RELIEF_WALK_TILE;
+  for (int iy = ty * RELIEF_WALK_TILE; iy < y1 && iy < n; ++iy)
+    for (int ix = tx * RELIEF_WALK_TILE; ix < x1 && ix < n; ++ix) {
+      const float h = height[walk_wrap(oy + iy, n) * n + walk_wrap(ox + ix, n)];
+      if (h > top) top = h;
+    }
+  return top;
+}
+
+// Next parameter at which the ray leaves cell `c` along one axis (a + t d crosses c or c + 1).
+inline real walk_boundary(int c, real a, real d, real inf) {
+  if (d > 0) return ((real)(c + 1) - a) / d;
+  if (d < 0) return ((real)c - a) / d;
+  return inf;
+}
+
+inline void walk_cell(const WalkRay r, const WalkParams w, int cx, int cy, real t_enter, real t_exit,
+                      RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
+                      RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
+                      RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
+  const int slot = walk_wrap(w.oy + cy, w.n) * w.n + walk_wrap(w.ox + cx, w.n);
+  const real z_enter = r.z0 + r.dz * t_enter, z_exit = r.z0 + r.dz * t_exit;
+  // Free space below the base: the ray's height where it leaves the cell towards the sensor.
+  if (z_enter < w.trace_below) atomic_min_float(&free_height[slot], (float)z_exit);
+  if (t_enter < r.t_noise) return;
+  const real h = height[slot];
+  if (h != h) return;
+  const real crossing = fmax(z_enter, z_exit);  // the ray's highest point in the cell
+  const real margin = fmax(w.clear_margin, w.gate * sqrt((real)variance[slot] + r.variance));
+  if (!(crossing < h - margin)) return;
+  // Distance from the cell's surface centroid to the ray's line, in cells.
+  const real qx = ((real)cx + (real)0.5 + (real)offset_x[slot] / w.resolution) - r.ax;
+  const real qy = ((real)cy + (real)0.5 + (real)offset_y[slot] / w.resolution) - r.ay;
+  const real across = fabs(r.dx * qy - r.dy * qx);
+  const real lateral = (real)RELIEF_WALK_LATERAL;
+  if (across * across <= lateral * lateral * (r.dx * r.dx + r.dy * r.dy)) mark_seen_through(&seen_through[slot]);
+}
+
+// Walks one ray. `tile_top` holds the highest known surface of each tile (-inf when none),
+// tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all.
+inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const float* tile_top,
+                     RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
+                     RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
+                     RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
+  const real inf = (real)INFINITY;
+  const real size = (real)w.n;
+  // The part of the ray inside the map, t in [t0, t1).
+  real t0 = 0, t1 = 1;
+  if (r.dx != 0) {
+    const real ta = ((real)0 - r.ax) / r.dx, tb = (size - r.ax) / r.dx;
+    t0 = fmax(t0, fmin(ta, tb));
+    t1 = fmin(t1, fmax(ta, tb));
+  } else if (r.ax < 0 || r.ax >= size) {
+    return;
+  }
+  if (r.dy != 0) {
+    const real ta = ((real)0 - r.ay) / r.dy, tb = (size - r.ay) / r.dy;
+    t0 = fmax(t0, fmin(ta, tb));
+    t1 = fmin(t1, fmax(ta, tb));
+  } else if (r.ay < 0 || r.ay >= size) {
+    return;
+  }
+  // A ray that rises towards the sensor can do nothing once it is above the highest surface
+  // (less the margin) and above the base.
+  const real stop_height = fmax(w.trace_below, (real)tile_top[w.tiles * w.tiles] - w.clear_margin);
+  if (r.dz > 0) t1 = fmin(t1, (stop_height - r.z0) / r.dz);
+  if (!(t0 < t1)) return;
+
+  const int tile = RELIEF_WALK_TILE;
+  const int step_x = r.dx > 0 ? 1 : -1, step_y = r.dy > 0 ? 1 : -1;
+  // The cell where the walk begins: the return's own, or where the ray enters the map.
+  int cx = walk_clamp((int)floor(r.ax + t0 * r.dx), 0, w.n - 1);
+  int cy = walk_clamp((int)floor(r.ay + t0 * r.dy), 0, w.n - 1);
+  if (t0 == 0) {
+    // The return's own cell proves nothing: the ray ends in it.
+    const real tx = walk_boundary(cx, r.ax, r.dx, inf), ty = walk_boundary(cy, r.ay, r.dy, inf);
+    t0 = fmin(tx, ty);
+    if (tx < ty) cx += step_x; else cy += step_y;
+    if (cx < 0 || cy < 0 || cx >= w.n || cy >= w.n) return;
+  }
+  real t_enter = t0;
+  while (t_enter < t1) {
+    const int tx = cx / tile, ty = cy / tile;
+    // Where the ray leaves this tile.
+    const int bx = r.dx > 0 ? (tx + 1) * tile : tx * tile, by = r.dy > 0 ? (ty + 1) * tile : ty * tile;
+    const real tile_x = r.dx != 0 ? ((real)bx - r.ax) / r.dx : inf;
+    const real tile_y = r.dy != 0 ? ((real)by - r.ay) / r.dy : inf;
+    const real tile_exit = fmin(fmin(tile_x, tile_y), (real)1);
+    const real z_low = fmin(r.z0 + r.dz * t_enter, r.z0 + r.dz * tile_exit);
+    const int x_lo = tx * tile, y_lo = ty * tile;
+    const int x_hi = walk_clamp(x_lo + tile, 0, w.n) - 1, y_hi = walk_clamp(y_lo + tile, 0, w.n) - 1;
+    if (z_low < w.trace_below || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
+      // Cell by cell through this tile.
+      while (cx >= x_lo && cx <= x_hi && cy >= y_lo && cy <= y_hi && t_enter < t1) {
+        const real next_x = walk_boundary(cx, r.ax, r.dx, inf), next_y = walk_boundary(cy, r.ay, r.dy, inf);
+        const real t_exit = fmin(fmin(next_x, next_y), (real)1);
+        walk_cell(r, w, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, free_height, seen_through);
+        if (next_x < next_y) cx += step_x; else cy += step_y;
+        t_enter = t_exit;
+      }
+    } else {
+      // Skip the tile: step to the first cell beyond it.
+      if (tile_x < tile_y) {
+        cx = r.dx > 0 ? bx : bx - 1;
+        cy = walk_clamp((int)floor(r.ay + tile_x * r.dy), y_lo, y_hi);
+      } else {
+        cy = r.dy > 0 ? by : by - 1;
+        cx = walk_clamp((int)floor(r.ax + tile_y * r.dx), x_lo, x_hi);
+      }
+      t_enter = tile_exit;
+    }
+    if (cx < 0 || cy < 0 || cx >= w.n || cy >= w.n || t_enter >= (real)1) return;
+  }
+}

@@ -1,0 +1,31 @@
+#pragma once
+// The C++ side of kernels/ray_walk.cl: the compat definitions it asks for, then the file itself,
+// so that the CPU mapper walks rays with the very code the OpenCL kernels run.
+#include <atomic>
+#include <cmath>
+
+namespace relief::walk {
+
+using real = double;
+using std::fabs;
+using std::floor;
+using std::fmax;
+using std::fmin;
+using std::sqrt;
+
+// The lowest of the stored and the new value; an unknown (NaN) one is always replaced. Rays run
+// on several threads, and a minimum does not depend on their order.
+inline void atomic_min_float(float* address, float value) {
+  std::atomic_ref<float> cell(*address);
+  float current = cell.load(std::memory_order_relaxed);
+  while (!(current <= value) && !cell.compare_exchange_weak(current, value, std::memory_order_relaxed)) {
+  }
+}
+
+inline void mark_seen_through(int* flag) { std::atomic_ref<int>(*flag).store(1, std::memory_order_relaxed); }
+
+#define RELIEF_GLOBAL
+#include "../../kernels/ray_walk.cl"
+#undef RELIEF_GLOBAL
+
+}  // namespace relief::walk
