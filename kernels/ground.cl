@@ -91,7 +91,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   __local int itmp[GWG];
   __local real plane[3];
   __local real shared_value[1];
-  __local int anchored_shared[1];
+  __local int rings_shared[1];
   const int lid = get_local_id(0), g = get_group_id(0);
   const int nt = I_NT, t = I_T, ox = I_OX, oy = I_OY;
   int tx = I_RTX, ty = I_RTY;
@@ -120,10 +120,10 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
       plane[0] = G_ROBOT_A;
       plane[1] = G_ROBOT_B;
       plane[2] = G_ROBOT_C;
-      anchored_shared[0] = 0;
+      rings_shared[0] = 0;
     } else {
       real sa = 0, sb = 0, sc = 0, aa = 0, ab = 0, ac = 0;
-      int n_supported = 0, n_all = 0, anchored = 0;
+      int n_supported = 0, n_all = 0, rings = INT_MAX;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int nx = tx + dx, ny = ty + dy;
@@ -142,18 +142,18 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
             ac += pc;
             ++n_all;
           }
-          anchored |= tile_flags[2 * nb + 1];
+          rings = min(rings, tile_flags[2 * nb + 1] + 1);
         }
       const int used = n_supported ? n_supported : n_all;
       plane[0] = (n_supported ? sa : aa) / (real)used;
       plane[1] = (n_supported ? sb : ab) / (real)used;
       plane[2] = (n_supported ? sc : ac) / (real)used;
-      anchored_shared[0] = anchored;
+      rings_shared[0] = rings;
     }
   }
   barrier(CLK_LOCAL_MEM_FENCE);
   const real pa = plane[0], pb = plane[1], pc = plane[2];
-  const int anchored = anchored_shared[0];
+  const int rings = rings_shared[0];
 
   const int x0 = tx * t, y0 = ty * t;
   const int x1 = min(N, x0 + t), y1 = min(N, y0 + t);
@@ -164,10 +164,8 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
 #define FOR_TILE_CELLS(c, ix, iy)                                                \
   for (int c = lid, ix = lx, iy = ly; c < cells; c += GWG, ix += step_x, iy += step_y, \
            iy += ix >= x1 ? 1 : 0, ix -= ix >= x1 ? tw : 0)
-  const real cx = (real)0.5 * (cell_center_x(ox, x0) + cell_center_x(ox, x1 - 1));
-  const real cy = (real)0.5 * (cell_center_x(oy, y0) + cell_center_x(oy, y1 - 1));
-  const real ddx = cx - G_ROBOT_X, ddy = cy - G_ROBOT_Y;
-  const real band = G_SEED_BAND + (anchored ? (real)0 : G_MAX_GRADE * sqrt(ddx * ddx + ddy * ddy));
+  // As ground_segmentation.cpp: max_grade per metre beyond the first tile since ground was seen.
+  const real band = G_SEED_BAND + G_MAX_GRADE * ((real)t * RES) * (real)max(0, rings - 1);
   __global real* res = residual + (long)tile * t * t;
 
   // Candidates: known cells within the band around the prediction; residual NaN otherwise.
@@ -275,7 +273,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
     tile_plane[3 * tile + 1] = supported ? plane[1] : pb;
     tile_plane[3 * tile + 2] = supported ? plane[2] : pc;
     tile_flags[2 * tile] = supported;
-    tile_flags[2 * tile + 1] = supported ? 1 : anchored;
+    tile_flags[2 * tile + 1] = supported ? 0 : rings;
   }
 #undef FOR_TILE_CELLS
 }

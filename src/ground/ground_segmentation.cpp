@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Cholesky>
 
@@ -20,7 +21,9 @@ struct Plane {
 struct Tile {
   Plane plane;
   bool supported = false;  // fitted to ground cells of its own
-  bool anchored = false;   // it or a tile between it and the robot was supported
+  // Rings of tiles since the last supported one on the way out from the robot (0: this one).
+  // The robot's own tile counts as supported: the robot stands on the ground.
+  int unsupported_rings = 0;
 };
 
 // A known cell of a tile: centre relative to the robot, and height.
@@ -59,15 +62,18 @@ struct TileFit {
   }
 
   // GPF on one segment: seeds near the prediction and around the lowest point representative,
-  // then N_iter refits on the cells within Th_dist of the plane.
-  Tile run(int tx, int ty, const Plane& predicted, bool anchored) const {
+  // then N_iter refits on the cells within Th_dist of the plane. `rings` is how many rings of
+  // tiles lie between this one and the nearest supported one (or the robot).
+  Tile run(int tx, int ty, const Plane& predicted, int rings) const {
     const int n = grid.size;
     const int x0 = tx * cells_per_tile, y0 = ty * cells_per_tile;
     const int x1 = std::min(n, x0 + cells_per_tile), y1 = std::min(n, y0 + cells_per_tile);
     const Eigen::Vector2d corner = grid.center(x0, y0) - robot;
-    const Eigen::Vector2d tile_center = 0.5 * (grid.center(x0, y0) + grid.center(x1 - 1, y1 - 1));
-    const double band =
-        config.seed_band + (anchored ? 0.0 : config.max_grade * (tile_center - robot).norm());
+    // The ground may have changed grade since the last tile that showed it: by max_grade per
+    // metre beyond the first tile. A tile that an obstacle covers keeps the band of the ground
+    // around it, so the obstacle's top is no candidate (a car's roof, 1.5 m up, never is).
+    const double side = cells_per_tile * grid.resolution;
+    const double band = config.seed_band + config.max_grade * side * std::max(0, rings - 1);
     // Scratch reused across tiles and frames (one set per thread): no allocation per tile.
     thread_local std::vector<Sample> candidates, ground;
     thread_local std::vector<double> residuals, sorted;
@@ -85,7 +91,7 @@ struct TileFit {
           residuals.push_back(r);
         }
       }
-    Tile tile{predicted, false, anchored};
+    Tile tile{predicted, false, rings};
     if (int(candidates.size()) < config.min_support) return tile;
     // The lowest point representative, anchored at the median: the N_LPR lowest cells no lower
     // than th_seeds under the median residual. Plain GPF takes the lowest cells outright, which
@@ -110,7 +116,7 @@ struct TileFit {
       if (int(ground.size()) < config.min_support) return tile;
       plane = fit(ground, predicted);
     }
-    return {plane, true, true};
+    return {plane, true, 0};
   }
 };
 
@@ -129,7 +135,7 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
   std::vector<Tile> tiles(std::size_t(nt) * nt);
   const Eigen::Vector3d up = prior.up.z() > 0.1 ? prior.up : Eigen::Vector3d::UnitZ();
   const Plane robot_plane{-up.x() / up.z(), -up.y() / up.z(), prior.base_height};
-  tiles[std::size_t(rty) * nt + rtx] = fitter.run(rtx, rty, robot_plane, false);
+  tiles[std::size_t(rty) * nt + rtx] = fitter.run(rtx, rty, robot_plane, 0);
 
   // Rings of tiles around the robot's tile; each predicts from its neighbours one ring closer,
   // so the ground follows the terrain outward and never jumps onto obstacles or into holes.
@@ -147,7 +153,7 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
       const int tx = ring[r].x(), ty = ring[r].y();
       Plane sum_supported, sum_all;
       int n_supported = 0, n_all = 0;
-      bool anchored = false;
+      int rings = std::numeric_limits<int>::max();
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const int nx = tx + dx, ny = ty + dy;
@@ -159,14 +165,14 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
           sum.b += nb.plane.b;
           sum.c += nb.plane.c;
           (nb.supported ? n_supported : n_all)++;
-          anchored |= nb.anchored;
+          rings = std::min(rings, nb.unsupported_rings + 1);
         }
       Plane predicted = n_supported ? sum_supported : sum_all;
       const int used = n_supported ? n_supported : n_all;
       predicted.a /= used;
       predicted.b /= used;
       predicted.c /= used;
-      tiles[std::size_t(ty) * nt + tx] = fitter.run(tx, ty, predicted, anchored);
+      tiles[std::size_t(ty) * nt + tx] = fitter.run(tx, ty, predicted, rings);
     }
   }
 
