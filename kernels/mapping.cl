@@ -302,14 +302,16 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
 }
 
 // The layers the detection stages read, unwrapped: out[iy * N + ix] = layer[slot(ix, iy)].
-__kernel void unwrap_layers(__global const float* height, __global const float* free_height,
-                            __global const float* offset_x, __global const float* offset_y, int ox, int oy,
-                            __global float* out_height, __global float* out_free, __global float* out_offset_x,
+__kernel void unwrap_layers(__global const float* height, __global const float* variance,
+                            __global const float* free_height, __global const float* offset_x,
+                            __global const float* offset_y, int ox, int oy, __global float* out_height,
+                            __global float* out_variance, __global float* out_free, __global float* out_offset_x,
                             __global float* out_offset_y) {
   const int i = get_global_id(0);
   if (i >= N * N) return;
   const int s = map_slot(ox, oy, i % N, i / N);
   out_height[i] = height[s];
+  out_variance[i] = variance[s];
   out_free[i] = free_height[s];
   out_offset_x[i] = offset_x[s];
   out_offset_y[i] = offset_y[s];

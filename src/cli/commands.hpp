@@ -25,7 +25,9 @@ struct SimulateOptions {
   std::string scene = "regular", sensor = "os1-64", out;
   std::uint64_t seed = 1;
   int frames = 10;
-  double sensor_height = 0.8, speed = 0.2, range_sigma = 0.02, pose_sigma = 0.0;
+  double sensor_height = 0.8, speed = 0.2, range_sigma = 0.02, pose_sigma = 0.0, angle_sigma = 0.0;
+  int glitch_frame = -1;
+  bool body = false;
 };
 
 struct RenderOptions {

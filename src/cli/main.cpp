@@ -14,7 +14,7 @@ void add_config_options(CLI::App* app, ConfigOptions& o) {
   app->add_option("--set", o.sets, "key=value parameter override (repeatable)");
   app->add_option("--sensor-height", o.sensor_height,
                   "height of the sensor origin above the ground under the robot, m (robot.sensor_height)");
-  app->add_option("--sensor", o.sensor, "sensor noise preset: vlp16, hdl32, os1-64, os1-128");
+  app->add_option("--sensor", o.sensor, "sensor noise preset: vlp16, hdl32, hdl64, os1-64, os1-128");
   app->add_option("--backend", o.backend, "cpu | opencl | auto")->check(CLI::IsMember({"cpu", "opencl", "auto"}));
 }
 }  // namespace
@@ -40,12 +40,15 @@ int main(int argc, char** argv) {
   auto* s = app.add_subcommand("simulate", "ray-cast a synthetic scene into a KITTI-layout sequence with truth.json");
   s->add_option("--scene", sim.scene, "preset name or 'random'")->capture_default_str();
   s->add_option("--seed", sim.seed, "random seed")->capture_default_str();
-  s->add_option("--sensor", sim.sensor, "lidar: vlp16, hdl32, os1-64, os1-64-512, os1-64-2048, os1-128")->capture_default_str();
+  s->add_option("--sensor", sim.sensor, "lidar: vlp16, hdl32, hdl64, os1-64, os1-64-512, os1-64-2048, os1-128")->capture_default_str();
   s->add_option("--frames", sim.frames, "number of frames")->capture_default_str();
   s->add_option("--sensor-height", sim.sensor_height, "m above the ground")->capture_default_str();
   s->add_option("--speed", sim.speed, "m per frame towards the obstacles")->capture_default_str();
   s->add_option("--range-sigma", sim.range_sigma, "m, range noise")->capture_default_str();
   s->add_option("--pose-sigma", sim.pose_sigma, "m, position noise added to the poses (with matching covariance)")->capture_default_str();
+  s->add_option("--angle-sigma", sim.angle_sigma, "rad, roll/pitch/yaw noise added to the poses (with matching covariance)")->capture_default_str();
+  s->add_option("--glitch-frame", sim.glitch_frame, "frame whose reported pose is 5 m too high (-1: none)")->capture_default_str();
+  s->add_flag("--body", sim.body, "the scans hold the ego vehicle's body (sim::vehicle_body for the sensor height)");
   s->add_option("--out", sim.out, "output folder")->required();
 
   RenderOptions render;

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <numeric>
+#include <numbers>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -36,6 +37,9 @@ int run_simulate(const SimulateOptions& o) {
   s.trajectory.sensor_height = o.sensor_height;
   s.trajectory.speed = o.speed * s.trajectory.rate_hz;
   s.trajectory.position_sigma = o.pose_sigma;
+  s.trajectory.angle_sigma = o.angle_sigma;
+  s.trajectory.glitch_frame = o.glitch_frame;
+  s.ego_body = o.body;
   s.trajectory.noise_seed = o.seed;
   sim::simulate_sequence(o.out, s);
   std::cerr << "relief: wrote " << o.frames << " frames of scene '" << s.scene << "' to " << o.out << "\n";
@@ -44,11 +48,50 @@ int run_simulate(const SimulateOptions& o) {
 
 namespace {
 
-// Evaluation scene types and the simulator presets behind them.
-const std::vector<std::pair<std::string, std::string>> kTypes = {
-    {"boxes", "boxes"},       {"rocks", "rocks"}, {"pits", "pit"},   {"dropoffs", "dropoff"},
-    {"trenches", "trench"},   {"inclined", "inclined"}, {"flat", "flat"}, {"slope", "slope"},
-    {"rough", "rough"},       {"tall", "tall"}};
+// An evaluation scene type: the simulator preset behind it and the field condition it models.
+struct EvalType {
+  std::string name, preset;
+  std::string sensor;          // lidar preset; empty: `eval --sensor`
+  double sensor_height = 0;    // m; 0: robot.sensor_height of the configuration
+  bool ego_body = false;       // the scan holds the carrying vehicle's body, robot.body removes it
+  double position_sigma = -1;  // m of pose noise per frame; < 0: the default drive's
+  double angle_sigma = 0;      // rad
+  bool glitch = false;         // one frame half-way whose reported pose is 5 m too high
+};
+
+// The paper's scenes, then the field conditions: road scans from a KITTI-like car (HDL-64E
+// 1.73 m up) with parked cars and kerbs, walls, hedges and poles; the robot's own body in the
+// scan; people and cars crossing; 2 cm / 0.2 deg pose noise; a pose glitch.
+const std::vector<EvalType> kTypes = {
+    // name, preset, sensor, sensor height, ego body, position σ, angle σ, glitch
+    {"boxes", "boxes", "", 0, false, -1, 0, false},
+    {"rocks", "rocks", "", 0, false, -1, 0, false},
+    {"pits", "pit", "", 0, false, -1, 0, false},
+    {"dropoffs", "dropoff", "", 0, false, -1, 0, false},
+    {"trenches", "trench", "", 0, false, -1, 0, false},
+    {"inclined", "inclined", "", 0, false, -1, 0, false},
+    {"flat", "flat", "", 0, false, -1, 0, false},
+    {"slope", "slope", "", 0, false, -1, 0, false},
+    {"rough", "rough", "", 0, false, -1, 0, false},
+    {"tall", "tall", "", 0, false, -1, 0, false},
+    {"cars", "cars", "hdl64", 1.73, false, -1, 0, false},
+    {"street", "street", "hdl64", 1.73, false, -1, 0, false},
+    {"body", "body", "", 0, true, -1, 0, false},
+    {"road-body", "cars", "hdl64", 1.73, true, -1, 0, false},
+    {"moving", "moving", "", 0, false, -1, 0, false},
+    {"pose-noise", "flat", "", 0, false, 0.02, 0.2 * std::numbers::pi / 180, false},
+    {"glitch", "boxes", "", 0, false, -1, 0, true},
+};
+
+// The smallest box around the body boxes, grown by what range noise can move a return (four σ):
+// what a user measures of their robot and writes into robot.body.
+std::vector<double> body_filter(const std::vector<Eigen::AlignedBox3d>& body, double range_sigma) {
+  Eigen::AlignedBox3d all;
+  for (const auto& b : body) all.extend(b);
+  const Eigen::Vector3d grow = Eigen::Vector3d::Constant(4 * range_sigma);
+  const Eigen::Vector3d lo = all.min() - grow, hi = all.max() + grow;
+  return {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
+}
 
 double mean(const std::vector<double>& v) {
   return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
@@ -103,32 +146,49 @@ std::string sizes(const TypeSummary& t) {
 }  // namespace
 
 int run_eval(const EvalOptions& o) {
-  Config config = build_config(o.config);
-  std::vector<std::pair<std::string, std::string>> types;
+  if (o.scenes < 1) throw Error("eval: --scenes must be at least 1, not " + std::to_string(o.scenes));
+  const Config base_config = build_config(o.config);
+  std::vector<EvalType> types;
   if (o.types == "all") {
     types = kTypes;
   } else {
     std::stringstream in(o.types);
     std::string name;
     while (std::getline(in, name, ',')) {
-      const auto it = std::find_if(kTypes.begin(), kTypes.end(), [&](const auto& t) { return t.first == name; });
-      if (it == kTypes.end()) throw Error("eval: unknown scene type '" + name + "'");
+      const auto it = std::find_if(kTypes.begin(), kTypes.end(), [&](const EvalType& t) { return t.name == name; });
+      if (it == kTypes.end()) {
+        std::string known;
+        for (const EvalType& t : kTypes) known += (known.empty() ? "" : ", ") + t.name;
+        throw Error("eval: unknown scene type '" + name + "' (known: " + known + ")");
+      }
       types.push_back(*it);
     }
   }
-  sim::LidarModel lidar = sim::LidarModel::preset(o.sensor);
-  config.sensor = lidar.sensor_model();
   nlohmann::json per_scene = nlohmann::json::array();
   std::map<std::string, TypeSummary> summary;
-  for (const auto& [type, preset] : types) {
+  for (const EvalType& type : types) {
+    sim::LidarModel lidar = sim::LidarModel::preset(type.sensor.empty() ? o.sensor : type.sensor);
+    Config config = base_config;
+    config.sensor = lidar.sensor_model();
+    if (type.sensor_height > 0) config.robot.sensor_height = type.sensor_height;
+    if (type.ego_body) {
+      lidar.body = sim::vehicle_body(config.robot.sensor_height);
+      config.robot.body = body_filter(lidar.body, lidar.range_sigma);
+    }
     for (int k = 0; k < o.scenes; ++k) {
       const std::uint64_t seed = o.seed + std::uint64_t(k);
-      const sim::Scene scene = sim::Scene::preset(preset, seed);
+      const sim::Scene scene = sim::Scene::preset(type.preset, seed);
       const sim::Scanner scanner(scene, lidar);
       sim::TrajectoryOptions drive;
       drive.frames = o.frames;
       drive.speed = 3.0;  // 0.3 m per frame at 10 Hz: 20 frames close in from 8 m to the stop
       drive.sensor_height = config.robot.sensor_height;
+      drive.noise_seed = seed;
+      if (type.position_sigma >= 0) {
+        drive.position_sigma = type.position_sigma;
+        drive.angle_sigma = type.angle_sigma;
+      }
+      if (type.glitch) drive.glitch_frame = o.frames / 2;
       const sim::Trajectory trajectory = sim::make_trajectory(scene, drive);
       Pipeline pipeline(config);
       FrameResult result;
@@ -139,10 +199,11 @@ int run_eval(const EvalOptions& o) {
         total_ms += result.timing_ms.back().second;
       }
       const Eigen::Vector2d robot = trajectory.poses.back().T_world_sensor.translation().head<2>();
-      SceneScore s = score(type, scene.truth(), result, robot, config.negative.detection_radius);
+      const double last_time = double(trajectory.poses.size() - 1) / lidar.rotation_hz;
+      SceneScore s = score(type.name, scene.truth_at(last_time), result, robot, config.negative.detection_radius);
       s.frame_ms = total_ms / double(trajectory.poses.size());
-      summary[type].add(s);
-      per_scene.push_back({{"type", type}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
+      summary[type.name].add(s);
+      per_scene.push_back({{"type", type.name}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
                            {"false", s.false_obstacles}, {"frame_ms", s.frame_ms}, {"length_err", s.length_err},
                            {"width_err", s.width_err}, {"height_err", s.height_err}, {"depth_err", s.depth_err},
                            {"span_err", s.span_err}, {"depth_lower_bound_excess", s.depth_bound_excess}});
@@ -151,7 +212,8 @@ int run_eval(const EvalOptions& o) {
   std::printf("| Type | Mean error (m) | Error (%%) | Success | False obstacles / scene | Time per frame (ms) |\n");
   std::printf("|---|---|---|---|---|---|\n");
   int truths = 0, found = 0;
-  for (const auto& [type, preset] : types) {
+  for (const EvalType& type_info : types) {
+    const std::string& type = type_info.name;
     const TypeSummary& t = summary[type];
     std::string err = sizes(t);
     const auto bar = err.find(" | ");

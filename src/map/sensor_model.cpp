@@ -13,6 +13,7 @@ struct Preset {
 constexpr Preset kPresets[] = {
     {"vlp16", 0.03, 0.0015, 0.5, 100.0},    // Velodyne VLP-16: ±3 cm, 3 mrad divergence
     {"hdl32", 0.02, 0.0015, 0.5, 100.0},    // Velodyne HDL-32E: ±2 cm
+    {"hdl64", 0.02, 0.001, 0.9, 120.0},     // Velodyne HDL-64E S2 (KITTI): <2 cm, 2 mrad divergence
     {"os1-64", 0.02, 0.0009, 0.3, 120.0},   // Ouster OS1 rev6: ±1.5-5 cm, 0.18° divergence
     {"os1-128", 0.02, 0.0009, 0.3, 120.0},
 };

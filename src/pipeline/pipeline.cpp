@@ -96,6 +96,8 @@ struct Pipeline::Impl {
 
     t = Clock::now();
     result.positives = backend->fit_positive(frame, layers.label, roots);
+    keep_standing_out(frame, config.ground.above_threshold, config.mapper.mahalanobis_gate, layers.label, roots,
+                      result.positives);
     result.timing_ms.emplace_back("positive", ms_since(t));
 
     t = Clock::now();

@@ -12,7 +12,7 @@ namespace relief {
 
 struct FrameLayers {
   Grid grid;
-  std::vector<float> height, free_height, offset_x, offset_y;  // from the map
+  std::vector<float> height, variance, free_height, offset_x, offset_y;  // from the map
   std::vector<float> ground;                                    // from ground segmentation
   std::vector<CellClass> cls;
   Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
@@ -29,6 +29,12 @@ struct FrameLayers {
 std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
                                                      const std::vector<std::int32_t>& label,
                                                      const std::vector<std::int32_t>& roots);
+
+// Drops the boxes whose cluster's top is less than above_threshold, or less than `gate` σ, over
+// the median height of the known ground beside it (the ground model sank under flat ground, or
+// pose noise), and unlabels their cells. `positives` holds one box per root, in order.
+void keep_standing_out(const FrameLayers& frame, double above_threshold, double gate, std::vector<std::int32_t>& label,
+                       const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
 // Paper section 3.4 (negative and trench): discovery from absent or low cells proven by the line
 // of sight, edge by eq. 9, type confirmation beyond the edge.

@@ -94,6 +94,7 @@ void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& 
   LidarModel model = LidarModel::preset(options.sensor);
   if (options.range_sigma) model.range_sigma = *options.range_sigma;
   model.dropout = options.dropout;
+  if (options.ego_body) model.body = vehicle_body(options.trajectory.sensor_height);
   const Scanner scanner(scene, model);
   write_sequence(dir, scene, scanner, make_trajectory(scene, options.trajectory),
                  options.scan_seed);

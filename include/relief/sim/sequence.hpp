@@ -124,6 +124,7 @@ struct SimulateOptions {
   std::uint64_t scan_seed = 1;
   std::optional<double> range_sigma;  // m; default: the sensor's
   double dropout = 0;
+  bool ego_body = false;  // the scans hold vehicle_body(trajectory.sensor_height)
   TrajectoryOptions trajectory;
 };
 // Throws relief::Error as Scene::preset, LidarModel::preset, make_trajectory and

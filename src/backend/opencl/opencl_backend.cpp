@@ -111,7 +111,7 @@ struct OpenClBackend::Impl {
   Buffer bucket_count, bucket_start, block_sums, counters, params;
 
   // The frame (unwrapped) and the detection layers.
-  Buffer f_height, f_free, f_offset_x, f_offset_y, f_ground, f_cls;
+  Buffer f_height, f_variance, f_free, f_offset_x, f_offset_y, f_ground, f_cls;
   Eigen::Vector2i frame_origin{0, 0};
   Buffer ground_params, ground_ints, tile_plane, tile_flags, residual, lowest;
   Buffer parent, root, size, label, roots, roots_count, offsets;
@@ -208,7 +208,7 @@ struct OpenClBackend::Impl {
 
   void allocate_map() {
     const std::size_t bytes = cells * sizeof(float);
-    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &f_height, &f_free, &f_offset_x,
+    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &f_height, &f_variance, &f_free, &f_offset_x,
                       &f_offset_y, &f_ground})
       b->ensure(ctx(), bytes);
     f_cls.ensure(ctx(), cells);
@@ -452,10 +452,12 @@ struct OpenClBackend::Impl {
     frame.grid = {n, mirror.resolution(), mirror.origin_index()};
     frame_origin = mirror.origin_index();
     const int ox = frame_origin.x(), oy = frame_origin.y();
-    set_args(k_unwrap.get(), height.get(), free_height.get(), offset_x.get(), offset_y.get(), ox, oy, f_height.get(),
+    set_args(k_unwrap.get(), height.get(), variance.get(), free_height.get(), offset_x.get(), offset_y.get(), ox, oy,
+             f_height.get(), f_variance.get(),
              f_free.get(), f_offset_x.get(), f_offset_y.get());
     launch(k_unwrap.get(), cells, wg);
-    for (auto [out, buffer] : {std::pair{&frame.height, &f_height}, std::pair{&frame.free_height, &f_free},
+    for (auto [out, buffer] : {std::pair{&frame.height, &f_height}, std::pair{&frame.variance, &f_variance},
+                               std::pair{&frame.free_height, &f_free},
                                std::pair{&frame.offset_x, &f_offset_x}, std::pair{&frame.offset_y, &f_offset_y}}) {
       out->resize(cells);
       read(*buffer, out->data(), cells * sizeof(float), false);
@@ -472,7 +474,8 @@ struct OpenClBackend::Impl {
   void upload_frame(const FrameLayers& frame) {
     check_grid(frame.grid);
     frame_origin = frame.grid.origin;
-    for (auto [in, buffer] : {std::pair{&frame.height, &f_height}, std::pair{&frame.free_height, &f_free},
+    for (auto [in, buffer] : {std::pair{&frame.height, &f_height}, std::pair{&frame.variance, &f_variance},
+                              std::pair{&frame.free_height, &f_free},
                               std::pair{&frame.offset_x, &f_offset_x}, std::pair{&frame.offset_y, &f_offset_y},
                               std::pair{&frame.ground, &f_ground}})
       if (in->size() == cells) write(*buffer, in->data(), cells * sizeof(float));

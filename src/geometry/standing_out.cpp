@@ -1,0 +1,65 @@
+// Positive obstacles must stand out from the ground around them in the map itself, not only
+// from the ground model, and by more than the heights' own uncertainty:
+//  - where a tile's plane is fitted to a few noisy cells (one frame's pose error on the nearest
+//    ring) and carried into its neighbours, the model can sink below flat ground, and flat
+//    ground turns "above": such a cluster is no higher than the known cells around it;
+//  - far away, each lidar ring is one frame's measurement, and 0.2° of pose noise moves it by
+//    3.5 cm at 10 m (eq. 4's rotation term): rings a few σ apart are noise, not a step.
+// So the top of the cluster must exceed the median of the known ground cells beside it by
+// above_threshold, and by `gate` σ of the two heights (their variances from the map).
+#include <algorithm>
+#include <cmath>
+
+#include "pipeline/stages.hpp"
+
+namespace relief {
+
+void keep_standing_out(const FrameLayers& frame, double above_threshold, double gate, std::vector<std::int32_t>& label,
+                       const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives) {
+  const Grid& grid = frame.grid;
+  const int n = grid.size;
+  std::vector<PositiveObstacle> kept;
+  std::vector<int> border;
+  if (positives.size() != roots.size()) return;  // one box per cluster, in the order of roots
+  // Each cluster's members, gathered once; a label is the cell index of its cluster's root.
+  std::vector<std::int32_t> slot(std::size_t(n) * n, -1);
+  for (std::size_t k = 0; k < roots.size(); ++k) slot[std::size_t(roots[k])] = std::int32_t(k);
+  std::vector<std::vector<int>> members(roots.size());
+  for (int i = 0; i < n * n; ++i)
+    if (label[i] >= 0 && slot[std::size_t(label[i])] >= 0) members[std::size_t(slot[std::size_t(label[i])])].push_back(i);
+  std::vector<bool> drop(roots.size(), false);
+  for (std::size_t k = 0; k < roots.size(); ++k) {
+    border.clear();
+    int top = -1;
+    for (const int i : members[k]) {
+      if (top < 0 || frame.height[i] > frame.height[top]) top = i;
+      const int ix = i % n, iy = i / n;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!grid.contains(ix + dx, iy + dy)) continue;
+          const int j = grid.index(ix + dx, iy + dy);
+          if (label[j] == roots[k] || frame.cls[j] == CellClass::above || frame.cls[j] == CellClass::unknown) continue;
+          border.push_back(j);
+        }
+    }
+    // A cluster with no known ground beside it (all shadow) cannot be judged and is kept.
+    if (!border.empty()) {
+      auto mid = border.begin() + std::ptrdiff_t(border.size() / 2);
+      std::nth_element(border.begin(), mid, border.end(),
+                       [&](int a, int b) { return frame.height[a] < frame.height[b] || (frame.height[a] == frame.height[b] && a < b); });
+      const double relief = double(frame.height[top]) - double(frame.height[*mid]);
+      const double sigma = std::sqrt(double(frame.variance[top]) + double(frame.variance[*mid]));
+      if (!(relief >= above_threshold && relief >= gate * sigma)) {
+        drop[k] = true;
+        continue;
+      }
+    }
+    kept.push_back(positives[k]);
+  }
+  if (kept.size() == positives.size()) return;
+  for (std::int32_t& l : label)
+    if (l >= 0 && slot[std::size_t(l)] >= 0 && drop[std::size_t(slot[std::size_t(l)])]) l = -1;
+  positives = std::move(kept);
+}
+
+}  // namespace relief
