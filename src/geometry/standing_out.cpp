@@ -62,4 +62,30 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
   positives = std::move(kept);
 }
 
+void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven_depth,
+                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches) {
+  const Grid& grid = frame.grid;
+  // The largest height variance of the known cells around a point: what pose noise does to
+  // heights there (eq. 4's rotation term grows with range).
+  const auto variance_near = [&](const Eigen::Vector2d& xy) {
+    const Eigen::Vector2i c = grid.cell_of(xy);
+    double v = -1;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (grid.contains(c.x() + dx, c.y() + dy)) {
+          const float cell = frame.variance[grid.index(c.x() + dx, c.y() + dy)];
+          if (cell == cell) v = std::max(v, double(cell));
+        }
+    return v;
+  };
+  const auto within_noise = [&](const HoleEdge& edge, double depth) {
+    const double v = variance_near(edge.center);
+    return v >= 0 && depth < gate * std::sqrt(2 * v);
+  };
+  std::erase_if(negatives, [&](const NegativeObstacle& n) { return within_noise(n.edge, n.depth); });
+  // A trench whose floor was neither seen nor proven rests on rays that crossed hole_depth below
+  // the ground.
+  std::erase_if(trenches, [&](const Trench& t) { return within_noise(t.edge, t.depth.value_or(proven_depth)); });
+}
+
 }  // namespace relief

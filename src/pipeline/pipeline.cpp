@@ -103,6 +103,8 @@ struct Pipeline::Impl {
     t = Clock::now();
     detect_holes(frame, config.negative, config.robot, result.negatives,
                  result.trenches);
+    keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, config.negative.hole_depth, result.negatives,
+                           result.trenches);
     result.timing_ms.emplace_back("negative", ms_since(t));
 
     t = Clock::now();

@@ -36,6 +36,13 @@ std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
 void keep_standing_out(const FrameLayers& frame, double above_threshold, double gate, std::vector<std::int32_t>& label,
                        const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
+// Drops the negative obstacles and trenches less deep than `gate` σ of the heights at their edge
+// (the rim and what is below it, each with the edge cells' variance): far away, where pose noise
+// moves each lidar ring by centimetres, a few centimetres below the ground prove no hole. A
+// trench without a depth counts as `proven_depth` deep (negative.hole_depth).
+void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven_depth,
+                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches);
+
 // Paper section 3.4 (negative and trench): discovery from absent or low cells proven by the line
 // of sight, edge by eq. 9, type confirmation beyond the edge.
 void detect_holes(const FrameLayers& frame, const NegativeConfig& negative, const RobotConfig& robot,

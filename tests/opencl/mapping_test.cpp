@@ -78,11 +78,13 @@ void expect_same_stats(const IntegrateStats& a, const IntegrateStats& b) {
   EXPECT_EQ(a.points_in, b.points_in);
   EXPECT_EQ(a.points_used, b.points_used);
   EXPECT_EQ(a.rejected_nonfinite, b.rejected_nonfinite);
+  EXPECT_EQ(a.rejected_body, b.rejected_body);
   EXPECT_EQ(a.rejected_range, b.rejected_range);
   EXPECT_EQ(a.rejected_outside, b.rejected_outside);
   EXPECT_EQ(a.cells_fused, b.cells_fused);
   EXPECT_EQ(a.cells_reset, b.cells_reset);
   EXPECT_EQ(a.cells_ignored_below, b.cells_ignored_below);
+  EXPECT_EQ(a.cells_seen_through, b.cells_seen_through);
   EXPECT_EQ(a.rays_traced, b.rays_traced);
   EXPECT_EQ(a.cells_cleared, b.cells_cleared);
 }
@@ -114,6 +116,38 @@ TEST(OpenClMapping, RandomScansGiveTheCpuMapAndCounters) {
     expect_same_maps(cpu.map(), device->map());
     EXPECT_GT(a.cells_fused + a.cells_reset, 100);
   }
+}
+
+// A box that stands for three scans and is gone in the next ones: the rays to the ground behind
+// it see through its cells on both backends alike; returns inside robot.body are dropped alike.
+TEST(OpenClMapping, SeeingThroughAndTheBodyBoxAsOnTheCpu) {
+  Config config = mapping_config();
+  config.robot.body = {-0.6, -0.4, -0.9, 0.6, 0.4, 0.1};
+  Mapper cpu(config);
+  auto device = make_device_backend(config);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.f, 0.01f);
+  std::int64_t seen_through = 0;
+  for (int k = 0; k < 6; ++k) {
+    SCOPED_TRACE("scan " + std::to_string(k));
+    std::vector<Eigen::Vector4f> scan;
+    for (int a = 0; a < 720; ++a)
+      for (int r = 0; r < 24; ++r) {
+        const double yaw = a * 2 * M_PI / 720, range = 1.5 + 0.3 * r;
+        const bool in_box = k < 3 && std::abs(range * std::cos(yaw) - 4.0) < 0.5 && std::abs(range * std::sin(yaw)) < 0.5;
+        scan.emplace_back(float(range * std::cos(yaw)), float(range * std::sin(yaw)), in_box ? -0.3f : -0.8f + noise(rng),
+                          0.5f);
+      }
+    for (int b = 0; b < 50; ++b) scan.emplace_back(0.3f, 0.05f * float(b % 5), -0.5f, 0.5f);  // the robot's own body
+    const Pose pose = Pose::from_xyz_rpy(0.05 * k, 0, 0.8, 0, 0, 0, 0.1 * k);
+    const IntegrateStats a = cpu.integrate(view(scan), pose);
+    const IntegrateStats b = device->integrate(view(scan), pose);
+    expect_same_stats(a, b);
+    expect_same_maps(cpu.map(), device->map());
+    EXPECT_EQ(a.rejected_body, 50);
+    seen_through += a.cells_seen_through;
+  }
+  EXPECT_GT(seen_through, 20) << "the box was seen through";
 }
 
 TEST(OpenClMapping, HeightsAndVariancesAreBitIdenticalToTheCpu) {

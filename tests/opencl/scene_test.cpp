@@ -154,6 +154,7 @@ TEST_P(OpenClSequence, GivesTheSameDetectionsAsTheCpu) {
     const FrameResult a = cpu.process(scan.view(), d.trajectory.poses[f]);
     const FrameResult b = dev.process(scan.view(), d.trajectory.poses[f]);
     expect_same_results(a, b);
+    EXPECT_EQ(a.counters, b.counters);  // the same cells seen through, the same rays walked
     EXPECT_EQ(cpu.layers().cls, dev.layers().cls);
     EXPECT_EQ(cpu.layers().label, dev.layers().label);
     obstacles += a.positives.size() + a.negatives.size() + a.trenches.size();
@@ -165,6 +166,7 @@ TEST_P(OpenClSequence, GivesTheSameDetectionsAsTheCpu) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, OpenClSequence,
-                         ::testing::Values("complex", "trench", "irregular", "inclined", "slope", "tall"));
+                         ::testing::Values("complex", "trench", "irregular", "inclined", "slope", "tall",
+                                           "moving", "cars"));
 
 #endif  // RELIEF_TEST_WITH_SIM

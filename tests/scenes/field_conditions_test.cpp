@@ -1,0 +1,201 @@
+// Field conditions on fixed seeds (issue: the robot's own body, moving objects, cars that hide
+// the road, pose noise, a pose glitch): what `relief eval` measures on 20 seeds, asserted on a
+// few in CI.
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include <Eigen/Geometry>
+
+#include "cli/eval.hpp"
+#include "relief/relief.hpp"
+#include "relief/sim/lidar.hpp"
+#include "relief/sim/scene.hpp"
+#include "relief/sim/sequence.hpp"
+
+using namespace relief;
+
+namespace {
+
+struct FieldRun {
+  sim::Scene scene;
+  sim::Trajectory trajectory;
+  std::vector<FrameResult> frames;
+  Config config;
+};
+
+// A drive of 20 frames at 0.3 m a frame through `preset`, as `relief eval` drives.
+FieldRun drive(const std::string& preset, std::uint64_t seed, const std::string& sensor, double sensor_height,
+          bool ego_body = false, bool body_filter = true, double position_sigma = 0, double angle_sigma = 0,
+          int glitch_frame = -1) {
+  FieldRun run{sim::Scene::preset(preset, seed), {}, {}, {}};
+  sim::LidarModel lidar = sim::LidarModel::preset(sensor);
+  run.config.sensor = lidar.sensor_model();
+  run.config.robot.sensor_height = sensor_height;
+  if (ego_body) {
+    lidar.body = sim::vehicle_body(sensor_height);
+    Eigen::AlignedBox3d all;
+    for (const auto& b : lidar.body) all.extend(b);
+    const double grow = 4 * lidar.range_sigma;
+    if (body_filter)
+      run.config.robot.body = {all.min().x() - grow, all.min().y() - grow, all.min().z() - grow,
+                               all.max().x() + grow, all.max().y() + grow, all.max().z() + grow};
+  }
+  const sim::Scanner scanner(run.scene, lidar);
+  sim::TrajectoryOptions options;
+  options.frames = 20;
+  options.speed = 3.0;
+  options.sensor_height = sensor_height;
+  options.position_sigma = position_sigma;
+  options.angle_sigma = angle_sigma;
+  options.noise_seed = seed;
+  options.glitch_frame = glitch_frame;
+  run.trajectory = sim::make_trajectory(run.scene, options);
+  Pipeline pipeline(run.config);
+  for (std::size_t f = 0; f < run.trajectory.poses.size(); ++f)
+    run.frames.push_back(pipeline.process(scanner.scan(run.trajectory.true_poses[f], seed, f).view(),
+                                          run.trajectory.poses[f]));
+  return run;
+}
+
+cli::SceneScore last_score(const FieldRun& run) {
+  const double t = double(run.trajectory.poses.size() - 1) / 10.0;
+  return cli::score("field", run.scene.truth_at(t), run.frames.back(),
+                    run.trajectory.poses.back().T_world_sensor.translation().head<2>(),
+                    run.config.negative.detection_radius);
+}
+
+std::int64_t counter(const FrameResult& r, const std::string& name) {
+  for (const auto& [key, value] : r.counters)
+    if (key == name) return value;
+  return -1;
+}
+
+// Boxes whose centre lies within `radius` of the sensor at that frame.
+int boxes_near_robot(const FieldRun& run, double radius) {
+  int n = 0;
+  for (std::size_t f = 0; f < run.frames.size(); ++f)
+    for (const PositiveObstacle& b : run.frames[f].positives)
+      n += (b.center.head<2>() - run.trajectory.true_poses[f].translation().head<2>()).norm() < radius;
+  return n;
+}
+
+}  // namespace
+
+// The robot's own mast (0.8-1.1 m up, 1.2-1.5 m ahead of a sensor 0.8 m up) is in every scan.
+// robot.body removes it: no box near the robot in any frame, the returns counted. Without the
+// box the mast is a box in every frame, which is what the test would see if the filter failed.
+TEST(FieldConditions, TheBodyBoxLeavesNoBox) {
+  const FieldRun filtered = drive("body", 1, "os1-64", 0.8, true, true);
+  EXPECT_EQ(boxes_near_robot(filtered, 2.0), 0);
+  EXPECT_GT(counter(filtered.frames.back(), "rejected_body"), 100);
+  EXPECT_EQ(last_score(filtered).false_obstacles, 0);
+  const FieldRun unfiltered = drive("body", 1, "os1-64", 0.8, true, false);
+  EXPECT_GE(boxes_near_robot(unfiltered, 2.0), 10) << "the mast is in the scans";
+}
+
+// On a road seen from a car (HDL-64E 1.73 m up, the car's roof and hood in the scan, robot.body
+// set), the parked cars are found with their heights, and no hole or trench appears beside them
+// where they merely hide the road.
+TEST(FieldConditions, CarsAreFoundWithTheirHeightsAndMakeNoHoles) {
+  for (std::uint64_t seed : {1, 2}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const FieldRun run = drive("cars", seed, "hdl64", 1.73, true, true);
+    EXPECT_EQ(boxes_near_robot(run, 2.5), 0) << "the ego car's roof";
+    // No hole or trench on the open road: none farther than 0.6 m from every parked car, where
+    // the road is seen, not hidden. (The 0.3 m slot between a car and the kerb is hidden by
+    // both; docs/evaluation.md counts what happens there.)
+    const auto off_the_cars = [&](const Eigen::Vector2d& xy) {
+      for (const sim::CarSpec& car : run.scene.spec().cars) {
+        const Eigen::Rotation2Dd to_car(-car.yaw);
+        const Eigen::Vector2d local = to_car * (xy - car.center);
+        if (std::abs(local.x()) < 0.5 * car.length + 0.6 && std::abs(local.y()) < 0.5 * car.width + 0.6) return false;
+      }
+      return true;
+    };
+    for (std::size_t f = 0; f < run.frames.size(); ++f) {
+      for (const NegativeObstacle& n : run.frames[f].negatives)
+        EXPECT_FALSE(off_the_cars(n.edge.center)) << "frame " << f << ": a hole at " << n.edge.center.transpose();
+      for (const Trench& t : run.frames[f].trenches)
+        EXPECT_FALSE(off_the_cars(t.edge.center)) << "frame " << f << ": a trench at " << t.edge.center.transpose();
+    }
+    // Every car within 20 m is reported, none more than 0.15 m too low or high.
+    const Eigen::Vector2d robot = run.trajectory.poses.back().T_world_sensor.translation().head<2>();
+    const sim::GroundTruth truth = run.scene.truth();
+    int cars = 0;
+    for (const sim::CarSpec& car : run.scene.spec().cars) {
+      if ((car.center - robot).norm() > 20) continue;
+      ++cars;
+      double best = 1e9, height = 0;
+      for (const PositiveObstacle& b : run.frames.back().positives) {
+        const double d = (b.center.head<2>() - car.center).norm();
+        if (d < best) best = d, height = b.height;
+      }
+      EXPECT_LT(best, 0.5 * car.length) << "car at " << car.center.transpose();
+      EXPECT_NEAR(height, car.height, 0.15) << "car at " << car.center.transpose();
+    }
+    EXPECT_GE(cars, 3);
+  }
+}
+
+// A pedestrian and a car cross the path. Where they were and are not any more, rays pass through
+// their old cells: no box stays on a mover's track once it has moved on (the last two seconds),
+// and none is as tall as a person or a car's body anywhere off their final footprints.
+TEST(FieldConditions, MovedObjectsLeaveNoBox) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const FieldRun run = drive("moving", seed, "os1-64", 0.8);
+    const double t_end = 1.9;
+    const sim::GroundTruth now = run.scene.truth_at(t_end);
+    for (const PositiveObstacle& b : run.frames.back().positives) {
+      bool on_a_mover = false;
+      for (const PositiveObstacle& m : now.positives)
+        on_a_mover |= (b.center.head<2>() - m.center.head<2>()).norm() < 0.5 * m.length + 0.5;
+      if (on_a_mover) continue;
+      EXPECT_LT(b.height, 0.3) << "a box left at " << b.center.transpose();
+    }
+    // The pedestrian's own track is clear.
+    const sim::MoverSpec& walker = run.scene.spec().movers[0];
+    ASSERT_EQ(walker.kind, sim::MoverKind::pedestrian);
+    const Eigen::Vector2d here = sim::position_at(walker, t_end);
+    for (double t = 0; t < t_end - 0.8; t += 0.1) {
+      const Eigen::Vector2d was = sim::position_at(walker, t);
+      for (const PositiveObstacle& b : run.frames.back().positives)
+        if ((b.center.head<2>() - here).norm() > 1.0) {
+          EXPECT_GT((b.center.head<2>() - was).norm(), 0.5) << "a box on the track at t = " << t;
+        }
+    }
+    EXPECT_GT(counter(run.frames.back(), "cells_seen_through"), 0);
+  }
+}
+
+// 2 cm and 0.2 deg of pose noise per frame, with the matching covariance: no obstacle on free
+// ground in any of the last ten frames.
+TEST(FieldConditions, PoseNoiseMakesNoObstacle) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const FieldRun run = drive("flat", seed, "os1-64", 0.8, false, false, 0.02, 0.2 * std::numbers::pi / 180);
+    for (std::size_t f = 10; f < run.frames.size(); ++f) {
+      const FrameResult& r = run.frames[f];
+      EXPECT_EQ(r.positives.size() + r.negatives.size() + r.trenches.size(), 0u) << "frame " << f;
+    }
+  }
+}
+
+// One frame whose pose is 5 m too high is refused with a warning and leaves nothing behind: the
+// frame after it and the last frame hold no phantom, and every box is still found.
+TEST(FieldConditions, AGlitchedPoseIsRefusedAndLeavesNoPhantom) {
+  const FieldRun run = drive("boxes", 1, "os1-64", 0.8, false, false, 0, 0, 10);
+  EXPECT_EQ(counter(run.frames[10], "poses_refused"), 1);
+  ASSERT_EQ(run.frames[10].warnings.size(), 1u);
+  EXPECT_NE(run.frames[10].warnings[0].find("pose.max_vertical_speed"), std::string::npos);
+  for (std::size_t f = 0; f < run.frames.size(); ++f)
+    if (f != 10) {
+      EXPECT_EQ(counter(run.frames[f], "poses_refused"), 0) << f;
+    }
+  const cli::SceneScore s = last_score(run);
+  EXPECT_EQ(s.false_obstacles, 0);
+  EXPECT_EQ(s.found, s.truths);
+  const FieldRun clean = drive("boxes", 1, "os1-64", 0.8);
+  EXPECT_EQ(run.frames[11].positives.size(), clean.frames[11].positives.size());
+}
