@@ -22,11 +22,19 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
   std::vector<int> border;
   if (positives.size() != roots.size()) return;  // one box per cluster, in the order of roots
   // Each cluster's members, gathered once; a label is the cell index of its cluster's root.
-  std::vector<std::int32_t> slot(std::size_t(n) * n, -1);
-  for (std::size_t k = 0; k < roots.size(); ++k) slot[std::size_t(roots[k])] = std::int32_t(k);
+  std::vector<std::pair<std::int32_t, std::int32_t>> order;  // (root, k), sorted by root
+  for (std::size_t k = 0; k < roots.size(); ++k) order.emplace_back(roots[k], std::int32_t(k));
+  std::sort(order.begin(), order.end());
+  const auto slot_of = [&](std::int32_t root) {
+    const auto it = std::lower_bound(order.begin(), order.end(), std::pair{root, std::int32_t(-1)});
+    return it != order.end() && it->first == root ? it->second : -1;
+  };
   std::vector<std::vector<int>> members(roots.size());
   for (int i = 0; i < n * n; ++i)
-    if (label[i] >= 0 && slot[std::size_t(label[i])] >= 0) members[std::size_t(slot[std::size_t(label[i])])].push_back(i);
+    if (label[i] >= 0) {
+      const std::int32_t k = slot_of(label[i]);
+      if (k >= 0) members[std::size_t(k)].push_back(i);
+    }
   std::vector<bool> drop(roots.size(), false);
   for (std::size_t k = 0; k < roots.size(); ++k) {
     border.clear();
@@ -58,7 +66,10 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
   }
   if (kept.size() == positives.size()) return;
   for (std::int32_t& l : label)
-    if (l >= 0 && slot[std::size_t(l)] >= 0 && drop[std::size_t(slot[std::size_t(l)])]) l = -1;
+    if (l >= 0) {
+      const std::int32_t k = slot_of(l);
+      if (k >= 0 && drop[std::size_t(k)]) l = -1;
+    }
   positives = std::move(kept);
 }
 

@@ -9,9 +9,11 @@ namespace relief::walk {
 using real = double;
 using std::fabs;
 using std::floor;
-using std::fmax;
-using std::fmin;
 using std::sqrt;
+// OpenCL's fmin/fmax are single instructions; std::fmin/fmax are calls into libm (for their NaN
+// rules, which the walk never needs: its operands are finite or infinite, never NaN).
+inline real fmin(real a, real b) { return b < a ? b : a; }
+inline real fmax(real a, real b) { return a < b ? b : a; }
 
 // The lowest of the stored and the new value; an unknown (NaN) one is always replaced. Rays run
 // on several threads, and a minimum does not depend on their order.
