@@ -16,8 +16,10 @@
 //
 // Most rays can clear nothing: they pass far above every surface. The map is summarised in
 // square tiles of RELIEF_WALK_TILE cells holding their highest known surface; a tile that the
-// ray crosses above that height and above the base is skipped whole, and the walk stops where
-// the rising ray passes the highest surface of the whole map.
+// ray crosses above that height and above the base is skipped whole. And a ray runs straight
+// out from the sensor, so what it can still meet on its way back lies in its own direction and
+// nearer: the walk stops where the rising ray is above the highest surface of the tiles in its
+// azimuth sector that are no farther from the sensor (the sector table).
 //
 // The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier), `real`,
 // floor/fabs/fmin/fmax/sqrt for `real`, INFINITY, atomic_min_float and mark_seen_through.
@@ -28,6 +30,10 @@
 // A cell is seen through only by a ray that passes this close (in cells) to its surface
 // centroid: objects thinner than twice this can hide in a cell corner and are left alone.
 #define RELIEF_WALK_LATERAL 0.3
+// Azimuth sectors of the sector table. An angle is measured as the "diamond angle" in [0, 4)
+// (dy / (|dx| + |dy|) per quadrant), monotonic in the true angle and free of atan2, whose last
+// bits differ between libm and OpenCL.
+#define RELIEF_WALK_SECTORS 512
 
 inline int walk_wrap(int g, int n) {
   const int r = g % n;
@@ -81,10 +87,11 @@ inline float walk_tile_top(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL 
   return top;
 }
 
-// Next parameter at which the ray leaves cell `c` along one axis (a + t d crosses c or c + 1).
-inline real walk_boundary(int c, real a, real d, real inf) {
-  if (d > 0) return ((real)(c + 1) - a) / d;
-  if (d < 0) return ((real)c - a) / d;
+// Next parameter at which the ray leaves cell `c` along one axis (a + t d crosses c or c + 1);
+// inv_d = 1 / d.
+inline real walk_boundary(int c, real a, real d, real inv_d, real inf) {
+  if (d > 0) return ((real)(c + 1) - a) * inv_d;
+  if (d < 0) return ((real)c - a) * inv_d;
   return inf;
 }
 
@@ -110,9 +117,69 @@ inline void walk_cell(const WalkRay r, const WalkParams w, int cx, int cy, real 
   if (across * across <= lateral * lateral * (r.dx * r.dx + r.dy * r.dy)) mark_seen_through(&seen_through[slot]);
 }
 
+inline real walk_diamond(real x, real y) {
+  const real s = fabs(x) + fabs(y);
+  if (s == 0) return 0;
+  if (y >= 0) return x >= 0 ? y / s : (real)1 - x / s;
+  return x < 0 ? (real)2 - y / s : (real)3 + x / s;
+}
+
+inline int walk_sector(real x, real y) {
+  const int k = (int)floor(walk_diamond(x, y) * (real)(RELIEF_WALK_SECTORS / 4));
+  return walk_clamp(k, 0, RELIEF_WALK_SECTORS - 1);
+}
+
+// Range bins of the sector table for a map of n cells: tiles from the sensor to the far corner.
+inline int walk_range_bins(int n) { return (int)((real)1.5 * (real)n / (real)RELIEF_WALK_TILE) + 2; }
+
+// Fills table[sector * bins + bin] with the highest surface of the tiles that overlap the sector
+// and come within bin tiles of the sensor (sx, sy, in local cell units): a maximum over every
+// tile, then a running maximum outwards. One pass, for one work-item.
+inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL const float* tile_top,
+                              RELIEF_GLOBAL float* table) {
+  const int bins = walk_range_bins(n), sectors = RELIEF_WALK_SECTORS;
+  for (int k = 0; k < sectors * bins; ++k) table[k] = -INFINITY;
+  const real tile = (real)RELIEF_WALK_TILE;
+  for (int t = 0; t < tiles * tiles; ++t) {
+    const float top = tile_top[t];
+    if (!(top > -INFINITY)) continue;
+    const real x0 = (real)(t % tiles) * tile - sx, y0 = (real)(t / tiles) * tile - sy;
+    const real x1 = x0 + tile, y1 = y0 + tile;
+    // Nearest point of the tile to the sensor.
+    const real nx = x0 > 0 ? x0 : (x1 < 0 ? x1 : (real)0), ny = y0 > 0 ? y0 : (y1 < 0 ? y1 : (real)0);
+    const int bin = walk_clamp((int)floor(sqrt(nx * nx + ny * ny) / tile), 0, bins - 1);
+    int first = 0, count = sectors;
+    if (nx != 0 || ny != 0) {
+      // The tile's corners seen from the sensor, relative to its centre's direction.
+      const real centre = walk_diamond(x0 + tile / 2, y0 + tile / 2);
+      real lo = 0, hi = 0;
+      for (int c = 0; c < 4; ++c) {
+        real d = walk_diamond(c & 1 ? x1 : x0, c & 2 ? y1 : y0) - centre;
+        if (d > 2) d -= 4;
+        if (d < -2) d += 4;
+        lo = fmin(lo, d);
+        hi = fmax(hi, d);
+      }
+      first = (int)floor((centre + lo) * (real)(sectors / 4));
+      count = (int)floor((centre + hi) * (real)(sectors / 4)) - first + 1;
+      if (count > sectors) count = sectors;
+    }
+    for (int k = 0; k < count; ++k) {
+      const int sector = walk_wrap(first + k, sectors);
+      const int at = sector * bins + bin;
+      if (top > table[at]) table[at] = top;
+    }
+  }
+  for (int sector = 0; sector < sectors; ++sector)
+    for (int b = 1; b < bins; ++b)
+      if (table[sector * bins + b - 1] > table[sector * bins + b])
+        table[sector * bins + b] = table[sector * bins + b - 1];
+}
+
 // Walks one ray. `tile_top` holds the highest known surface of each tile (-inf when none),
 // tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all.
 inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const float* tile_top,
+                     RELIEF_GLOBAL const float* sector_table,
                      RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                      RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                      RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
@@ -142,23 +209,33 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
 
   const int tile = RELIEF_WALK_TILE;
   const int step_x = r.dx > 0 ? 1 : -1, step_y = r.dy > 0 ? 1 : -1;
+  const real inv_dx = r.dx != 0 ? (real)1 / r.dx : inf, inv_dy = r.dy != 0 ? (real)1 / r.dy : inf;
   // The cell where the walk begins: the return's own, or where the ray enters the map.
   int cx = walk_clamp((int)floor(r.ax + t0 * r.dx), 0, w.n - 1);
   int cy = walk_clamp((int)floor(r.ay + t0 * r.dy), 0, w.n - 1);
   if (t0 == 0) {
     // The return's own cell proves nothing: the ray ends in it.
-    const real tx = walk_boundary(cx, r.ax, r.dx, inf), ty = walk_boundary(cy, r.ay, r.dy, inf);
+    const real tx = walk_boundary(cx, r.ax, r.dx, inv_dx, inf), ty = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
     t0 = fmin(tx, ty);
     if (tx < ty) cx += step_x; else cy += step_y;
     if (cx < 0 || cy < 0 || cx >= w.n || cy >= w.n) return;
   }
+  const int bins = walk_range_bins(w.n);
+  RELIEF_GLOBAL const float* sector_top = sector_table + walk_sector(-r.dx, -r.dy) * bins;
+  const real length = sqrt(r.dx * r.dx + r.dy * r.dy);  // cells, sensor to return
   real t_enter = t0;
   while (t_enter < t1) {
+    if (r.dz > 0) {
+      // Nothing nearer in this direction stands above the ray (it only rises from here).
+      const int bin = walk_clamp((int)floor(((real)1 - t_enter) * length / (real)tile), 0, bins - 1);
+      const real z = r.z0 + r.dz * t_enter;
+      if (z >= w.trace_below && z >= (real)sector_top[bin] - w.clear_margin) return;
+    }
     const int tx = cx / tile, ty = cy / tile;
     // Where the ray leaves this tile.
     const int bx = r.dx > 0 ? (tx + 1) * tile : tx * tile, by = r.dy > 0 ? (ty + 1) * tile : ty * tile;
-    const real tile_x = r.dx != 0 ? ((real)bx - r.ax) / r.dx : inf;
-    const real tile_y = r.dy != 0 ? ((real)by - r.ay) / r.dy : inf;
+    const real tile_x = r.dx != 0 ? ((real)bx - r.ax) * inv_dx : inf;
+    const real tile_y = r.dy != 0 ? ((real)by - r.ay) * inv_dy : inf;
     const real tile_exit = fmin(fmin(tile_x, tile_y), (real)1);
     const real z_low = fmin(r.z0 + r.dz * t_enter, r.z0 + r.dz * tile_exit);
     const int x_lo = tx * tile, y_lo = ty * tile;
@@ -166,7 +243,8 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     if (z_low < w.trace_below || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
       // Cell by cell through this tile.
       while (cx >= x_lo && cx <= x_hi && cy >= y_lo && cy <= y_hi && t_enter < t1) {
-        const real next_x = walk_boundary(cx, r.ax, r.dx, inf), next_y = walk_boundary(cy, r.ay, r.dy, inf);
+        const real next_x = walk_boundary(cx, r.ax, r.dx, inv_dx, inf);
+        const real next_y = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
         const real t_exit = fmin(fmin(next_x, next_y), (real)1);
         walk_cell(r, w, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, free_height, seen_through);
         if (next_x < next_y) cx += step_x; else cy += step_y;
