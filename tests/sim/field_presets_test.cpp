@@ -157,10 +157,12 @@ TEST(FieldPresets, MoversCrossThePathWithinTwoSecondsAndAreInTruthAt) {
         }
       }
       EXPECT_TRUE(on_path) << "mover " << m << " never crosses";
-      for (const auto& c : scene.truth_at(0).positives[m].footprint)
-        EXPECT_LE(std::abs(c.y()), 10.5);
-      for (const auto& c : scene.truth_at(1.9).positives[m].footprint)
-        EXPECT_LE(std::abs(c.y()), 10.5);
+      // Keep each truth alive while its footprint is read (a range-for over a member of a
+      // temporary would read freed memory).
+      for (const double t : {0.0, 1.9}) {
+        const GroundTruth truth = scene.truth_at(t);
+        for (const auto& c : truth.positives[m].footprint) EXPECT_LE(std::abs(c.y()), 10.5);
+      }
     }
   }
 }
