@@ -83,16 +83,6 @@ const std::vector<EvalType> kTypes = {
     {"glitch", "boxes", "", 0, false, -1, 0, true},
 };
 
-// The smallest box around the body boxes, grown by what range noise can move a return (four σ):
-// what a user measures of their robot and writes into robot.body.
-std::vector<double> body_filter(const std::vector<Eigen::AlignedBox3d>& body, double range_sigma) {
-  Eigen::AlignedBox3d all;
-  for (const auto& b : body) all.extend(b);
-  const Eigen::Vector3d grow = Eigen::Vector3d::Constant(4 * range_sigma);
-  const Eigen::Vector3d lo = all.min() - grow, hi = all.max() + grow;
-  return {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
-}
-
 double mean(const std::vector<double>& v) {
   return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / double(v.size());
 }
@@ -173,7 +163,8 @@ int run_eval(const EvalOptions& o) {
     if (type.sensor_height > 0) config.robot.sensor_height = type.sensor_height;
     if (type.ego_body) {
       lidar.body = sim::vehicle_body(config.robot.sensor_height);
-      config.robot.body = body_filter(lidar.body, lidar.range_sigma);
+      // Grown by what range noise can move a return (four σ).
+      config.robot.body = sim::body_filter_box(lidar.body, 4 * lidar.range_sigma);
     }
     for (int k = 0; k < o.scenes; ++k) {
       const std::uint64_t seed = o.seed + std::uint64_t(k);

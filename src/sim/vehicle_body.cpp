@@ -35,4 +35,12 @@ std::vector<Eigen::AlignedBox3d> vehicle_body(double sensor_height) {
   return body;
 }
 
+std::vector<double> body_filter_box(const std::vector<Eigen::AlignedBox3d>& body, double margin) {
+  if (body.empty()) return {};
+  Eigen::AlignedBox3d all;
+  for (const auto& b : body) all.extend(b);
+  const Eigen::Vector3d lo = all.min().array() - margin, hi = all.max().array() + margin;
+  return {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
+}
+
 }  // namespace relief::sim

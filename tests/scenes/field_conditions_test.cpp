@@ -34,12 +34,7 @@ FieldRun drive(const std::string& preset, std::uint64_t seed, const std::string&
   run.config.robot.sensor_height = sensor_height;
   if (ego_body) {
     lidar.body = sim::vehicle_body(sensor_height);
-    Eigen::AlignedBox3d all;
-    for (const auto& b : lidar.body) all.extend(b);
-    const double grow = 4 * lidar.range_sigma;
-    if (body_filter)
-      run.config.robot.body = {all.min().x() - grow, all.min().y() - grow, all.min().z() - grow,
-                               all.max().x() + grow, all.max().y() + grow, all.max().z() + grow};
+    if (body_filter) run.config.robot.body = sim::body_filter_box(lidar.body, 4 * lidar.range_sigma);
   }
   const sim::Scanner scanner(run.scene, lidar);
   sim::TrajectoryOptions options;

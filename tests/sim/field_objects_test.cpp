@@ -8,29 +8,15 @@
 #include "relief/error.hpp"
 #include "relief/sim/lidar.hpp"
 
+#include "sim/sim_test_support.hpp"
+
 namespace relief::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-LidarModel ideal_model(std::vector<double> elevations, int columns) {
-  LidarModel model;
-  model.name = "test";
-  model.elevations_deg = std::move(elevations);
-  model.columns = columns;
-  model.range_sigma = 0;
-  return model;
-}
-
-Eigen::Isometry3d sensor_at(double x, double y, double z) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() << x, y, z;
-  return T;
-}
-
-Eigen::Vector3d point_of(const Scan& scan, std::size_t i) {
-  return {scan.xyzi[4 * i], scan.xyzi[4 * i + 1], scan.xyzi[4 * i + 2]};
-}
+using test::ideal_model;
+using test::point_of;
+using test::sensor_at;
 
 void expect_error_mentions(const SceneSpec& spec, const std::string& needle) {
   try {

@@ -12,29 +12,17 @@
 
 #include "relief/error.hpp"
 
+#include "sim/sim_test_support.hpp"
+
 namespace relief::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+using test::ideal_model;
+using test::point_of;
+using test::sensor_at;
 
-LidarModel ideal_model(std::vector<double> elevations, int columns) {
-  LidarModel model;
-  model.name = "test";
-  model.elevations_deg = std::move(elevations);
-  model.columns = columns;
-  model.range_sigma = 0;
-  return model;
-}
-
-Eigen::Isometry3d sensor_at(double x, double y, double z) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() << x, y, z;
-  return T;
-}
-
-double range_of(const Scan& scan, std::size_t i) {
-  return Eigen::Vector3d(scan.xyzi[4 * i], scan.xyzi[4 * i + 1], scan.xyzi[4 * i + 2]).norm();
-}
+double range_of(const Scan& scan, std::size_t i) { return test::point_of(scan, i).norm(); }
 
 TEST(Lidar, RayStraightDownHitsFlatGroundAtTheSensorHeight) {
   const Scene scene = Scene::preset("flat");

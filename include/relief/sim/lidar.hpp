@@ -70,6 +70,11 @@ struct LidarModel {
 // Throws relief::Error for a non-finite or non-positive height.
 std::vector<Eigen::AlignedBox3d> vehicle_body(double sensor_height);
 
+// The relief::Config robot.body (x_min, y_min, z_min, x_max, y_max, z_max) that holds all of
+// `body`, grown by `margin` m on every side: what a user measures of the robot and adds a few
+// range σ to. Empty for an empty body.
+std::vector<double> body_filter_box(const std::vector<Eigen::AlignedBox3d>& body, double margin);
+
 // What a ray hit. Hedges are obstacles; the ego body and movers have their own kinds.
 enum class Surface : std::uint8_t { terrain = 0, obstacle = 1, body = 2, moving = 3 };
 
