@@ -72,6 +72,7 @@ struct Pipeline::Impl {
   FrameLayers frame;
   DetectionLayers layers;
   std::optional<Pose> last_accepted;  // the motion check's reference
+  detail::PoseHistory stamps;         // of the accepted poses
   int refused_in_a_row = 0;
 
   explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {}
@@ -132,9 +133,7 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
   FrameResult result;
   std::int64_t resets = 0;
   if (impl.last_accepted) {
-    if (pose.stamp < impl.last_accepted->stamp)
-      throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
-                  std::to_string(impl.last_accepted->stamp) + " s)");
+    impl.stamps.check_stamp(pose);  // a stamp that goes back is an error, not a glitch
     if (auto why = implausible_motion(impl.config.pose, *impl.last_accepted, pose)) {
       if (++impl.refused_in_a_row < impl.config.pose.relocalize_after) {
         result.warnings.push_back(*why);
@@ -153,6 +152,7 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
   }
   const IntegrateStats stats = impl.backend->integrate(cloud, pose);
   impl.last_accepted = pose;
+  impl.stamps.accept(pose, 0);
   impl.refused_in_a_row = 0;
   result.timing_ms.emplace_back("mapping", ms_since(start));
   result.counters = frame_counters(stats, 0, resets);
