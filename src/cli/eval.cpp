@@ -23,6 +23,11 @@ bool edge_matches(const HoleEdge& truth, const HoleEdge& detected) {
          angle_between(truth.normal_yaw, detected.normal_yaw) < std::numbers::pi / 4;
 }
 
+double edge_error(const HoleEdge& truth, const HoleEdge& detected) {
+  const Eigen::Vector2d normal(std::cos(truth.normal_yaw), std::sin(truth.normal_yaw));
+  return std::abs((detected.center - truth.center).dot(normal));
+}
+
 void add(std::vector<double>& abs_err, std::vector<double>& rel_err, double detected, double truth) {
   abs_err.push_back(std::abs(detected - truth));
   rel_err.push_back(truth != 0 ? std::abs(detected - truth) / std::abs(truth) : 0.0);
@@ -74,6 +79,7 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
     }
     ++s.found;
     const NegativeObstacle& found = result.negatives[std::size_t(k)];
+    s.edge_err.push_back(edge_error(t.edge, found.edge));
     if (found.depth_is_lower_bound)
       s.depth_bound_excess.push_back(found.depth - t.depth);
     else
@@ -89,6 +95,7 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
     }
     ++s.found;
     add(s.span_err, s.span_rel, result.trenches[k].span, t.span);
+    s.edge_err.push_back(edge_error(t.edge, result.trenches[k].edge));
   }
   for (bool u : used_pos) s.false_obstacles += !u;
   for (bool u : used_neg) s.false_obstacles += !u;

@@ -69,6 +69,11 @@ const std::vector<EvalType> kTypes = {
     {"pits", "pit", "", 0, false, -1, 0, false},
     {"dropoffs", "dropoff", "", 0, false, -1, 0, false},
     {"trenches", "trench", "", 0, false, -1, 0, false},
+    {"trenches-narrow", "trench-narrow", "", 0, false, -1, 0, false},
+    {"pits-uphill", "pit-uphill", "", 0, false, -1, 0, false},
+    {"pits-downhill", "pit-downhill", "", 0, false, -1, 0, false},
+    {"trenches-uphill", "trench-uphill", "", 0, false, -1, 0, false},
+    {"trenches-downhill", "trench-downhill", "", 0, false, -1, 0, false},
     {"inclined", "inclined", "", 0, false, -1, 0, false},
     {"flat", "flat", "", 0, false, -1, 0, false},
     {"slope", "slope", "", 0, false, -1, 0, false},
@@ -89,7 +94,7 @@ double mean(const std::vector<double>& v) {
 
 struct TypeSummary {
   std::vector<double> length, width, height, depth, span, length_rel, width_rel, height_rel, depth_rel, span_rel;
-  std::vector<double> depth_bound_excess;
+  std::vector<double> depth_bound_excess, edge;
   int truths = 0, found = 0, false_obstacles = 0, scenes = 0;
   std::vector<double> frame_ms;
   void add(const SceneScore& s) {
@@ -98,6 +103,7 @@ struct TypeSummary {
     };
     append(length, s.length_err), append(width, s.width_err), append(height, s.height_err);
     append(depth, s.depth_err), append(span, s.span_err), append(depth_bound_excess, s.depth_bound_excess);
+    append(edge, s.edge_err);
     append(length_rel, s.length_rel), append(width_rel, s.width_rel), append(height_rel, s.height_rel);
     append(depth_rel, s.depth_rel), append(span_rel, s.span_rel);
     truths += s.truths, found += s.found, false_obstacles += s.false_obstacles, ++scenes;
@@ -118,16 +124,17 @@ std::string sizes(const TypeSummary& t) {
                   mean(t.height), 100 * mean(t.length_rel), 100 * mean(t.width_rel), 100 * mean(t.height_rel));
     return buf;
   }
+  const std::string edge = t.edge.empty() ? "" : " edge " + format_fixed(mean(t.edge), 3);
   if (!t.depth.empty() || !t.depth_bound_excess.empty()) {
     std::string text = t.depth.empty() ? "depth -" : "depth " + format_fixed(mean(t.depth), 3);
     if (!t.depth_bound_excess.empty())
       text += " (" + std::to_string(t.depth_bound_excess.size()) + " lower bounds, at most " +
               format_fixed(*std::max_element(t.depth_bound_excess.begin(), t.depth_bound_excess.end()), 3) +
               " over the truth)";
-    return text + " | " + (t.depth.empty() ? std::string("-") : format_fixed(100 * mean(t.depth_rel), 1));
+    return text + edge + " | " + (t.depth.empty() ? std::string("-") : format_fixed(100 * mean(t.depth_rel), 1));
   }
   if (!t.span.empty()) {
-    std::snprintf(buf, sizeof(buf), "span %.3f | %.1f", mean(t.span), 100 * mean(t.span_rel));
+    std::snprintf(buf, sizeof(buf), "span %.3f%s | %.1f", mean(t.span), edge.c_str(), 100 * mean(t.span_rel));
     return buf;
   }
   return "-";
@@ -197,7 +204,8 @@ int run_eval(const EvalOptions& o) {
       per_scene.push_back({{"type", type.name}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
                            {"false", s.false_obstacles}, {"frame_ms", s.frame_ms}, {"length_err", s.length_err},
                            {"width_err", s.width_err}, {"height_err", s.height_err}, {"depth_err", s.depth_err},
-                           {"span_err", s.span_err}, {"depth_lower_bound_excess", s.depth_bound_excess}});
+                           {"span_err", s.span_err}, {"edge_err", s.edge_err},
+                           {"depth_lower_bound_excess", s.depth_bound_excess}});
     }
   }
   std::printf("| Type | Mean error (m) | Error (%%) | Success | False obstacles / scene | Time per frame (ms) |\n");

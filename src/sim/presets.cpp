@@ -85,6 +85,38 @@ PitSpec random_pit(SceneRng& rng, Layout& layout, double irregularity) {
   return pit;
 }
 
+// A pit in the robot's path.
+void pit_on_path(SceneSpec& s, SceneRng& rng) {
+  Layout layout(rng);
+  PitSpec pit = random_pit(rng, layout, 0.0);
+  pit.center.y() = rng.uniform(-0.5, 0.5);
+  s.pits.push_back(pit);
+}
+
+// A ditch across the path, its near edge 4-7 m ahead, too long to drive around within the map.
+TrenchSpec random_trench(SceneRng& rng, double min_span, double max_span) {
+  TrenchSpec trench;
+  trench.near_edge_center = {rng.uniform(4.0, 7.0), 0.0};
+  trench.normal_yaw = rng.uniform(-15 * kDeg, 15 * kDeg);
+  trench.span = rng.uniform(min_span, max_span);
+  trench.depth = rng.uniform(0.3, 0.8);
+  trench.length = 20;
+  return trench;
+}
+
+// The slope for holes: 0.1 rad, up (grade > 0) or down the robot's heading.
+const double kSlopeGrade = std::tan(0.1);
+
+// A scene built on ground that rises by `grade` per metre ahead of the robot (falls when < 0).
+template <class Build>
+std::function<void(SceneSpec&, SceneRng&)> on_slope(double grade, Build build) {
+  return [grade, build](SceneSpec& s, SceneRng& rng) {
+    s.ground.grade = std::abs(grade);
+    s.ground.slope_yaw = grade < 0 ? kPi : 0.0;
+    build(s, rng);
+  };
+}
+
 // FNV-1a: a name hash that, unlike std::hash, is the same on every standard library.
 std::uint64_t fnv1a(const std::string& text) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
@@ -134,13 +166,7 @@ const std::map<std::string, Builder>& builders() {
          s.pits.push_back(random_pit(rng, layout, 0.15));
          for (int i = 0; i < 2; ++i) s.rocks.push_back(random_rock(rng, layout));
        }},
-      {"pit",
-       [](SceneSpec& s, SceneRng& rng) {
-         Layout layout(rng);
-         PitSpec pit = random_pit(rng, layout, 0.0);
-         pit.center.y() = rng.uniform(-0.5, 0.5);  // in the robot's path
-         s.pits.push_back(pit);
-       }},
+      {"pit", pit_on_path},
       {"complex",
        [](SceneSpec& s, SceneRng& rng) {
          Layout layout(rng);
@@ -157,16 +183,16 @@ const std::map<std::string, Builder>& builders() {
          drop.step = rng.uniform(0.3, 0.8);
          s.dropoffs.push_back(drop);
        }},
-      {"trench",
-       [](SceneSpec& s, SceneRng& rng) {
-         TrenchSpec trench;
-         trench.near_edge_center = {rng.uniform(4.0, 7.0), 0.0};
-         trench.normal_yaw = rng.uniform(-15 * kDeg, 15 * kDeg);
-         trench.span = rng.uniform(0.3, 1.5);
-         trench.depth = rng.uniform(0.3, 0.8);
-         trench.length = 20;  // too long to drive around within the map
-         s.trenches.push_back(trench);
-       }},
+      {"trench", [](SceneSpec& s, SceneRng& rng) { s.trenches.push_back(random_trench(rng, 0.3, 1.5)); }},
+      {"trench-narrow", [](SceneSpec& s, SceneRng& rng) { s.trenches.push_back(random_trench(rng, 0.4, 0.6)); }},
+      {"pit-uphill", on_slope(kSlopeGrade, pit_on_path)},
+      {"pit-downhill", on_slope(-kSlopeGrade, pit_on_path)},
+      {"trench-uphill", on_slope(kSlopeGrade, [](SceneSpec& s, SceneRng& rng) {
+         s.trenches.push_back(random_trench(rng, 0.3, 1.5));
+       })},
+      {"trench-downhill", on_slope(-kSlopeGrade, [](SceneSpec& s, SceneRng& rng) {
+         s.trenches.push_back(random_trench(rng, 0.3, 1.5));
+       })},
       {"tall",
        [](SceneSpec& s, SceneRng& rng) {
          BoxSpec wall;  // a wall across the path, taller than the 0.8 m sensor
@@ -195,9 +221,10 @@ const std::map<std::string, Builder>& builders() {
 
 std::vector<std::string> preset_names() {
   // The paper's scenarios first, then the single-topic scenes.
-  return {"regular", "irregular", "trench",  "complex", "inclined", "flat",   "slope",
-          "rough",   "pit",       "dropoff", "boxes",   "rocks",    "tall",   "cars",
-          "street",  "moving",    "body"};
+  return {"regular",       "irregular",  "trench",     "complex",      "inclined",      "flat",
+          "slope",         "rough",      "pit",        "dropoff",      "boxes",         "rocks",
+          "tall",          "cars",       "street",     "moving",       "body",          "trench-narrow",
+          "pit-uphill",    "pit-downhill", "trench-uphill", "trench-downhill"};
 }
 
 SceneSpec preset_spec(const std::string& name, std::uint64_t seed) {

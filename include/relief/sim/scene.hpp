@@ -239,7 +239,9 @@ Eigen::Vector2d position_at(const MoverSpec& mover, double t);
 // "regular" (axis-aligned boxes), "irregular" (rocks and an irregular pit), "trench",
 // "complex" (boxes, a rock and a pit), "inclined" (boxes at yaw angles), the single-topic
 // scenes "flat", "slope" (15 % uphill), "rough", "pit", "dropoff", "boxes", "rocks", "tall"
-// (a box taller than the sensor, whose shadow is unknown space but not a hole), and the field
+// (a box taller than the sensor, whose shadow is unknown space but not a hole), "trench-narrow"
+// (spans 0.4-0.6 m), "pit-uphill", "pit-downhill", "trench-uphill" and "trench-downhill" (the pit
+// and trench scenes on ground that rises or falls by 0.1 rad ahead of the robot), and the field
 // scenes:
 // - "cars": a flat road between kerbs (0.12-0.15 m) with 3-5 parked cars 4-18 m ahead, one of
 //   them 7-10 m ahead on the robot's path or just beside it, the others along the kerbs;
