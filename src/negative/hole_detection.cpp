@@ -1,4 +1,5 @@
-// Negative obstacles and trenches (paper section 3.4).
+// Negative obstacles and trenches (paper section 3.4), as four steps: discover the hole cells,
+// find the near edge (eq. 9), measure the depth, confirm the type.
 //
 // Discovery: the paper clusters cells without data. Cells without data are also the lidar's blind
 // zone, the shadow behind anything tall, the gaps between rings and the map's edge, none of which
@@ -20,6 +21,32 @@ namespace {
 
 constexpr int kDx[4] = {1, -1, 0, 0};
 constexpr int kDy[4] = {0, 0, 1, -1};
+
+// Hole cells join their eight neighbours and no farther: 1.5 cells reaches the diagonal one.
+constexpr double kJoinCells = 1.5;
+// A cell boundary belongs to the near edge when it faces the robot within 45°: cos 45°. More
+// oblique boundaries are the hole's sides, seen along their length.
+constexpr double kFacingCos = 0.70710678118654752;
+// Edge points farther than this (cells) from the fitted line are hole sides further back: a
+// straight edge quantised to cells lies within half a cell of its line, and the sub-cell
+// surface end moves a point by up to one more cell. Two rounds of removal settle it.
+constexpr double kEdgeBandCells = 1.5;
+constexpr int kEdgeFitRounds = 2;
+// A grazing ray's crossing is moved back along the line of sight by at most two cells: beyond
+// that the near cell would have been crossed deeply enough to count itself.
+constexpr double kGrazeBackCells = 2;
+// Floor of the sensor's height over a far cell in that projection (m), so that ground seen from
+// (nearly) level never divides by zero.
+constexpr double kMinSensorAbove = 0.1;
+// The floor is the lowest surface seen: the "below" cells within kFloorBand of the
+// kFloorPercentile-th lowest. Higher ones are the far wall's hits spilling into the hole; 5 cm is
+// the floor's own spread under 2 cm range noise (2.5 σ).
+constexpr double kFloorPercentile = 0.1;
+constexpr double kFloorBand = 0.05;  // m
+// A pit visibly ends at its side when, in a strip up to four cells beyond that end, at least half
+// the cells are ground at the base height: one cell is a ring's worth of ground at range, four
+// are enough to outvote a stray return.
+constexpr double kEndStripCells = 4;
 
 struct EdgeFit {
   Eigen::Vector2d centroid, along, normal;
@@ -52,8 +79,8 @@ EdgeFit fit_line(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector
 }
 
 // The near edge is what the robot sees first: of the boundary points, keep the nearest in each
-// bearing (bins one cell wide at the nearest point's range), then fit a line and drop points more
-// than 1.5 cells off it (hole sides that face the robot further back), twice.
+// bearing (bins one cell wide at the nearest point's range), then fit a line and drop points off
+// it (hole sides that face the robot further back).
 EdgeFit fit_edge(std::vector<Eigen::Vector2d> points, const Eigen::Vector2d& robot, double resolution) {
   double nearest = 1e300;
   for (const auto& p : points) nearest = std::min(nearest, (p - robot).norm());
@@ -71,10 +98,10 @@ EdgeFit fit_edge(std::vector<Eigen::Vector2d> points, const Eigen::Vector2d& rob
   for (std::size_t k = 0; k < by_bearing.size(); ++k)
     if (k == 0 || by_bearing[k].first != by_bearing[k - 1].first) front.push_back(points[by_bearing[k].second]);
   EdgeFit fit = fit_line(front, robot);
-  for (int pass = 0; pass < 2 && front.size() > 2; ++pass) {
+  for (int round = 0; round < kEdgeFitRounds && front.size() > 2; ++round) {
     std::vector<Eigen::Vector2d> kept;
     for (const auto& p : front)
-      if (std::abs((p - fit.centroid).dot(fit.normal)) <= 1.5 * resolution) kept.push_back(p);
+      if (std::abs((p - fit.centroid).dot(fit.normal)) <= kEdgeBandCells * resolution) kept.push_back(p);
     if (kept.size() < 2 || kept.size() == front.size()) break;
     front.swap(kept);
     fit = fit_line(front, robot);
@@ -87,190 +114,223 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-}  // namespace
+bool known(float v) { return v == v; }
 
-void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const RobotConfig& robot,
-                  std::vector<NegativeObstacle>& negatives,
-                  std::vector<Trench>& trenches) {
+// Step 1 output: which cells are holes, and their connected groups.
+struct Holes {
+  std::vector<std::uint8_t> proven;  // seen below the ground, or crossed hole_depth below it
+  std::vector<std::int32_t> label;   // cluster root of each hole cell, -1 elsewhere
+  struct Group {
+    std::int32_t root = 0;
+    std::vector<int> members;
+    int proven = 0;
+  };
+  std::vector<Group> groups;
+};
+
+// 1. Discovery. Cells proven to be holes, and the weaker evidence beside them: unknown cells that
+// a ray crossed below the ground by less than hole_depth. Those form the band just past the near
+// edge, which rays grazing the edge cross too shallowly to prove much; the gaps between rings in
+// front of a hole are crossed only above the ground and stay out. Connected holes are grouped.
+Holes discover(const FrameLayers& frame, const NegativeConfig& config) {
   const Grid& grid = frame.grid;
-  const int n = grid.size;
-  const std::size_t cells = std::size_t(n) * n;
-  const double res = grid.resolution;
-  const auto distance = [&](int i) { return (grid.center(i) - frame.robot_xy).norm(); };
+  const std::size_t cells = std::size_t(grid.size) * grid.size;
   const auto searched = [&](int i) {
-    const double d = distance(i);
+    const double d = (grid.center(i) - frame.robot_xy).norm();
     return d <= config.detection_radius && d >= config.blind_radius;
   };
-
-  // 1. Cells proven to be holes, and the weaker evidence beside them: unknown cells that a ray
-  // crossed below the ground by less than hole_depth. Those form the band just past the near
-  // edge, which rays grazing the edge cross too shallowly to prove much; the gaps between rings
-  // in front of a hole are crossed only above the ground and stay out.
-  std::vector<std::uint8_t> proven(cells, 0), hole(cells, 0);
+  Holes holes;
+  holes.proven.assign(cells, 0);
+  std::vector<std::uint8_t> hole(cells, 0);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < int(cells); ++i) {
     if (!searched(i)) continue;
     const bool unknown = frame.cls[i] == CellClass::unknown;
     const float below_ground = frame.ground[i] - frame.free_height[i];  // NaN: never crossed
-    proven[i] = frame.cls[i] == CellClass::below || (unknown && below_ground > config.hole_depth);
-    hole[i] = proven[i] || (unknown && below_ground > config.edge_margin);
+    holes.proven[i] = frame.cls[i] == CellClass::below || (unknown && below_ground > config.hole_depth);
+    hole[i] = holes.proven[i] || (unknown && below_ground > config.edge_margin);
   }
-
-  // 2. Connected holes; each with enough proven cells is one obstacle.
-  std::vector<std::int32_t> label;
-  const std::vector<std::int32_t> roots = cluster_cells(grid, hole, 1.5 * res, 1, label);
-  std::vector<std::vector<int>> members_of(roots.size());
-  std::vector<int> proven_of(roots.size(), 0);
-  {
-    std::vector<std::int32_t> slot(cells, -1);
-    for (std::size_t k = 0; k < roots.size(); ++k) slot[roots[k]] = std::int32_t(k);
-    for (int i = 0; i < int(cells); ++i)
-      if (label[i] >= 0) {
-        members_of[slot[label[i]]].push_back(i);
-        proven_of[slot[label[i]]] += proven[i];
-      }
+  const std::vector<std::int32_t> roots = cluster_cells(grid, hole, kJoinCells * grid.resolution, 1, holes.label);
+  holes.groups.resize(roots.size());
+  std::vector<std::int32_t> slot(cells, -1);
+  for (std::size_t k = 0; k < roots.size(); ++k) {
+    slot[roots[k]] = std::int32_t(k);
+    holes.groups[k].root = roots[k];
   }
-  for (std::size_t r = 0; r < roots.size(); ++r) {
-    const std::int32_t root = roots[r];
-    const std::vector<int>& members = members_of[r];
-    if (proven_of[r] < config.min_cells) continue;
+  for (int i = 0; i < int(cells); ++i)
+    if (holes.label[i] >= 0) {
+      Holes::Group& group = holes.groups[slot[holes.label[i]]];
+      group.members.push_back(i);
+      group.proven += holes.proven[i];
+    }
+  return holes;
+}
 
-    // Near edge: boundaries between a hole cell and the cell on its robot side, facing the robot
-    // (within 45 deg), placed where the near cell's surface ends.
-    std::vector<Eigen::Vector2d> edge_points;
-    double base_sum = 0;
-    int base_count = 0;
-    for (int i : members) {
-      const Eigen::Vector2d c = grid.center(i);
-      const Eigen::Vector2d ray = (c - frame.robot_xy).normalized();
-      for (int k = 0; k < 4; ++k) {
-        const int jx = i % n - kDx[k], jy = i / n - kDy[k];  // neighbour towards -u
-        if (!grid.contains(jx, jy)) continue;
-        const int j = grid.index(jx, jy);
-        const Eigen::Vector2d u(kDx[k], kDy[k]);  // from the near cell into the hole
-        if (label[j] == root || u.dot(ray) < std::sqrt(0.5)) continue;
-        if (frame.cls[j] == CellClass::unknown) {
-          // The near cell was crossed too shallowly to count. The deepest ray at the hole cell's
-          // near side grazed the edge: it reached the ground D * d / h before that side.
-          Eigen::Vector2d side = c - 0.5 * res * u;
-          if (frame.free_height[i] == frame.free_height[i]) {
-            const double depth = frame.ground[i] - frame.free_height[i];
-            const double above = frame.base_height + frame.sensor_height - frame.ground[i];
-            const double back = depth * (side - frame.robot_xy).norm() / std::max(above, 0.1);
-            side -= std::clamp(back, 0.0, 2 * res) * u;
-          }
-          edge_points.push_back(side);
-        } else {
-          edge_points.push_back(frame.surface_end(j, u));
-          base_sum += frame.height[j];
-          ++base_count;
+// 2. Edge (eq. 9). Boundaries between a hole cell and the cell on its robot side, facing the
+// robot, placed where the near cell's surface ends; the base height is the mean height of those
+// near cells.
+std::optional<std::pair<HoleEdge, EdgeFit>> near_edge(const FrameLayers& frame, const Holes& holes,
+                                                      const Holes::Group& group) {
+  const Grid& grid = frame.grid;
+  const int n = grid.size;
+  const double res = grid.resolution;
+  std::vector<Eigen::Vector2d> edge_points;
+  double base_sum = 0;
+  int base_count = 0;
+  for (int i : group.members) {
+    const Eigen::Vector2d c = grid.center(i);
+    const Eigen::Vector2d ray = (c - frame.robot_xy).normalized();
+    for (int k = 0; k < 4; ++k) {
+      const int jx = i % n - kDx[k], jy = i / n - kDy[k];  // neighbour towards -u
+      if (!grid.contains(jx, jy)) continue;
+      const int j = grid.index(jx, jy);
+      const Eigen::Vector2d u(kDx[k], kDy[k]);  // from the near cell into the hole
+      if (holes.label[j] == group.root || u.dot(ray) < kFacingCos) continue;
+      if (frame.cls[j] == CellClass::unknown) {
+        // The near cell was crossed too shallowly to count. The deepest ray at the hole cell's
+        // near side grazed the edge: it reached the ground D * d / h before that side.
+        Eigen::Vector2d side = c - 0.5 * res * u;
+        if (known(frame.free_height[i])) {
+          const double depth = frame.ground[i] - frame.free_height[i];
+          const double above = frame.base_height + frame.sensor_height - frame.ground[i];
+          const double back = depth * (side - frame.robot_xy).norm() / std::max(above, kMinSensorAbove);
+          side -= std::clamp(back, 0.0, kGrazeBackCells * res) * u;
         }
+        edge_points.push_back(side);
+      } else {
+        edge_points.push_back(frame.surface_end(j, u));
+        base_sum += frame.height[j];
+        ++base_count;
       }
     }
-    if (edge_points.size() < 2) continue;
-    const EdgeFit edge = fit_edge(edge_points, frame.robot_xy, res);
-    HoleEdge hole_edge;
-    hole_edge.ends = {edge.centroid + edge.lo * edge.along, edge.centroid + edge.hi * edge.along};
-    hole_edge.center = 0.5 * (hole_edge.ends[0] + hole_edge.ends[1]);  // C of eq. 9
-    hole_edge.normal_yaw = std::atan2(edge.normal.y(), edge.normal.x());  // θ of eq. 9, world frame
-    hole_edge.width = edge.hi - edge.lo;
-    const Eigen::Vector2i base_cell = grid.cell_of(hole_edge.center);
-    hole_edge.base_height =
-        base_count ? base_sum / base_count
-                   : (grid.contains(base_cell.x(), base_cell.y())
-                          ? frame.ground[grid.index(base_cell.x(), base_cell.y())]
-                          : frame.base_height);
+  }
+  if (edge_points.size() < 2) return std::nullopt;
+  const EdgeFit fit = fit_edge(edge_points, frame.robot_xy, res);
+  HoleEdge edge;
+  edge.ends = {fit.centroid + fit.lo * fit.along, fit.centroid + fit.hi * fit.along};
+  edge.center = 0.5 * (edge.ends[0] + edge.ends[1]);             // C of eq. 9
+  edge.normal_yaw = std::atan2(fit.normal.y(), fit.normal.x());  // θ of eq. 9, world frame
+  edge.width = fit.hi - fit.lo;
+  const Eigen::Vector2i base_cell = grid.cell_of(edge.center);
+  edge.base_height = base_count ? base_sum / base_count
+                                : (grid.contains(base_cell.x(), base_cell.y())
+                                       ? frame.ground[grid.index(base_cell.x(), base_cell.y())]
+                                       : frame.base_height);
+  return std::pair{edge, fit};
+}
 
-    // What was seen below (P_N) and the deepest ray proof. The floor is the lowest surface seen
-    // (cells within 5 cm of the 10th percentile: higher "below" cells are the far wall's hits
-    // spilling into the hole). It counts as seen only if no ray proved free space under it;
-    // otherwise what was seen is wall, and the depth is the lower bound the rays prove.
-    std::vector<double> below;
-    double deepest_free = 1e300;
-    for (int i : members) {
-      if (frame.cls[i] == CellClass::below) below.push_back(frame.height[i]);
-      else if (frame.free_height[i] == frame.free_height[i])
-        deepest_free = std::min(deepest_free, double(frame.free_height[i]));
-    }
-    std::optional<double> floor;
-    double lowest_seen = 1e300;
-    if (!below.empty()) {
-      std::sort(below.begin(), below.end());
-      lowest_seen = below.front();
-      const double reference = below[below.size() / 10] + 0.05;
-      double sum = 0;
-      int count = 0;
-      for (double h : below)
-        if (h <= reference) sum += h, ++count;
-      if (count >= config.min_cells && sum / count <= deepest_free + config.edge_margin) floor = sum / count;
-    }
+struct Depth {
+  std::optional<double> floor;  // the floor's height, when it was seen
+  double bound = 1e300;         // the lowest height the hole is proven to reach
+};
 
-    // Type confirmation (wider than the wheelbase): a far side at the base height within
-    // max_trench_span beyond the edge makes a trench, unless the hole visibly ends at both of its
-    // sides (a pit the robot can drive around).
-    bool is_trench = false;
-    double span = 0;
-    if (hole_edge.width > robot.wheelbase) {
-      std::vector<double> far_edge;
-      int far_count = 0;
-      for (int i = 0; i < int(cells); ++i) {
-        if (frame.cls[i] == CellClass::unknown || label[i] == root) continue;
-        const Eigen::Vector2d c = grid.center(i);
-        const double s = (c - hole_edge.center).dot(edge.normal);
-        const double t = (c - hole_edge.center).dot(edge.along);
-        if (s <= res || s > config.max_trench_span + res || std::abs(t) > 0.5 * hole_edge.width) continue;
-        if (std::abs(frame.height[i] - hole_edge.base_height) > config.th_height) continue;
-        ++far_count;  // P_T
-        for (int k = 0; k < 4; ++k) {
-          const int jx = i % n + kDx[k], jy = i / n + kDy[k];
-          if (!grid.contains(jx, jy) || label[grid.index(jx, jy)] != root) continue;
-          const Eigen::Vector2d u(kDx[k], kDy[k]);  // from the far cell back into the hole
-          if (u.dot(edge.normal) > -std::sqrt(0.5)) continue;
-          far_edge.push_back((frame.surface_end(i, u) - hole_edge.center).dot(edge.normal));
-        }
-      }
-      // The hole's extent along the edge, and across it up to where a trench's far side may be.
-      double t_lo = 1e300, t_hi = -1e300, s_hi = res;
-      for (int i : members) {
-        const Eigen::Vector2d d = grid.center(i) - hole_edge.center;
-        t_lo = std::min(t_lo, d.dot(edge.along));
-        t_hi = std::max(t_hi, d.dot(edge.along));
-        s_hi = std::max(s_hi, std::min(d.dot(edge.normal), config.max_trench_span));
-      }
-      // A pit visibly ends at its sides: just beyond each end of the hole, most cells are ground
-      // at the base height. A trench runs on into the distance, the map's edge or unseen space.
-      const auto closed_end = [&](double end, double outward) {
-        int strip = 0, ground = 0;
-        for (int i = 0; i < int(cells); ++i) {
-          const Eigen::Vector2d d = grid.center(i) - hole_edge.center;
-          const double beyond = outward * (d.dot(edge.along) - end), across = d.dot(edge.normal);
-          if (beyond <= res || beyond > 4 * res || across < 0 || across > s_hi) continue;
-          ++strip;
-          ground += label[i] != root && frame.cls[i] != CellClass::unknown &&
-                    std::abs(frame.height[i] - hole_edge.base_height) <= config.th_height;
-        }
-        return strip > 0 && 2 * ground >= strip;
-      };
-      if (far_count >= config.trench_min_cells && !far_edge.empty() &&
-          !(closed_end(t_lo, -1) && closed_end(t_hi, 1))) {
-        is_trench = true;
-        span = median(far_edge);
-      }
-    }
+// 3. Depth. What was seen below (P_N) and the deepest ray proof. The floor counts as seen only if
+// no ray proved free space under it; otherwise what was seen is wall, and the depth is the lower
+// bound the rays prove.
+Depth depth_of(const FrameLayers& frame, const std::vector<int>& members, const NegativeConfig& config) {
+  std::vector<double> below;
+  double deepest_free = 1e300;
+  for (int i : members) {
+    if (frame.cls[i] == CellClass::below) below.push_back(frame.height[i]);
+    else if (known(frame.free_height[i])) deepest_free = std::min(deepest_free, double(frame.free_height[i]));
+  }
+  Depth depth;
+  if (below.empty()) {
+    depth.bound = deepest_free;
+    return depth;
+  }
+  std::sort(below.begin(), below.end());
+  const double reference = below[std::size_t(double(below.size()) * kFloorPercentile)] + kFloorBand;
+  double sum = 0;
+  int count = 0;
+  for (double h : below)
+    if (h <= reference) sum += h, ++count;
+  if (count >= config.min_cells && sum / count <= deepest_free + config.edge_margin) depth.floor = sum / count;
+  depth.bound = std::min(deepest_free, below.front());
+  return depth;
+}
 
-    if (is_trench) {
+// 4. Type confirmation, for holes wider than the wheelbase: a far side at the base height within
+// max_trench_span beyond the edge (P_T, at least N cells) makes a trench, unless the hole visibly
+// ends at both of its sides (a pit the robot can drive around). Returns the span of a trench: the
+// median distance from the edge line to where the far cells' surface begins.
+std::optional<double> trench_span(const FrameLayers& frame, const Holes& holes, const Holes::Group& group,
+                                  const HoleEdge& edge, const EdgeFit& fit, const NegativeConfig& config,
+                                  const RobotConfig& robot) {
+  if (edge.width <= robot.wheelbase) return std::nullopt;
+  const Grid& grid = frame.grid;
+  const int n = grid.size;
+  const int cells = n * n;
+  const double res = grid.resolution;
+  const auto is_member = [&](int i) { return holes.label[i] == group.root; };
+  const auto at_base = [&](int i) { return std::abs(frame.height[i] - edge.base_height) <= config.th_height; };
+  std::vector<double> far_edge;
+  int far_count = 0;
+  for (int i = 0; i < cells; ++i) {
+    if (frame.cls[i] == CellClass::unknown || is_member(i)) continue;
+    const Eigen::Vector2d d = grid.center(i) - edge.center;
+    const double s = d.dot(fit.normal), t = d.dot(fit.along);
+    if (s <= res || s > config.max_trench_span + res || std::abs(t) > 0.5 * edge.width) continue;
+    if (!at_base(i)) continue;
+    ++far_count;  // P_T
+    for (int k = 0; k < 4; ++k) {
+      const int jx = i % n + kDx[k], jy = i / n + kDy[k];
+      if (!grid.contains(jx, jy) || !is_member(grid.index(jx, jy))) continue;
+      const Eigen::Vector2d u(kDx[k], kDy[k]);  // from the far cell back into the hole
+      if (u.dot(fit.normal) > -kFacingCos) continue;
+      far_edge.push_back((frame.surface_end(i, u) - edge.center).dot(fit.normal));
+    }
+  }
+  if (far_count < config.trench_min_cells || far_edge.empty()) return std::nullopt;
+  // The hole's extent along the edge, and across it up to where a trench's far side may be.
+  double t_lo = 1e300, t_hi = -1e300, s_hi = res;
+  for (int i : group.members) {
+    const Eigen::Vector2d d = grid.center(i) - edge.center;
+    t_lo = std::min(t_lo, d.dot(fit.along));
+    t_hi = std::max(t_hi, d.dot(fit.along));
+    s_hi = std::max(s_hi, std::min(d.dot(fit.normal), config.max_trench_span));
+  }
+  // A pit visibly ends at its sides: just beyond each end of the hole, most cells are ground at
+  // the base height. A trench runs on into the distance, the map's edge or unseen space.
+  const auto closed_end = [&](double end, double outward) {
+    int strip = 0, ground = 0;
+    for (int i = 0; i < cells; ++i) {
+      const Eigen::Vector2d d = grid.center(i) - edge.center;
+      const double beyond = outward * (d.dot(fit.along) - end), across = d.dot(fit.normal);
+      if (beyond <= res || beyond > kEndStripCells * res || across < 0 || across > s_hi) continue;
+      ++strip;
+      ground += !is_member(i) && frame.cls[i] != CellClass::unknown && at_base(i);
+    }
+    return strip > 0 && 2 * ground >= strip;
+  };
+  if (closed_end(t_lo, -1) && closed_end(t_hi, 1)) return std::nullopt;
+  return median(far_edge);
+}
+
+}  // namespace
+
+void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const RobotConfig& robot,
+                  std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches) {
+  const Holes holes = discover(frame, config);
+  for (const Holes::Group& group : holes.groups) {
+    if (group.proven < config.min_cells) continue;
+    const auto edge = near_edge(frame, holes, group);
+    if (!edge) continue;
+    const auto& [hole_edge, fit] = *edge;
+    const Depth depth = depth_of(frame, group.members, config);
+    if (const auto span = trench_span(frame, holes, group, hole_edge, fit, config, robot)) {
       Trench trench;
       trench.edge = hole_edge;
-      trench.span = span;
-      if (floor) trench.depth = hole_edge.base_height - *floor;
-      trench.cells = int(members.size());
+      trench.span = *span;
+      if (depth.floor) trench.depth = hole_edge.base_height - *depth.floor;
+      trench.cells = int(group.members.size());
       trenches.push_back(trench);
     } else {
       NegativeObstacle negative;
       negative.edge = hole_edge;
-      negative.depth = hole_edge.base_height - (floor ? *floor : std::min(deepest_free, lowest_seen));
-      negative.depth_is_lower_bound = !floor;
-      negative.cells = int(members.size());
+      negative.depth = hole_edge.base_height - depth.floor.value_or(depth.bound);
+      negative.depth_is_lower_bound = !depth.floor;
+      negative.cells = int(group.members.size());
       negatives.push_back(negative);
     }
   }
