@@ -59,9 +59,8 @@ struct NegativeConfig {
 
 struct RobotConfig {
   double sensor_height = 0.8;     // m, sensor origin above the ground under the robot
-  double wheelbase = 0.6;         // m
-  double track_width = 0.5;       // m
-  double wheel_radius = 0.15;     // m
+  double wheelbase = 0.6;         // m; holes whose near edge is wider need their type confirmed
+  double wheel_radius = 0.15;     // m; a trench narrower than a wheel is crossed on its rims (sag)
   double ground_clearance = 0.15; // m
   double max_step_height = 0.15;  // m
   double max_gap = 0.3;           // m

@@ -218,3 +218,21 @@ TEST(Crossing, RulesAtTheirThresholds) {
   EXPECT_FALSE(r.trenches[1].crossing.crossable);
   EXPECT_TRUE(r.trenches[2].crossing.crossable);  // shallow enough to drive through
 }
+
+TEST(Crossing, ATrenchNarrowerThanAWheelIsCrossedOnItsRims) {
+  RobotConfig robot;
+  robot.wheel_radius = 0.3;
+  robot.max_gap = 0.2;
+  FrameResult r;
+  r.trenches.resize(3);
+  r.trenches[0].span = 0.4;   // sag 0.3 - sqrt(0.09 - 0.04) = 0.076 m
+  r.trenches[1].span = 0.59;  // sag 0.245 m > max_drop
+  r.trenches[2].span = 0.59;
+  r.trenches[2].depth = 0.1;  // the wheel reaches the floor first
+  assess_crossing(robot, r);
+  EXPECT_TRUE(r.trenches[0].crossing.crossable);
+  EXPECT_NE(r.trenches[0].crossing.reason.find("wheel sag 0.076"), std::string::npos) << r.trenches[0].crossing.reason;
+  EXPECT_FALSE(r.trenches[1].crossing.crossable);
+  EXPECT_TRUE(r.trenches[2].crossing.crossable);
+  EXPECT_NE(r.trenches[2].crossing.reason.find("depth 0.100"), std::string::npos) << r.trenches[2].crossing.reason;
+}

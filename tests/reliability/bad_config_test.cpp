@@ -97,7 +97,7 @@ TEST(BadConfig, InconsistentGeometryIsRefusedNamingTheKey) {
       {"mapper.min_variance", [](Config& c) { c.mapper.min_variance = c.mapper.max_variance; }},
       {"ground.tile_size", [](Config& c) { c.ground.tile_size = 2 * c.map.resolution; }},
       {"robot.wheelbase", [](Config& c) { c.robot.wheelbase = 0; }},
-      {"robot.track_width", [](Config& c) { c.robot.track_width = -0.5; }},
+      {"robot.wheel_radius", [](Config& c) { c.robot.wheel_radius = -0.15; }},
       {"robot.sensor_height", [](Config& c) { c.robot.sensor_height = 0; }},
       {"robot.max_step_height", [](Config& c) { c.robot.max_step_height = -0.1; }},
       {"backend", [](Config& c) { c.backend = "cuda"; }},
