@@ -28,6 +28,7 @@
 #define P_HAS_BODY P[38]       // 1 when robot.body is set
 #define P_CLEAR_MARGIN P[39]
 #define P_GATE P[40]
+#define P_TRACE_GRADE P[41]
 
 // counters[...] (int), read back after every scan.
 #define C_NONFINITE 0
@@ -299,6 +300,7 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   w.tiles = tiles;
   w.resolution = RES;
   w.trace_below = P_TRACE_BELOW;
+  w.trace_grade = P_TRACE_GRADE;
   w.clear_margin = P_CLEAR_MARGIN;
   w.gate = P_GATE;
   walk_ray(ray, w, tile_top, sector_table, height, variance, offset_x, offset_y, free_height, seen_through);

@@ -3,8 +3,10 @@
 // program is built with it, so both backends visit the same cells and decide alike.
 //
 // A ray runs from its return back to the sensor. In every cell it crosses it proves two things:
-//  - free space: below the base height, the lowest crossing is kept in `free_height` (the hole
-//    detector's proof that the ground is missing);
+//  - free space: where the ray may be below the ground, the lowest crossing is kept in
+//    `free_height` (the hole detector's proof that the ground is missing). The ground may be there
+//    wherever it lies below the base height plus `trace_grade` per metre from the sensor: on a
+//    slope up ahead, the rays into a pit never pass below the base height itself;
 //  - visibility: a ray that passes clearly below a cell's stored surface proves that surface is
 //    not there any more (a person who walked on, a car that drove off, a frame with a bad pose).
 //    The cell is marked `seen_through`; the fusion that follows forgets or lowers it.
@@ -55,7 +57,8 @@ typedef struct {
   int ox, oy;         // world index of local cell (0, 0)
   int tiles;          // tiles per side
   real resolution;    // m per cell
-  real trace_below;   // m: free space is recorded below this height
+  real trace_below;   // m: free space is recorded below this height at the sensor
+  real trace_grade;   // and below a height that rises this much per metre away from it
   real clear_margin;  // m
   real gate;          // σ
 } WalkParams;
@@ -95,14 +98,14 @@ inline real walk_boundary(int c, real a, real d, real inv_d, real inf) {
   return inf;
 }
 
-inline void walk_cell(const WalkRay r, const WalkParams w, int cx, int cy, real t_enter, real t_exit,
+inline void walk_cell(const WalkRay r, const WalkParams w, int cx, int cy, real t_enter, real t_exit, real t_free,
                       RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                       RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                       RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
   const int slot = walk_wrap(w.oy + cy, w.n) * w.n + walk_wrap(w.ox + cx, w.n);
   const real z_enter = r.z0 + r.dz * t_enter, z_exit = r.z0 + r.dz * t_exit;
-  // Free space below the base: the ray's height where it leaves the cell towards the sensor.
-  if (z_enter < w.trace_below) atomic_min_float(&free_height[slot], (float)z_exit);
+  // Free space where the ground may be: the ray's height where it leaves the cell towards the sensor.
+  if (t_enter < t_free) atomic_min_float(&free_height[slot], (float)z_exit);
   if (t_enter < r.t_noise) return;
   const real h = height[slot];
   if (h != h) return;
@@ -201,10 +204,15 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
   } else if (r.ay < 0 || r.ay >= size) {
     return;
   }
+  const real length = sqrt(r.dx * r.dx + r.dy * r.dy);  // cells, sensor to return
+  // The ray is where the ground may be (below the trace height) for t < t_free: the ray's height
+  // less the trace height is linear in t and positive at the sensor, which is above the base.
+  const real below_0 = r.z0 - w.trace_below - w.trace_grade * length * w.resolution;
+  const real below_1 = r.z0 + r.dz - w.trace_below;
+  const real t_free = below_1 <= 0 ? (real)1 : (below_0 < 0 ? below_0 / (below_0 - below_1) : (real)0);
   // A ray that rises towards the sensor can do nothing once it is above the highest surface
-  // (less the margin) and above the base.
-  const real stop_height = fmax(w.trace_below, (real)tile_top[w.tiles * w.tiles] - w.clear_margin);
-  if (r.dz > 0) t1 = fmin(t1, (stop_height - r.z0) / r.dz);
+  // (less the margin) and above the trace height.
+  if (r.dz > 0) t1 = fmin(t1, fmax(t_free, ((real)tile_top[w.tiles * w.tiles] - w.clear_margin - r.z0) / r.dz));
   if (!(t0 < t1)) return;
 
   const int tile = RELIEF_WALK_TILE;
@@ -222,14 +230,13 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
   }
   const int bins = walk_range_bins(w.n);
   RELIEF_GLOBAL const float* sector_top = sector_table + walk_sector(-r.dx, -r.dy) * bins;
-  const real length = sqrt(r.dx * r.dx + r.dy * r.dy);  // cells, sensor to return
   real t_enter = t0;
   while (t_enter < t1) {
     if (r.dz > 0) {
       // Nothing nearer in this direction stands above the ray (it only rises from here).
       const int bin = walk_clamp((int)floor(((real)1 - t_enter) * length / (real)tile), 0, bins - 1);
       const real z = r.z0 + r.dz * t_enter;
-      if (z >= w.trace_below && z >= (real)sector_top[bin] - w.clear_margin) return;
+      if (t_enter >= t_free && z >= (real)sector_top[bin] - w.clear_margin) return;
     }
     const int tx = cx / tile, ty = cy / tile;
     // Where the ray leaves this tile.
@@ -240,13 +247,13 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     const real z_low = fmin(r.z0 + r.dz * t_enter, r.z0 + r.dz * tile_exit);
     const int x_lo = tx * tile, y_lo = ty * tile;
     const int x_hi = walk_clamp(x_lo + tile, 0, w.n) - 1, y_hi = walk_clamp(y_lo + tile, 0, w.n) - 1;
-    if (z_low < w.trace_below || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
+    if (t_enter < t_free || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
       // Cell by cell through this tile.
       while (cx >= x_lo && cx <= x_hi && cy >= y_lo && cy <= y_hi && t_enter < t1) {
         const real next_x = walk_boundary(cx, r.ax, r.dx, inv_dx, inf);
         const real next_y = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
         const real t_exit = fmin(fmin(next_x, next_y), (real)1);
-        walk_cell(r, w, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, free_height, seen_through);
+        walk_cell(r, w, cx, cy, t_enter, t_exit, t_free, height, variance, offset_x, offset_y, free_height, seen_through);
         if (next_x < next_y) cx += step_x; else cy += step_y;
         t_enter = t_exit;
       }

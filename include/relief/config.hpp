@@ -23,6 +23,7 @@ struct MapperConfig {
   double max_variance = 1.0;          // m², cap of a cell's variance (the cell is kept, not erased)
   double movement_update_period = 0;  // s between movement updates (eq. 5); 0 = every frame
   double free_margin = 0.0;           // m; rays are traced where they pass this far below the base
+  double free_grade = 0.2;            // and below a height rising this much per metre ahead (slopes)
   // A ray that passes this far (and mahalanobis_gate σ) below a cell's surface proves the surface
   // is gone: a moved object, or a frame with a bad pose (docs/algorithms.md, "Seeing through").
   double clear_margin = 0.05;         // m

@@ -207,6 +207,7 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   walk_params.tiles = (n + RELIEF_WALK_TILE - 1) / RELIEF_WALK_TILE;
   walk_params.resolution = res;
   walk_params.trace_below = trace_below;
+  walk_params.trace_grade = config_.mapper.free_grade;
   walk_params.clear_margin = config_.mapper.clear_margin;
   walk_params.gate = config_.mapper.mahalanobis_gate;
   const int tiles = walk_params.tiles;

@@ -37,6 +37,7 @@ const std::vector<Entry>& entries() {
       {"mapper.max_variance", RELIEF_FIELD(mapper.max_variance), 1e-9, 1e6, "m², cap of a cell's variance; the cell keeps its height"},
       {"mapper.movement_update_period", RELIEF_FIELD(mapper.movement_update_period), 0, 1e6, "s between movement updates (eq. 5); 0 = every frame"},
       {"mapper.free_margin", RELIEF_FIELD(mapper.free_margin), 0, 10, "m below the base height from which rays are traced as free space"},
+      {"mapper.free_grade", RELIEF_FIELD(mapper.free_grade), 0, 10, "rise per metre from the sensor of that height: the steepest ground ahead on which rays still prove holes"},
       {"mapper.clear_margin", RELIEF_FIELD(mapper.clear_margin), 0, 100, "m (and mahalanobis_gate σ) below a cell's surface that a ray must pass to prove the surface gone"},
       {"sensor.name", RELIEF_FIELD(sensor.name), 0, 0, "sensor model name (informational; presets set the numbers)"},
       {"sensor.range_sigma", RELIEF_FIELD(sensor.range_sigma), 1e-4, 10, "m, 1-σ range noise along the beam"},

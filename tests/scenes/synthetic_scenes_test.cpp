@@ -2,6 +2,7 @@
 // right type, sizes within the errors docs/evaluation.md reports, no false obstacles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numeric>
 
 #include "cli/eval.hpp"
@@ -44,7 +45,8 @@ struct Totals {
     for (auto [to, from] : {std::pair{&all.length_err, &s.length_err}, std::pair{&all.width_err, &s.width_err},
                             std::pair{&all.height_err, &s.height_err}, std::pair{&all.depth_err, &s.depth_err},
                             std::pair{&all.span_err, &s.span_err},
-                            std::pair{&all.depth_bound_excess, &s.depth_bound_excess}})
+                            std::pair{&all.depth_bound_excess, &s.depth_bound_excess},
+                            std::pair{&all.edge_err, &s.edge_err}})
       to->insert(to->end(), from->begin(), from->end());
   }
 };
@@ -105,5 +107,18 @@ TEST(SyntheticScenes, NoFalseObstaclesOnFreeGroundOrInShadows) {
     const Totals t = run(preset, 2);
     EXPECT_EQ(t.all.false_obstacles, 0) << preset;
     EXPECT_EQ(t.all.found, t.all.truths) << preset;
+  }
+}
+
+// Issue 12: on a 0.1 rad slope up or down, holes are proven and their edges placed as on level
+// ground. Before free space was traced along the slope, an uphill pit's edge came out where
+// the far wall's returns were, metres beyond the true edge (so not matched at all).
+TEST(SyntheticScenes, PitsOnSlopesAreFoundAtTheirEdges) {
+  for (const char* preset : {"pit-uphill", "pit-downhill"}) {
+    const Totals t = run(preset, 2);
+    EXPECT_EQ(t.all.found, t.all.truths) << preset;
+    EXPECT_EQ(t.all.false_obstacles, 0) << preset;
+    ASSERT_FALSE(t.all.edge_err.empty()) << preset;
+    EXPECT_LT(*std::max_element(t.all.edge_err.begin(), t.all.edge_err.end()), 0.1) << preset;
   }
 }

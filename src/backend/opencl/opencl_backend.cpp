@@ -24,7 +24,7 @@ namespace {
 constexpr std::size_t kWorkGroup = 64;       // plain per-point / per-cell kernels
 constexpr std::size_t kScanWorkGroup = 256;  // prefix sum
 constexpr std::size_t kGroundWorkGroup = 64; // one work-group per ground tile
-constexpr std::size_t kMappingParams = 41;    // P[...] of kernels/mapping.cl
+constexpr std::size_t kMappingParams = 42;    // P[...] of kernels/mapping.cl
 constexpr int kWalkTile = RELIEF_WALK_TILE;    // kernels/ray_walk.cl
 
 // Indices of counters[] (kernels/mapping.cl).
@@ -385,6 +385,7 @@ struct OpenClBackend::Impl {
       p[38] = body.empty() ? 0 : 1;
       p[39] = config.mapper.clear_margin;
       p[40] = config.mapper.mahalanobis_gate;
+      p[41] = config.mapper.free_grade;
       write_reals(params, p.data(), p.size());
       fill(bucket_count, std::int32_t(0), cells);
       fill(seen_through, std::int32_t(0), cells);
