@@ -16,7 +16,7 @@ target_include_directories(relief_bench_inputs PUBLIC ${PROJECT_SOURCE_DIR}/src 
 target_link_libraries(relief_bench_inputs PUBLIC relief::relief relief::sim benchmark::benchmark OpenMP::OpenMP_CXX)
 relief_warnings(relief_bench_inputs)
 
-add_executable(relief_bench stage_bench.cpp frame_bench.cpp bandwidth_bench.cpp sim_bench.cpp)
+add_executable(relief_bench stage_bench.cpp frame_bench.cpp contention_bench.cpp bandwidth_bench.cpp sim_bench.cpp)
 # The benchmarks register themselves from static initialisers; keep every object file.
 target_link_libraries(relief_bench PRIVATE relief_bench_inputs benchmark::benchmark_main)
 relief_warnings(relief_bench)

@@ -90,6 +90,7 @@ Config make_config(const std::string& sensor, const std::string& backend, double
   config.sensor = sim::LidarModel::preset(sensor).sensor_model();
   config.robot.sensor_height = trajectory().sensor_height;
   config.backend = backend;
+  config.threads = 0;  // OpenMP's setting, which use_threads makes the benchmark's
   if (map_length > 0) config.map.length = map_length;
   return config;
 }

@@ -46,7 +46,7 @@ const std::vector<float>& cloud_of_size(std::size_t points);
 PointCloudView view_of(const std::vector<float>& xyzi);
 
 // The default configuration (0.1 m, 20 m map) with the noise model of `sensor`, the backend, and
-// optionally another map side.
+// optionally another map side; `threads` 0, so that use_threads sets the thread count.
 Config make_config(const std::string& sensor, const std::string& backend, double map_length = 0);
 
 // Makes the backend, or tells the benchmark why it cannot (state.SkipWithError) and returns null.

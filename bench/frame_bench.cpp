@@ -37,17 +37,14 @@ void run_frames(benchmark::State& state, const Config& config, int threads, std:
     const auto [cloud, pose] = next(k);
     pipeline->process(cloud, pose);
   }
-  std::vector<std::pair<std::string, double>> stage_ms;  // in the pipeline's order
+  std::map<std::string, double> stage_ms;  // summed over the iterations
   std::int64_t points = 0, obstacles = 0;
   for (auto _ : state) {
     const auto [cloud, pose] = next(k++);
     const FrameResult result = pipeline->process(cloud, pose);
     points += std::int64_t(cloud.size());
     obstacles = std::int64_t(result.positives.size() + result.negatives.size() + result.trenches.size());
-    if (stage_ms.empty())
-      for (const auto& [name, ms] : result.timing_ms) stage_ms.emplace_back(name, 0.0);
-    for (std::size_t s = 0; s < result.timing_ms.size() && s < stage_ms.size(); ++s)
-      stage_ms[s].second += result.timing_ms[s].second;
+    result.timing_ms.for_each([&](const std::string& name, double ms) { stage_ms[name] += ms; });
   }
   const double iterations = double(state.iterations());
   for (const auto& [name, ms] : stage_ms)

@@ -97,6 +97,11 @@ struct Config {
   RobotConfig robot;
   PoseConfig pose;
   std::string backend = "cpu";  // cpu | opencl | auto
+  // OpenMP threads of the CPU stages (and of the host code beside OpenCL kernels); 0: OpenMP's
+  // own setting (OMP_NUM_THREADS, else one per core). One by default: a robot's cores are shared
+  // with other nodes, and a frame split over threads waits for the slowest, which a busy core
+  // descheduled (docs/benchmarks.md, "Shared cores"). The result does not depend on it.
+  int threads = 1;
 };
 
 struct ParameterInfo {

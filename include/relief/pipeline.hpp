@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "relief/config.hpp"
@@ -26,12 +25,52 @@ struct DetectionLayers {
   std::vector<std::int32_t> label;    // cluster label of obstacle cells (-1: none)
 };
 
+// Wall time of each stage of one frame, in milliseconds. for_each visits them in pipeline order
+// under their JSON names (docs/json.md), `total` last.
+struct StageTimings {
+  double mapping = 0;   // movement + measurement update (0 when the pose was refused)
+  double load = 0;      // the map copied into the frame's unwrapped layers
+  double ground = 0;
+  double cluster = 0;
+  double positive = 0;
+  double negative = 0;  // holes and trenches
+  double crossing = 0;
+  double total = 0;     // the whole process() or detect() call
+
+  template <typename F>
+  void for_each(F&& visit) const {
+    visit("mapping", mapping), visit("load", load), visit("ground", ground), visit("cluster", cluster);
+    visit("positive", positive), visit("negative", negative), visit("crossing", crossing), visit("total", total);
+  }
+};
+
+// What one frame counted: the mapper's IntegrateStats (a refused pose integrates nothing, so
+// only points_in is set), then the pipeline's own counts. for_each visits every field under its
+// JSON name (docs/json.md), in that order.
+struct FrameCounters : IntegrateStats {
+  std::int64_t poses_refused = 0;  // 1: the pose moved faster than config.pose allows
+  std::int64_t map_resets = 0;     // 1: pose.relocalize_after refusals in a row cleared the map
+  std::int64_t clusters = 0;       // clusters of obstacle cells before the boxes were filtered
+
+  bool operator==(const FrameCounters&) const = default;
+  template <typename F>
+  void for_each(F&& visit) const {
+    visit("points_in", points_in), visit("points_used", points_used);
+    visit("rejected_nonfinite", rejected_nonfinite), visit("rejected_body", rejected_body);
+    visit("rejected_range", rejected_range), visit("rejected_outside", rejected_outside);
+    visit("cells_fused", cells_fused), visit("cells_reset", cells_reset);
+    visit("cells_ignored_below", cells_ignored_below), visit("cells_seen_through", cells_seen_through);
+    visit("rays_traced", rays_traced), visit("cells_cleared", cells_cleared);
+    visit("poses_refused", poses_refused), visit("map_resets", map_resets), visit("clusters", clusters);
+  }
+};
+
 struct FrameResult {
   std::vector<PositiveObstacle> positives;
   std::vector<NegativeObstacle> negatives;
   std::vector<Trench> trenches;
-  std::vector<std::pair<std::string, double>> timing_ms;     // per stage, then "total"
-  std::vector<std::pair<std::string, std::int64_t>> counters;
+  StageTimings timing_ms;
+  FrameCounters counters;
   // What went wrong in this frame without stopping it, one sentence each (a refused pose).
   std::vector<std::string> warnings;
 };

@@ -62,8 +62,8 @@ nlohmann::json obstacles_json(const FrameResult& result) {
 
 nlohmann::json frame_json(int index, const std::string& source, const FrameResult& result) {
   nlohmann::json timing = nlohmann::json::object(), counters = nlohmann::json::object();
-  for (const auto& [stage, ms] : result.timing_ms) timing[stage] = ms;
-  for (const auto& [name, value] : result.counters) counters[name] = value;
+  result.timing_ms.for_each([&](const char* stage, double ms) { timing[stage] = ms; });
+  result.counters.for_each([&](const char* name, std::int64_t value) { counters[name] = value; });
   return {{"index", index}, {"source", source}, {"timing_ms", timing}, {"counters", counters},
           {"warnings", result.warnings}, {"obstacles", obstacles_json(result)}};
 }

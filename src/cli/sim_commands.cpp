@@ -187,7 +187,7 @@ int run_eval(const EvalOptions& o) {
       for (std::size_t f = 0; f < trajectory.poses.size(); ++f) {
         const sim::Scan scan = scanner.scan(trajectory.true_poses[f], seed, f);
         result = pipeline.process(scan.view(), trajectory.poses[f]);
-        total_ms += result.timing_ms.back().second;
+        total_ms += result.timing_ms.total;
       }
       const Eigen::Vector2d robot = trajectory.poses.back().T_world_sensor.translation().head<2>();
       const double last_time = double(trajectory.poses.size() - 1) / lidar.rotation_hz;

@@ -13,6 +13,7 @@
 
 #include "map/pose_terms.hpp"
 #include "map/ray_walk.hpp"
+#include "parallel/thread_scope.hpp"
 #include "relief/error.hpp"
 
 namespace relief {
@@ -107,6 +108,7 @@ void Mapper::movement_update(const Pose& pose) {
 }
 
 IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) {
+  const ThreadScope threads(config_.threads);
   validate(pose);
   history_.check_stamp(pose);
   if (cloud.size() > std::size_t(std::numeric_limits<std::int32_t>::max()))

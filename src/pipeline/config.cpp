@@ -79,6 +79,7 @@ const std::vector<Entry>& entries() {
       {"pose.max_turn_rate", RELIEF_FIELD(pose.max_turn_rate), 1e-3, 1e4, "rad/s of rotation since the last accepted pose; faster poses are refused"},
       {"pose.relocalize_after", RELIEF_FIELD(pose.relocalize_after), 1, 1e9, "refused poses in a row after which the map is cleared and the pose taken (a relocalisation)"},
       {"backend", RELIEF_FIELD(backend), 0, 0, "cpu | opencl | auto (env RELIEF_BACKEND overrides auto)"},
+      {"threads", RELIEF_FIELD(threads), 0, 1024, "OpenMP threads per frame; 0: OpenMP's default (OMP_NUM_THREADS, else all cores); 1 suits cores shared with other processes"},
   };
   return table;
 }

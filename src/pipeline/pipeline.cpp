@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "backend/backend.hpp"
+#include "parallel/thread_scope.hpp"
 #include "pipeline/stages.hpp"
 #include "relief/error.hpp"
 
@@ -46,22 +47,12 @@ std::optional<std::string> implausible_motion(const PoseConfig& limits, const Po
                   limits.max_turn_rate);
   return std::nullopt;
 }
-std::vector<std::pair<std::string, std::int64_t>> frame_counters(const IntegrateStats& stats, std::int64_t refused,
-                                                                std::int64_t resets) {
-  return {{"points_in", stats.points_in},
-          {"points_used", stats.points_used},
-          {"rejected_nonfinite", stats.rejected_nonfinite},
-          {"rejected_body", stats.rejected_body},
-          {"rejected_range", stats.rejected_range},
-          {"rejected_outside", stats.rejected_outside},
-          {"cells_fused", stats.cells_fused},
-          {"cells_reset", stats.cells_reset},
-          {"cells_ignored_below", stats.cells_ignored_below},
-          {"cells_seen_through", stats.cells_seen_through},
-          {"rays_traced", stats.rays_traced},
-          {"cells_cleared", stats.cells_cleared},
-          {"poses_refused", refused},
-          {"map_resets", resets}};
+FrameCounters frame_counters(const IntegrateStats& stats, std::int64_t refused, std::int64_t resets) {
+  FrameCounters counters;
+  static_cast<IntegrateStats&>(counters) = stats;
+  counters.poses_refused = refused;
+  counters.map_resets = resets;
+  return counters;
 }
 
 }  // namespace
@@ -75,7 +66,13 @@ struct Pipeline::Impl {
   detail::PoseHistory stamps;         // of the accepted poses
   int refused_in_a_row = 0;
 
-  explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {}
+  // The first frame allocates and touches what every later frame reuses: the frame's layers and
+  // the detection stages' buffers (run once on the empty map, seen from the origin), and
+  // OpenMP's threads. Without it the first frame of a Pipeline took twice a later one.
+  explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {
+    const ThreadScope threads(config.threads);
+    detect(Pose(), FrameResult{}, Clock::now());
+  }
 
   FrameResult detect(const Pose& pose, FrameResult result, Clock::time_point start) {
     auto t = Clock::now();
@@ -84,35 +81,35 @@ struct Pipeline::Impl {
     frame.robot_xy = sensor.head<2>();
     frame.base_height = sensor.z() - config.robot.sensor_height;
     frame.sensor_height = config.robot.sensor_height;
-    result.timing_ms.emplace_back("load", ms_since(t));
+    result.timing_ms.load = ms_since(t);
 
     t = Clock::now();
     backend->segment_ground(config.ground, {frame.robot_xy, frame.base_height, pose.T_world_sensor.linear().col(2)},
                             frame);
-    result.timing_ms.emplace_back("ground", ms_since(t));
+    result.timing_ms.ground = ms_since(t);
 
     t = Clock::now();
     const std::vector<std::int32_t> roots = backend->cluster_above(frame, config.cluster, layers.label);
-    result.timing_ms.emplace_back("cluster", ms_since(t));
+    result.timing_ms.cluster = ms_since(t);
 
     t = Clock::now();
     result.positives = backend->fit_positive(frame, layers.label, roots);
     keep_standing_out(frame, config.ground.above_threshold, config.mapper.mahalanobis_gate, layers.label, roots,
                       result.positives);
-    result.timing_ms.emplace_back("positive", ms_since(t));
+    result.timing_ms.positive = ms_since(t);
 
     t = Clock::now();
     detect_holes(frame, config.negative, config.robot, result.negatives,
                  result.trenches);
     keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, config.negative.hole_depth, result.negatives,
                            result.trenches);
-    result.timing_ms.emplace_back("negative", ms_since(t));
+    result.timing_ms.negative = ms_since(t);
 
     t = Clock::now();
     assess_crossing(config.robot, result);
-    result.timing_ms.emplace_back("crossing", ms_since(t));
-    result.timing_ms.emplace_back("total", ms_since(start));
-    result.counters.emplace_back("clusters", std::int64_t(roots.size()));
+    result.timing_ms.crossing = ms_since(t);
+    result.timing_ms.total = ms_since(start);
+    result.counters.clusters = std::int64_t(roots.size());
     layers.size = frame.grid.size;
     layers.origin_index = frame.grid.origin;
     layers.ground = frame.ground;
@@ -130,6 +127,7 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
   const auto start = Clock::now();
   validate(pose);
   Impl& impl = *impl_;
+  const ThreadScope threads(impl.config.threads);
   FrameResult result;
   std::int64_t resets = 0;
   if (impl.last_accepted) {
@@ -139,7 +137,6 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
         result.warnings.push_back(*why);
         IntegrateStats none;
         none.points_in = std::int64_t(cloud.size());
-        result.timing_ms.emplace_back("mapping", 0.0);
         result.counters = frame_counters(none, 1, 0);
         return impl.detect(*impl.last_accepted, std::move(result), start);
       }
@@ -154,13 +151,14 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
   impl.last_accepted = pose;
   impl.stamps.accept(pose, 0);
   impl.refused_in_a_row = 0;
-  result.timing_ms.emplace_back("mapping", ms_since(start));
+  result.timing_ms.mapping = ms_since(start);
   result.counters = frame_counters(stats, 0, resets);
   return impl.detect(pose, std::move(result), start);
 }
 
 FrameResult Pipeline::detect(const Pose& pose) {
   validate(pose);
+  const ThreadScope threads(impl_->config.threads);
   return impl_->detect(pose, FrameResult{}, Clock::now());
 }
 

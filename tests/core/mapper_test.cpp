@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -182,7 +181,7 @@ TEST(Mapper, SameMapWhateverTheThreadCountAndPointOrder) {
   for (int threads : {1, 2}) {
     for (int shuffle = 0; shuffle < 2; ++shuffle) {
       if (shuffle) std::shuffle(points.begin(), points.end(), std::mt19937(threads));
-      omp_set_num_threads(threads);
+      config.threads = threads;
       Mapper mapper(config);
       mapper.integrate(view(points), pose);
       std::vector<float> layers;
@@ -200,7 +199,6 @@ TEST(Mapper, SameMapWhateverTheThreadCountAndPointOrder) {
             << "threads " << threads << " shuffle " << shuffle << " value " << i;
     }
   }
-  omp_set_num_threads(omp_get_num_procs());
 }
 
 TEST(Mapper, InvalidPointsAreSkippedAndCounted) {

@@ -26,7 +26,7 @@ const Drive& complex_drive() {
 }
 
 FrameRecord without_counters(FrameRecord r) {
-  r.counters.clear();
+  r.counters = {};
   return r;
 }
 
@@ -59,10 +59,10 @@ TEST(BadPoints, NonFiniteAndHugeCoordinatesAreSkippedCountedAndChangeNothingElse
     const FrameResult a = clean.process(view(drive.clouds[f]), drive.poses[f]);
     const FrameResult b = dirty.process(view(mixed_in(drive.clouds[f], bad, std::uint32_t(f))), drive.poses[f]);
     ASSERT_EQ(without_counters(record_frame(clean, a)), without_counters(record_frame(dirty, b))) << "frame " << f;
-    EXPECT_EQ(counter(b, "points_in"), counter(a, "points_in") + std::int64_t(bad.size()));
-    EXPECT_EQ(counter(b, "points_used"), counter(a, "points_used"));
-    EXPECT_EQ(counter(b, "rejected_nonfinite"), counter(a, "rejected_nonfinite") + std::int64_t(nonfinite.size()));
-    EXPECT_EQ(counter(b, "rejected_range"), counter(a, "rejected_range") + std::int64_t(too_far.size()));
+    EXPECT_EQ(b.counters.points_in, a.counters.points_in + std::int64_t(bad.size()));
+    EXPECT_EQ(b.counters.points_used, a.counters.points_used);
+    EXPECT_EQ(b.counters.rejected_nonfinite, a.counters.rejected_nonfinite + std::int64_t(nonfinite.size()));
+    EXPECT_EQ(b.counters.rejected_range, a.counters.rejected_range + std::int64_t(too_far.size()));
   }
   EXPECT_FALSE(clean.layers().ground.empty());
 }
@@ -107,7 +107,7 @@ TEST(BadPoints, AnEmptyCloudIsAFrameThatSeesNothing) {
   const FrameResult first = pipeline.process(PointCloudView(), drive.poses[0]);
   EXPECT_TRUE(first.positives.empty() && first.negatives.empty() && first.trenches.empty());
   EXPECT_EQ(pipeline.map().known_cells(), 0);
-  EXPECT_EQ(counter(first, "points_in"), 0);
+  EXPECT_EQ(first.counters.points_in, 0);
 
   // After a real scan, an empty one from the same pose (no movement, so no variance growth)
   // changes nothing and detects the same obstacles again.
@@ -119,7 +119,7 @@ TEST(BadPoints, AnEmptyCloudIsAFrameThatSeesNothing) {
   const std::vector<float> all_nan(4000, kNaN);
   const FrameResult nan_cloud = pipeline.process(view(all_nan), drive.poses[1]);
   EXPECT_EQ(without_counters(record_frame(pipeline, nan_cloud)), without_counters(before));
-  EXPECT_EQ(counter(nan_cloud, "rejected_nonfinite"), 1000);
+  EXPECT_EQ(nan_cloud.counters.rejected_nonfinite, 1000);
 }
 
 TEST(BadPoints, AOnePointCloudMapsOneCellAndNoObstacle) {
@@ -127,7 +127,7 @@ TEST(BadPoints, AOnePointCloudMapsOneCellAndNoObstacle) {
   Pipeline pipeline(config);
   const std::vector<Eigen::Vector3f> one = {{3.0f, 1.0f, -0.8f}};
   const FrameResult r = pipeline.process({one.data(), 1, sizeof(Eigen::Vector3f)}, Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0));
-  EXPECT_EQ(counter(r, "points_used"), 1);
+  EXPECT_EQ(r.counters.points_used, 1);
   EXPECT_EQ(pipeline.map().known_cells(), 1);
   EXPECT_TRUE(r.positives.empty() && r.negatives.empty() && r.trenches.empty());
 }
@@ -243,8 +243,8 @@ TEST(BadPoses, AJumpFartherThanTheMapStartsAFreshMapOnceItPersists) {
     far.stamp = drive.poses[3].stamp + 0.1 * k;
     jumped = pipeline.process(view(drive.clouds[3]), far);
     ASSERT_EQ(jumped.warnings.size(), 1u) << k;
-    EXPECT_EQ(counter(jumped, "poses_refused"), k < needed ? 1 : 0) << k;
-    EXPECT_EQ(counter(jumped, "map_resets"), k < needed ? 0 : 1) << k;
+    EXPECT_EQ(jumped.counters.poses_refused, k < needed ? 1 : 0) << k;
+    EXPECT_EQ(jumped.counters.map_resets, k < needed ? 0 : 1) << k;
     if (k < needed) {
       EXPECT_EQ(pipeline.map().known_cells(), known) << "a refused pose touched the map";
     }
@@ -278,7 +278,7 @@ TEST(BadPoses, APositionBeyondTheAddressableRangeIsRefused) {
   const FrameResult before = later.process(view(drive.clouds[0]), drive.poses[0]);
   far.stamp = drive.poses[1].stamp;
   const FrameResult refused = later.process(view(drive.clouds[1]), far);
-  EXPECT_EQ(counter(refused, "poses_refused"), 1);
+  EXPECT_EQ(refused.counters.poses_refused, 1);
   EXPECT_EQ(without_counters(record_frame(later, refused)), without_counters(record_frame(later, before)));
 }
 

@@ -36,7 +36,7 @@ inline MapRecord record_map(const ElevationMap& map) {
 // the detection layers and the map, as raw bits.
 struct FrameRecord {
   std::vector<std::uint64_t> obstacles;
-  std::vector<std::pair<std::string, std::int64_t>> counters;
+  FrameCounters counters;
   std::vector<std::uint32_t> layers;
   MapRecord map;
   bool operator==(const FrameRecord&) const = default;
@@ -75,12 +75,6 @@ inline FrameRecord record_frame(const Pipeline& pipeline, const FrameResult& res
   for (std::int32_t l : d.label) r.layers.push_back(std::uint32_t(l));
   r.map = record_map(pipeline.map());
   return r;
-}
-
-inline std::int64_t counter(const FrameResult& result, const std::string& name) {
-  for (const auto& [key, value] : result.counters)
-    if (key == name) return value;
-  return -1;
 }
 
 // A drive through a preset scene with its scans taken in advance (x y z intensity per point).

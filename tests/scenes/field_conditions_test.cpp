@@ -60,12 +60,6 @@ cli::SceneScore last_score(const FieldRun& run) {
                     run.config.negative.detection_radius);
 }
 
-std::int64_t counter(const FrameResult& r, const std::string& name) {
-  for (const auto& [key, value] : r.counters)
-    if (key == name) return value;
-  return -1;
-}
-
 // Boxes whose centre lies within `radius` of the sensor at that frame.
 int boxes_near_robot(const FieldRun& run, double radius) {
   int n = 0;
@@ -83,7 +77,7 @@ int boxes_near_robot(const FieldRun& run, double radius) {
 TEST(FieldConditions, TheBodyBoxLeavesNoBox) {
   const FieldRun filtered = drive("body", 1, "os1-64", 0.8, true, true);
   EXPECT_EQ(boxes_near_robot(filtered, 2.0), 0);
-  EXPECT_GT(counter(filtered.frames.back(), "rejected_body"), 100);
+  EXPECT_GT(filtered.frames.back().counters.rejected_body, 100);
   EXPECT_EQ(last_score(filtered).false_obstacles, 0);
   const FieldRun unfiltered = drive("body", 1, "os1-64", 0.8, true, false);
   EXPECT_GE(boxes_near_robot(unfiltered, 2.0), 10) << "the mast is in the scans";
@@ -160,7 +154,7 @@ TEST(FieldConditions, MovedObjectsLeaveNoBox) {
           EXPECT_GT((b.center.head<2>() - was).norm(), 0.5) << "a box on the track at t = " << t;
         }
     }
-    EXPECT_GT(counter(run.frames.back(), "cells_seen_through"), 0);
+    EXPECT_GT(run.frames.back().counters.cells_seen_through, 0);
   }
 }
 
@@ -181,12 +175,12 @@ TEST(FieldConditions, PoseNoiseMakesNoObstacle) {
 // frame after it and the last frame hold no phantom, and every box is still found.
 TEST(FieldConditions, AGlitchedPoseIsRefusedAndLeavesNoPhantom) {
   const FieldRun run = drive("boxes", 1, "os1-64", 0.8, false, false, 0, 0, 10);
-  EXPECT_EQ(counter(run.frames[10], "poses_refused"), 1);
+  EXPECT_EQ(run.frames[10].counters.poses_refused, 1);
   ASSERT_EQ(run.frames[10].warnings.size(), 1u);
   EXPECT_NE(run.frames[10].warnings[0].find("pose.max_vertical_speed"), std::string::npos);
   for (std::size_t f = 0; f < run.frames.size(); ++f)
     if (f != 10) {
-      EXPECT_EQ(counter(run.frames[f], "poses_refused"), 0) << f;
+      EXPECT_EQ(run.frames[f].counters.poses_refused, 0) << f;
     }
   const cli::SceneScore s = last_score(run);
   EXPECT_EQ(s.false_obstacles, 0);
