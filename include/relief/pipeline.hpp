@@ -78,6 +78,9 @@ struct FrameResult {
 class Pipeline {
  public:
   // Throws relief::Error for an invalid configuration (naming the key) or an unavailable backend.
+  // Allocates and touches what every frame reuses (it runs the detection stages once on the
+  // empty map, so layers() describe that map until the first frame), and starts config.threads
+  // OpenMP threads: the first frame costs what a later one does.
   explicit Pipeline(const Config& config);
   ~Pipeline();
   Pipeline(Pipeline&&) noexcept;
