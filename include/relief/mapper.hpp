@@ -24,8 +24,6 @@ struct IntegrateStats {
   std::int64_t cells_seen_through = 0;  // a ray passed clearly below them: forgotten or lowered
   std::int64_t rays_traced = 0;         // rays walked through the map (free space, seeing through)
   std::int64_t cells_cleared = 0;       // left the map when it recentred
-
-  bool operator==(const IntegrateStats&) const = default;
 };
 
 // The height and variance of one point in the map frame: eq. 3 and eq. 4 with its Jacobians.

@@ -52,7 +52,6 @@ struct FrameCounters : IntegrateStats {
   std::int64_t map_resets = 0;     // 1: pose.relocalize_after refusals in a row cleared the map
   std::int64_t clusters = 0;       // clusters of obstacle cells before the boxes were filtered
 
-  bool operator==(const FrameCounters&) const = default;
   template <typename F>
   void for_each(F&& visit) const {
     visit("points_in", points_in), visit("points_used", points_used);
@@ -63,6 +62,15 @@ struct FrameCounters : IntegrateStats {
     visit("rays_traced", rays_traced), visit("cells_cleared", cells_cleared);
     visit("poses_refused", poses_refused), visit("map_resets", map_resets), visit("clusters", clusters);
   }
+  // Every field's value, in for_each's order.
+  std::vector<std::int64_t> values() const {
+    std::vector<std::int64_t> out;
+    for_each([&](const char*, std::int64_t value) { out.push_back(value); });
+    return out;
+  }
+  // The public headers are C++17, which has no defaulted comparisons.
+  bool operator==(const FrameCounters& other) const { return values() == other.values(); }
+  bool operator!=(const FrameCounters& other) const { return !(*this == other); }
 };
 
 struct FrameResult {
