@@ -68,7 +68,8 @@ struct Pipeline::Impl {
 
   // The first frame allocates and touches what every later frame reuses: the frame's layers and
   // the detection stages' buffers (run once on the empty map, seen from the origin), and
-  // OpenMP's threads. Without it the first frame of a Pipeline took twice a later one.
+  // OpenMP's threads. Without it the first frame's load and negative stages took about 5x a later
+  // frame's: fresh allocations fault page by page (docs/benchmarks.md, "First frame").
   explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {
     const ThreadScope threads(config.threads);
     detect(Pose(), FrameResult{}, Clock::now());
