@@ -42,6 +42,9 @@ inline int walk_wrap(int g, int n) {
 
 inline int walk_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
+// A storage index one step out of [0, n) brought back in (walk_wrap without the division).
+inline int walk_wrap_step(int c, int n) { return c < 0 ? c + n : (c >= n ? c - n : c); }
+
 typedef struct {
   real ax, ay;    // the return, in local cell units (world / resolution - map origin)
   real dx, dy;    // sensor minus return, in cell units
@@ -78,13 +81,29 @@ inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real s
 // The highest known surface of tile (tx, ty); -inf when it has none.
 inline float walk_tile_top(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL const float* height) {
   float top = -INFINITY;
-  const int x1 = tx * RELIEF_WALK_TILE + RELIEF_WALK_TILE, y1 = ty * RELIEF_WALK_TILE + RELIEF_WALK_TILE;
-  for (int iy = ty * RELIEF_WALK_TILE; iy < y1 && iy < n; ++iy)
-    for (int ix = tx * RELIEF_WALK_TILE; ix < x1 && ix < n; ++ix) {
-      const float h = height[walk_wrap(oy + iy, n) * n + walk_wrap(ox + ix, n)];
+  const int x0 = tx * RELIEF_WALK_TILE, y0 = ty * RELIEF_WALK_TILE;
+  const int x1 = x0 + RELIEF_WALK_TILE, y1 = y0 + RELIEF_WALK_TILE;
+  const int col0 = walk_wrap(ox + x0, n);
+  for (int iy = y0; iy < y1 && iy < n; ++iy) {
+    RELIEF_GLOBAL const float* row = height + walk_wrap(oy + iy, n) * n;
+    int col = col0;
+    for (int ix = x0; ix < x1 && ix < n; ++ix) {
+      const float h = row[col];
       if (h > top) top = h;
+      col = walk_wrap_step(col + 1, n);
     }
+  }
   return top;
+}
+
+// Narrows [*t0, *t1) to the parameters where a + t d lies in [0, size), along one axis; 0 when
+// the ray never does.
+inline int walk_clip(real a, real d, real size, real* t0, real* t1) {
+  if (d == 0) return a >= 0 && a < size;
+  const real ta = ((real)0 - a) / d, tb = (size - a) / d;
+  *t0 = fmax(*t0, fmin(ta, tb));
+  *t1 = fmin(*t1, fmax(ta, tb));
+  return 1;
 }
 
 // Next parameter at which the ray leaves cell `c` along one axis (a + t d crosses c or c + 1);
@@ -95,11 +114,11 @@ inline real walk_boundary(int c, real a, real d, real inv_d, real inf) {
   return inf;
 }
 
-inline void walk_cell(const WalkRay r, const WalkParams w, int cx, int cy, real t_enter, real t_exit,
+// Cell (cx, cy), storage slot `slot`, crossed by the ray for t in [t_enter, t_exit).
+inline void walk_cell(const WalkRay r, const WalkParams w, int slot, int cx, int cy, real t_enter, real t_exit,
                       RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                       RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                       RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
-  const int slot = walk_wrap(w.oy + cy, w.n) * w.n + walk_wrap(w.ox + cx, w.n);
   const real z_enter = r.z0 + r.dz * t_enter, z_exit = r.z0 + r.dz * t_exit;
   // Free space below the base: the ray's height where it leaves the cell towards the sensor.
   if (z_enter < w.trace_below) atomic_min_float(&free_height[slot], (float)z_exit);
@@ -107,6 +126,8 @@ inline void walk_cell(const WalkRay r, const WalkParams w, int cx, int cy, real 
   const real h = height[slot];
   if (h != h) return;
   const real crossing = fmax(z_enter, z_exit);  // the ray's highest point in the cell
+  // The margin is at least clear_margin: most cells fail on that, before the square root.
+  if (!(crossing < h - w.clear_margin)) return;
   const real margin = fmax(w.clear_margin, w.gate * sqrt((real)variance[slot] + r.variance));
   if (!(crossing < h - margin)) return;
   // Distance from the cell's surface centroid to the ray's line, in cells.
@@ -183,24 +204,25 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
                      RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                      RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                      RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
+  const int bins = walk_range_bins(w.n);
+  RELIEF_GLOBAL const float* sector_top = sector_table + walk_sector(-r.dx, -r.dy) * bins;
+  const real length = sqrt(r.dx * r.dx + r.dy * r.dy);  // cells, sensor to return
+  // Most rays do nothing: they rise from a return that already stands above the base and above
+  // every surface nearer in their sector. The loop below would stop at its first step for them
+  // (its height only grows and the sector's top only falls on the way in); stop them here,
+  // before the clipping and the stepping are set up.
+  if (r.dz > 0 && r.z0 >= w.trace_below &&
+      r.z0 >= (real)sector_top[walk_clamp((int)floor(length / (real)RELIEF_WALK_TILE), 0, bins - 1)] - w.clear_margin) {
+    return;
+  }
   const real inf = (real)INFINITY;
   const real size = (real)w.n;
-  // The part of the ray inside the map, t in [t0, t1).
+  // The part of the ray inside the map, t in [t0, t1). The sensor is always inside (the map is
+  // centred on it); only a return outside needs clipping.
   real t0 = 0, t1 = 1;
-  if (r.dx != 0) {
-    const real ta = ((real)0 - r.ax) / r.dx, tb = (size - r.ax) / r.dx;
-    t0 = fmax(t0, fmin(ta, tb));
-    t1 = fmin(t1, fmax(ta, tb));
-  } else if (r.ax < 0 || r.ax >= size) {
+  if ((r.ax < 0 || r.ay < 0 || r.ax >= size || r.ay >= size) &&
+      !(walk_clip(r.ax, r.dx, size, &t0, &t1) && walk_clip(r.ay, r.dy, size, &t0, &t1)))
     return;
-  }
-  if (r.dy != 0) {
-    const real ta = ((real)0 - r.ay) / r.dy, tb = (size - r.ay) / r.dy;
-    t0 = fmax(t0, fmin(ta, tb));
-    t1 = fmin(t1, fmax(ta, tb));
-  } else if (r.ay < 0 || r.ay >= size) {
-    return;
-  }
   // A ray that rises towards the sensor can do nothing once it is above the highest surface
   // (less the margin) and above the base.
   const real stop_height = fmax(w.trace_below, (real)tile_top[w.tiles * w.tiles] - w.clear_margin);
@@ -220,9 +242,6 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     if (tx < ty) cx += step_x; else cy += step_y;
     if (cx < 0 || cy < 0 || cx >= w.n || cy >= w.n) return;
   }
-  const int bins = walk_range_bins(w.n);
-  RELIEF_GLOBAL const float* sector_top = sector_table + walk_sector(-r.dx, -r.dy) * bins;
-  const real length = sqrt(r.dx * r.dx + r.dy * r.dy);  // cells, sensor to return
   real t_enter = t0;
   while (t_enter < t1) {
     if (r.dz > 0) {
@@ -241,13 +260,21 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     const int x_lo = tx * tile, y_lo = ty * tile;
     const int x_hi = walk_clamp(x_lo + tile, 0, w.n) - 1, y_hi = walk_clamp(y_lo + tile, 0, w.n) - 1;
     if (z_low < w.trace_below || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
-      // Cell by cell through this tile.
+      // Cell by cell through this tile; the storage column and row follow the steps.
+      int col = walk_wrap(w.ox + cx, w.n), row = walk_wrap(w.oy + cy, w.n);
       while (cx >= x_lo && cx <= x_hi && cy >= y_lo && cy <= y_hi && t_enter < t1) {
         const real next_x = walk_boundary(cx, r.ax, r.dx, inv_dx, inf);
         const real next_y = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
         const real t_exit = fmin(fmin(next_x, next_y), (real)1);
-        walk_cell(r, w, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, free_height, seen_through);
-        if (next_x < next_y) cx += step_x; else cy += step_y;
+        walk_cell(r, w, row * w.n + col, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, free_height,
+                  seen_through);
+        if (next_x < next_y) {
+          cx += step_x;
+          col = walk_wrap_step(col + step_x, w.n);
+        } else {
+          cy += step_y;
+          row = walk_wrap_step(row + step_y, w.n);
+        }
         t_enter = t_exit;
       }
     } else {
