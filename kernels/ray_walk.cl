@@ -115,13 +115,14 @@ inline real walk_boundary(int c, real a, real d, real inv_d, real inf) {
 }
 
 // Cell (cx, cy), storage slot `slot`, crossed by the ray for t in [t_enter, t_exit).
-inline void walk_cell(const WalkRay r, const WalkParams w, int slot, int cx, int cy, real t_enter, real t_exit,
+inline void walk_cell(const WalkRay r, const WalkParams w, real trace_below, int slot, int cx, int cy, real t_enter,
+                      real t_exit,
                       RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                       RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                       RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
   const real z_enter = r.z0 + r.dz * t_enter, z_exit = r.z0 + r.dz * t_exit;
   // Free space below the base: the ray's height where it leaves the cell towards the sensor.
-  if (z_enter < w.trace_below) atomic_min_float(&free_height[slot], (float)z_exit);
+  if (z_enter < trace_below) atomic_min_float(&free_height[slot], (float)z_exit);
   if (t_enter < r.t_noise) return;
   const real h = height[slot];
   if (h != h) return;
@@ -204,6 +205,10 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
                      RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                      RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                      RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
+  // Free space is proven only by a ray whose return lies below the base by more than the gate in
+  // σ of its own height: one that ends within its noise of the base may just have hit the ground,
+  // and the stretch it runs below the base is that noise (half of all ground returns).
+  const real trace_below = r.z0 < w.trace_below - w.gate * sqrt(r.variance) ? w.trace_below : -(real)INFINITY;
   const int bins = walk_range_bins(w.n);
   RELIEF_GLOBAL const float* sector_top = sector_table + walk_sector(-r.dx, -r.dy) * bins;
   const real length = sqrt(r.dx * r.dx + r.dy * r.dy);  // cells, sensor to return
@@ -211,7 +216,7 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
   // every surface nearer in their sector. The loop below would stop at its first step for them
   // (its height only grows and the sector's top only falls on the way in); stop them here,
   // before the clipping and the stepping are set up.
-  if (r.dz > 0 && r.z0 >= w.trace_below &&
+  if (r.dz > 0 && r.z0 >= trace_below &&
       r.z0 >= (real)sector_top[walk_clamp((int)floor(length / (real)RELIEF_WALK_TILE), 0, bins - 1)] - w.clear_margin) {
     return;
   }
@@ -225,7 +230,7 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     return;
   // A ray that rises towards the sensor can do nothing once it is above the highest surface
   // (less the margin) and above the base.
-  const real stop_height = fmax(w.trace_below, (real)tile_top[w.tiles * w.tiles] - w.clear_margin);
+  const real stop_height = fmax(trace_below, (real)tile_top[w.tiles * w.tiles] - w.clear_margin);
   if (r.dz > 0) t1 = fmin(t1, (stop_height - r.z0) / r.dz);
   if (!(t0 < t1)) return;
 
@@ -248,7 +253,7 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
       // Nothing nearer in this direction stands above the ray (it only rises from here).
       const int bin = walk_clamp((int)floor(((real)1 - t_enter) * length / (real)tile), 0, bins - 1);
       const real z = r.z0 + r.dz * t_enter;
-      if (z >= w.trace_below && z >= (real)sector_top[bin] - w.clear_margin) return;
+      if (z >= trace_below && z >= (real)sector_top[bin] - w.clear_margin) return;
     }
     const int tx = cx / tile, ty = cy / tile;
     // Where the ray leaves this tile.
@@ -259,15 +264,15 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     const real z_low = fmin(r.z0 + r.dz * t_enter, r.z0 + r.dz * tile_exit);
     const int x_lo = tx * tile, y_lo = ty * tile;
     const int x_hi = walk_clamp(x_lo + tile, 0, w.n) - 1, y_hi = walk_clamp(y_lo + tile, 0, w.n) - 1;
-    if (z_low < w.trace_below || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
+    if (z_low < trace_below || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
       // Cell by cell through this tile; the storage column and row follow the steps.
       int col = walk_wrap(w.ox + cx, w.n), row = walk_wrap(w.oy + cy, w.n);
       while (cx >= x_lo && cx <= x_hi && cy >= y_lo && cy <= y_hi && t_enter < t1) {
         const real next_x = walk_boundary(cx, r.ax, r.dx, inv_dx, inf);
         const real next_y = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
         const real t_exit = fmin(fmin(next_x, next_y), (real)1);
-        walk_cell(r, w, row * w.n + col, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, free_height,
-                  seen_through);
+        walk_cell(r, w, trace_below, row * w.n + col, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y,
+                  free_height, seen_through);
         if (next_x < next_y) {
           cx += step_x;
           col = walk_wrap_step(col + step_x, w.n);
