@@ -1,5 +1,5 @@
 // Positive obstacles (paper section 3.4) on the device, one work-item per cluster: convex hull of
-// the cells' surface centroids (Graham scan), the orientation of its minimum-area rectangle
+// the cells' surface centroids (monotone chain), the orientation of its minimum-area rectangle
 // (rotating calipers, eqs. 6-8), then every side placed where the cells it cuts say their
 // surface ends (sub-cell, the median over the open cells along the side), and the box height
 // over the local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp.
@@ -25,6 +25,9 @@
 // ground_height, cells.
 #define BOX_REALS 17
 
+// Scratch reals per cluster member (box_hull says what for).
+#define BOX_SCRATCH 9
+
 __kernel void box_slots(__global const int* roots, int clusters, __global int* slot_of) {
   const int k = get_global_id(0);
   if (k < clusters) slot_of[roots[k]] = k;
@@ -48,15 +51,11 @@ __kernel void box_scatter(__global const int* label, __global const int* slot_of
   if (at < N * N) members[at] = i;  // always true; it also keeps PoCL from a very slow vectorised scatter
 }
 
-// Graham's order about the pivot (points relative to it): by polar angle, nearer first on ties.
-inline bool polar_less(real ax, real ay, real bx, real by) {
-  const real c = ax * by - ay * bx;
-  if (c != 0) return c > 0;
-  return ax * ax + ay * ay < bx * bx + by * by;
-}
+// The monotone chain's order: by x, then y.
+inline bool point_less(real ax, real ay, real bx, real by) { return ax < bx || (ax == bx && ay < by); }
 
-// Sorts the points (x, y interleaved) in polar order.
-inline void sort_polar(__global real* p, int n) {
+// Sorts the points (x, y interleaved) by point_less.
+inline void sort_points(__global real* p, int n) {
   for (int start = n / 2 - 1, end = n; end > 1;) {
     int root;
     if (start >= 0) {
@@ -73,8 +72,8 @@ inline void sort_polar(__global real* p, int n) {
     for (;;) {
       int child = 2 * root + 1;
       if (child >= end) break;
-      if (child + 1 < end && polar_less(p[2 * child], p[2 * child + 1], p[2 * child + 2], p[2 * child + 3])) ++child;
-      if (!polar_less(p[2 * root], p[2 * root + 1], p[2 * child], p[2 * child + 1])) break;
+      if (child + 1 < end && point_less(p[2 * child], p[2 * child + 1], p[2 * child + 2], p[2 * child + 3])) ++child;
+      if (!point_less(p[2 * root], p[2 * root + 1], p[2 * child], p[2 * child + 1])) break;
       const real tx = p[2 * root], ty = p[2 * root + 1];
       p[2 * root] = p[2 * child];
       p[2 * root + 1] = p[2 * child + 1];
@@ -89,8 +88,13 @@ inline real cross3(real ox, real oy, real ax, real ay, real bx, real by) {
   return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox);
 }
 
-// Convex hull (Graham scan, counter-clockwise, no collinear points) of the n points in `pts`
-// (x, y interleaved; reordered), written to `hull`; returns its size. As convex_hull().
+// Convex hull (Andrew's monotone chain, counter-clockwise from the lowest then leftmost point, no
+// collinear points) of the n points in `pts` (x, y interleaved; reordered), written to `hull`;
+// returns its size. As convex_hull(), which says why not Graham's polar order.
+inline bool turns_left(__global const real* hull, int h, real x, real y) {
+  return cross3(hull[2 * (h - 2)], hull[2 * (h - 2) + 1], hull[2 * (h - 1)], hull[2 * (h - 1) + 1], x, y) > 0;
+}
+
 inline int convex_hull(__global real* pts, int n, __global real* hull) {
   if (n < 2) {
     for (int k = 0; k < 2 * n; ++k) hull[k] = pts[k];
@@ -105,27 +109,41 @@ inline int convex_hull(__global real* pts, int n, __global real* hull) {
     pts[2 * k] -= px;
     pts[2 * k + 1] -= py;
   }
-  const real sx = pts[0], sy = pts[1];
-  pts[0] = pts[2 * pivot];
-  pts[1] = pts[2 * pivot + 1];
-  pts[2 * pivot] = sx;
-  pts[2 * pivot + 1] = sy;
-  sort_polar(pts + 2, n - 1);
+  sort_points(pts, n);
+  int m = 1;  // distinct points
+  for (int k = 1; k < n; ++k)
+    if (pts[2 * k] != pts[2 * (m - 1)] || pts[2 * k + 1] != pts[2 * (m - 1) + 1]) {
+      pts[2 * m] = pts[2 * k];
+      pts[2 * m + 1] = pts[2 * k + 1];
+      ++m;
+    }
   int h = 0;
-  for (int k = 0; k < n; ++k) {
-    const real x = pts[2 * k], y = pts[2 * k + 1];
-    if (h > 0 && x == hull[2 * (h - 1)] && y == hull[2 * (h - 1) + 1]) continue;
-    while (h >= 2 &&
-           cross3(hull[2 * (h - 2)], hull[2 * (h - 2) + 1], hull[2 * (h - 1)], hull[2 * (h - 1) + 1], x, y) <= 0)
-      --h;
-    hull[2 * h] = x;
-    hull[2 * h + 1] = y;
+  for (int k = 0; k < m; ++k) {  // lower chain, left to right
+    while (h >= 2 && !turns_left(hull, h, pts[2 * k], pts[2 * k + 1])) --h;
+    hull[2 * h] = pts[2 * k];
+    hull[2 * h + 1] = pts[2 * k + 1];
     ++h;
   }
-  if (h == 2 && hull[2] == 0 && hull[3] == 0) h = 1;  // collinear input collapses to its ends
+  const int lower = h;
+  for (int k = m - 2; k >= 1; --k) {  // upper chain, right to left
+    while (h > lower && !turns_left(hull, h, pts[2 * k], pts[2 * k + 1])) --h;
+    hull[2 * h] = pts[2 * k];
+    hull[2 * h + 1] = pts[2 * k + 1];
+    ++h;
+  }
+  while (h > lower && !turns_left(hull, h, pts[0], pts[1])) --h;
+  // Rotated to start at the pivot (0, 0), through the points' scratch (free now), and moved back.
+  int first = 0;
+  while (first < h && !(hull[2 * first] == 0 && hull[2 * first + 1] == 0)) ++first;
+  if (first == h) first = 0;
   for (int k = 0; k < h; ++k) {
-    hull[2 * k] += px;
-    hull[2 * k + 1] += py;
+    const int from = (first + k) % h;
+    pts[2 * k] = hull[2 * from];
+    pts[2 * k + 1] = hull[2 * from + 1];
+  }
+  for (int k = 0; k < h; ++k) {
+    hull[2 * k] = pts[2 * k] + px;
+    hull[2 * k + 1] = pts[2 * k + 1] + py;
   }
   return h;
 }
@@ -220,7 +238,9 @@ inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
 
 // Pass 1, one work-item per cluster: the members in cell order, their surface centroids, the
 // hull of those and the axis of its minimum-area rectangle: axis[4k..] = (found, ex, ey,
-// swapped). scratch: 7 reals per member (centroids, polar-sorted copy, hull, side estimates).
+// swapped). scratch: BOX_SCRATCH reals per member: centroids (2), a sorted copy (2), the hull (4:
+// the monotone chain's stack, which holds the lower chain and a transient upper one) and the side
+// estimates (1).
 __kernel void box_hull(int clusters, __global const int* member_count, __global const int* member_start,
                        __global int* members, __global const float* offset_x, __global const float* offset_y,
                        int ox, int oy, __global real* scratch, __global real* axis) {
@@ -229,7 +249,7 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
   const int count = member_count[k], start = member_start[k];
   __global int* mem = members + start;
   sort_ints(mem, count);
-  __global real* centroid = scratch + 7 * (long)start;
+  __global real* centroid = scratch + BOX_SCRATCH * (long)start;
   __global real* sorted = centroid + 2 * count;
   __global real* hull = sorted + 2 * count;
   for (int c = 0; c < count; ++c) {
@@ -261,8 +281,8 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
   if (k >= clusters) return;
   const int root = roots[k], count = member_count[k], start = member_start[k];
   __global const int* mem = members + start;
-  __global const real* centroid = scratch + 7 * (long)start;
-  __global real* estimate = scratch + 7 * (long)start + 6 * count;
+  __global const real* centroid = scratch + BOX_SCRATCH * (long)start;
+  __global real* estimate = scratch + BOX_SCRATCH * (long)start + 8 * count;
 
   real top = REAL_LOWEST, ground_sum = 0;
   for (int c = 0; c < count; ++c) {

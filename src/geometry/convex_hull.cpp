@@ -15,28 +15,37 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
   if (points.size() < 2) return points;
-  // Work relative to the pivot so huge world coordinates keep their precision.
+  // Work relative to the lowest (then leftmost) point, where the hull starts, so that huge world
+  // coordinates keep their precision.
   const auto pivot_it = std::min_element(points.begin(), points.end(), [](const auto& a, const auto& b) {
     return a.y() < b.y() || (a.y() == b.y() && a.x() < b.x());
   });
   const Eigen::Vector2d pivot = *pivot_it;
   for (auto& p : points) p -= pivot;
-  std::iter_swap(points.begin(), pivot_it);
-  const Eigen::Vector2d origin = Eigen::Vector2d::Zero();
-  // Graham scan: sort by polar angle about the pivot, nearer first on ties.
-  std::sort(points.begin() + 1, points.end(), [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const double c = cross(origin, a, b);
-    if (c != 0) return c > 0;
-    return a.squaredNorm() < b.squaredNorm();
+  // Andrew's monotone chain: Graham's scan over the points sorted by x, then y. A lexicographic
+  // order is a strict weak order whatever the rounding; the polar angle about the pivot is not: a
+  // row of cell centres is collinear only up to rounding, the angle comparison turned
+  // intransitive on it, and the scan kept interior points (and any two sorts could disagree).
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
   });
+  points.erase(std::unique(points.begin(), points.end()), points.end());
   std::vector<Eigen::Vector2d> hull;
-  for (const auto& p : points) {
-    if (!hull.empty() && p == hull.back()) continue;
-    while (hull.size() >= 2 && cross(hull[hull.size() - 2], hull.back(), p) <= 0) hull.pop_back();
+  const auto turn_left = [&](const Eigen::Vector2d& p) {
+    return cross(hull[hull.size() - 2], hull.back(), p) > 0;
+  };
+  for (const auto& p : points) {  // lower chain, left to right
+    while (hull.size() >= 2 && !turn_left(p)) hull.pop_back();
     hull.push_back(p);
   }
-  // Collinear input collapses to its two ends.
-  if (hull.size() == 2 && hull[1] == origin) hull.pop_back();
+  const std::size_t lower = hull.size();
+  for (std::size_t i = points.size() - 1; i-- > 1;) {  // upper chain, right to left
+    while (hull.size() > lower && !turn_left(points[i])) hull.pop_back();
+    hull.push_back(points[i]);
+  }
+  while (hull.size() > lower && !turn_left(points.front())) hull.pop_back();
+  // Counter-clockwise from the pivot; collinear input has kept its two ends.
+  std::rotate(hull.begin(), std::find(hull.begin(), hull.end(), Eigen::Vector2d::Zero().eval()), hull.end());
   for (auto& p : hull) p += pivot;
   return hull;
 }

@@ -6,8 +6,9 @@
 
 namespace relief {
 
-// Convex hull by Graham scan (paper section 3.4, step 1), counter-clockwise, without collinear
-// points. Handles empty input, one point, duplicates and collinear sets (returns the two ends).
+// Convex hull (paper section 3.4, step 1) by Andrew's monotone chain, a Graham scan in x order;
+// counter-clockwise from the lowest (then leftmost) point, without collinear points. Handles
+// empty input, one point, duplicates and collinear sets (returns the two ends).
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points);
 
 struct Rectangle {

@@ -110,3 +110,21 @@ TEST(NormalizeAxisYaw, MapsIntoHalfOpenRange) {
   EXPECT_NEAR(normalize_axis_yaw(std::numbers::pi), 0, 1e-12);
   EXPECT_NEAR(normalize_axis_yaw(-3 * std::numbers::pi / 4), std::numbers::pi / 4, 1e-12);
 }
+
+TEST(ConvexHull, ARowOfCellCentresCollinearOnlyUpToRoundingLeavesTheCorners) {
+  // Cell centres of a 4.5 x 1.8 m block as the grid computes them, (origin + i + 0.5) * 0.1:
+  // their rows are collinear only up to rounding, which made Graham's polar order intransitive
+  // and left interior points in the hull (a 4.7 x 3.2 m rectangle at 22 degrees).
+  for (const int origin : {0, -60, 12345}) {
+    std::vector<Eigen::Vector2d> points;
+    for (int iy = 0; iy < 18; ++iy)
+      for (int ix = 0; ix < 45; ++ix) points.emplace_back((origin + ix + 0.5) * 0.1, (origin + iy + 0.5) * 0.1);
+    const std::vector<Eigen::Vector2d> hull = convex_hull(points);
+    ASSERT_EQ(hull.size(), 4u) << origin;
+    EXPECT_EQ(hull[0], points.front()) << "starts at the lowest, then leftmost point";
+    const Rectangle r = min_area_rectangle(hull);
+    EXPECT_NEAR(r.length, 4.4, 1e-9) << origin;
+    EXPECT_NEAR(r.width, 1.7, 1e-9) << origin;
+    EXPECT_NEAR(std::abs(r.yaw), 0.0, 1e-9) << origin;
+  }
+}

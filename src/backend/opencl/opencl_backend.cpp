@@ -586,7 +586,8 @@ struct OpenClBackend::Impl {
     const std::size_t real_size = fp64 ? sizeof(double) : sizeof(float);
     constexpr std::size_t kBoxReals = 17;  // BOX_REALS in kernels/boxes.cl
     for (Buffer* b : {&box_roots, &member_count, &member_start}) b->ensure(ctx(), clusters * sizeof(std::int32_t));
-    box_scratch.ensure(ctx(), 7 * cells * real_size);
+    constexpr std::size_t kBoxScratch = 9;  // BOX_SCRATCH in kernels/boxes.cl
+    box_scratch.ensure(ctx(), kBoxScratch * cells * real_size);
     box_out.ensure(ctx(), kBoxReals * clusters * real_size);
     box_axis.ensure(ctx(), 4 * clusters * real_size);
     box_trig.ensure(ctx(), 3 * clusters * real_size);
