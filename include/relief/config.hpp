@@ -44,6 +44,9 @@ struct GroundConfig {
 struct ClusterConfig {
   double radius = 0.25;   // m, centre distance that connects two obstacle cells
   int min_cells = 3;      // smaller clusters are dropped as noise
+  // m² of cells seen as ground that one box may cover: a cluster whose box covers more (an L-shaped
+  // wall, a kerb beside a parked car) is reported as several boxes.
+  double max_ground_area = 0.5;
 };
 
 struct NegativeConfig {

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <numbers>
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 
 #include "geometry/convex_hull.hpp"
@@ -48,12 +49,83 @@ double side_offset(double target, const Eigen::Vector2d& m, double resolution) {
 
 }  // namespace
 
-std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
-                                                     const std::vector<std::int32_t>& label,
-                                                     const std::vector<std::int32_t>& roots) {
+PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,
+                         const std::vector<int>& members, std::optional<double> yaw) {
   const Grid& grid = frame.grid;
   const int n = grid.size;
   const double res = grid.resolution;
+  const auto in = [&](int jx, int jy) { return grid.contains(jx, jy) && label[grid.index(jx, jy)] == root; };
+  // Pass 1: the orientation, from the hull of the surface centroids of the cells (monotone
+  // chain and rotating calipers, eqs. 6-8).
+  std::vector<Eigen::Vector2d> centroids;
+  double top = -1e300, ground_sum = 0;
+  for (int i : members) {
+    const Eigen::Vector2d o(frame.offset_x[i], frame.offset_y[i]);
+    centroids.push_back(grid.center(i) + (o.allFinite() ? o : Eigen::Vector2d::Zero()));
+    top = std::max(top, double(frame.height[i]) - frame.ground[i]);
+    ground_sum += frame.ground[i];
+  }
+  Rectangle first;
+  if (yaw) first.yaw = *yaw;
+  else first = min_area_rectangle(convex_hull(centroids));
+  // Pass 2: each side of that rectangle placed where the cells it cuts say their surface ends
+  // (sub-cell), the median over the open cells along the side.
+  const Eigen::Vector2d e(std::cos(first.yaw), std::sin(first.yaw)), nrm(-e.y(), e.x());
+  const Eigen::Vector2d sides[4] = {e, -e, nrm, -nrm};
+  double position[4];
+  for (int side = 0; side < 4; ++side) {
+    const Eigen::Vector2d& m = sides[side];
+    const double band = res * (std::abs(m.x()) + std::abs(m.y()));
+    double outermost = -1e300;
+    for (int i : members) outermost = std::max(outermost, grid.center(i).dot(m));
+    std::vector<double> estimates;
+    for (std::size_t c = 0; c < members.size(); ++c) {
+      const int i = members[c];
+      const Eigen::Vector2d centre = grid.center(i);
+      if (centre.dot(m) < outermost - band) continue;
+      const int ix = i % n, iy = i / n;
+      const bool open = (m.x() > 0.3 && !in(ix + 1, iy)) || (m.x() < -0.3 && !in(ix - 1, iy)) ||
+                        (m.y() > 0.3 && !in(ix, iy + 1)) || (m.y() < -0.3 && !in(ix, iy - 1));
+      if (!open) continue;
+      estimates.push_back(centre.dot(m) + side_offset((centroids[c] - centre).dot(m), m, res));
+    }
+    if (estimates.empty()) {
+      position[side] = outermost + 0.5 * band;
+      continue;
+    }
+    std::nth_element(estimates.begin(), estimates.begin() + estimates.size() / 2, estimates.end());
+    position[side] = estimates[estimates.size() / 2];
+  }
+  // position[] are offsets along e, -e, n, -n from the world origin.
+  const double along_hi = position[0], along_lo = -position[1], across_hi = position[2], across_lo = -position[3];
+  Rectangle rect;
+  rect.center = e * 0.5 * (along_hi + along_lo) + nrm * 0.5 * (across_hi + across_lo);
+  rect.corners = {e * along_lo + nrm * across_lo, e * along_hi + nrm * across_lo, e * along_hi + nrm * across_hi,
+                  e * along_lo + nrm * across_hi};
+  rect.length = std::max(0.0, along_hi - along_lo);
+  rect.width = std::max(0.0, across_hi - across_lo);
+  rect.yaw = first.yaw;
+  if (rect.width > rect.length) {
+    std::swap(rect.length, rect.width);
+    rect.yaw = normalize_axis_yaw(rect.yaw + std::numbers::pi / 2);
+    std::rotate(rect.corners.begin(), rect.corners.begin() + 1, rect.corners.end());
+  }
+  PositiveObstacle box;
+  box.length = rect.length;
+  box.width = rect.width;
+  box.yaw = rect.yaw;
+  box.footprint = rect.corners;
+  box.height = top;  // the highest point over the local ground (paper: bounding box generation)
+  box.ground_height = ground_sum / double(members.size());
+  box.center = {rect.center.x(), rect.center.y(), box.ground_height + 0.5 * top};
+  box.cells = int(members.size());
+  return box;
+}
+
+std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
+                                                     const std::vector<std::int32_t>& label,
+                                                     const std::vector<std::int32_t>& roots) {
+  const int n = frame.grid.size;
   std::unordered_map<std::int32_t, std::size_t> slot;
   for (std::size_t k = 0; k < roots.size(); ++k) slot[roots[k]] = k;
   std::vector<std::vector<int>> members(roots.size());
@@ -62,72 +134,7 @@ std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
 
   std::vector<PositiveObstacle> out(roots.size());
 #pragma omp parallel for schedule(dynamic)
-  for (std::size_t k = 0; k < roots.size(); ++k) {
-    const std::int32_t root = roots[k];
-    const auto in = [&](int jx, int jy) { return grid.contains(jx, jy) && label[grid.index(jx, jy)] == root; };
-    // Pass 1: the orientation, from the hull of the surface centroids of the cells (Graham scan
-    // and rotating calipers, eqs. 6-8).
-    std::vector<Eigen::Vector2d> centroids;
-    double top = -1e300, ground_sum = 0;
-    for (int i : members[k]) {
-      const Eigen::Vector2d o(frame.offset_x[i], frame.offset_y[i]);
-      centroids.push_back(grid.center(i) + (o.allFinite() ? o : Eigen::Vector2d::Zero()));
-      top = std::max(top, double(frame.height[i]) - frame.ground[i]);
-      ground_sum += frame.ground[i];
-    }
-    const Rectangle first = min_area_rectangle(convex_hull(centroids));
-    // Pass 2: each side of that rectangle placed where the cells it cuts say their surface ends
-    // (sub-cell), the median over the open cells along the side.
-    const Eigen::Vector2d e(std::cos(first.yaw), std::sin(first.yaw)), nrm(-e.y(), e.x());
-    const Eigen::Vector2d sides[4] = {e, -e, nrm, -nrm};
-    double position[4];
-    for (int side = 0; side < 4; ++side) {
-      const Eigen::Vector2d& m = sides[side];
-      const double band = res * (std::abs(m.x()) + std::abs(m.y()));
-      double outermost = -1e300;
-      for (int i : members[k]) outermost = std::max(outermost, grid.center(i).dot(m));
-      std::vector<double> estimates;
-      for (std::size_t c = 0; c < members[k].size(); ++c) {
-        const int i = members[k][c];
-        const Eigen::Vector2d centre = grid.center(i);
-        if (centre.dot(m) < outermost - band) continue;
-        const int ix = i % n, iy = i / n;
-        const bool open = (m.x() > 0.3 && !in(ix + 1, iy)) || (m.x() < -0.3 && !in(ix - 1, iy)) ||
-                          (m.y() > 0.3 && !in(ix, iy + 1)) || (m.y() < -0.3 && !in(ix, iy - 1));
-        if (!open) continue;
-        estimates.push_back(centre.dot(m) + side_offset((centroids[c] - centre).dot(m), m, res));
-      }
-      if (estimates.empty()) {
-        position[side] = outermost + 0.5 * band;
-        continue;
-      }
-      std::nth_element(estimates.begin(), estimates.begin() + estimates.size() / 2, estimates.end());
-      position[side] = estimates[estimates.size() / 2];
-    }
-    // position[] are offsets along e, -e, n, -n from the world origin.
-    const double along_hi = position[0], along_lo = -position[1], across_hi = position[2], across_lo = -position[3];
-    Rectangle rect;
-    rect.center = e * 0.5 * (along_hi + along_lo) + nrm * 0.5 * (across_hi + across_lo);
-    rect.corners = {e * along_lo + nrm * across_lo, e * along_hi + nrm * across_lo, e * along_hi + nrm * across_hi,
-                    e * along_lo + nrm * across_hi};
-    rect.length = std::max(0.0, along_hi - along_lo);
-    rect.width = std::max(0.0, across_hi - across_lo);
-    rect.yaw = first.yaw;
-    if (rect.width > rect.length) {
-      std::swap(rect.length, rect.width);
-      rect.yaw = normalize_axis_yaw(rect.yaw + std::numbers::pi / 2);
-      std::rotate(rect.corners.begin(), rect.corners.begin() + 1, rect.corners.end());
-    }
-    PositiveObstacle& box = out[k];
-    box.length = rect.length;
-    box.width = rect.width;
-    box.yaw = rect.yaw;
-    box.footprint = rect.corners;
-    box.height = top;  // the highest point over the local ground (paper: bounding box generation)
-    box.ground_height = ground_sum / double(members[k].size());
-    box.center = {rect.center.x(), rect.center.y(), box.ground_height + 0.5 * top};
-    box.cells = int(members[k].size());
-  }
+  for (std::size_t k = 0; k < roots.size(); ++k) out[k] = fit_box(frame, label, roots[k], members[k]);
   return out;
 }
 

@@ -92,11 +92,14 @@ struct Pipeline::Impl {
     result.timing_ms.emplace_back("ground", ms_since(t));
 
     t = Clock::now();
-    const std::vector<std::int32_t> roots = backend->cluster_above(frame, config.cluster, layers.label);
+    std::vector<std::int32_t> roots = backend->cluster_above(frame, config.cluster, layers.label);
+    const std::int64_t clusters = std::int64_t(roots.size());
     result.timing_ms.emplace_back("cluster", ms_since(t));
 
     t = Clock::now();
     result.positives = backend->fit_positive(frame, layers.label, roots);
+    split_non_convex(frame, config.cluster.max_ground_area, config.cluster.min_cells, layers.label, roots,
+                     result.positives);
     keep_standing_out(frame, config.ground.above_threshold, config.mapper.mahalanobis_gate, layers.label, roots,
                       result.positives);
     result.timing_ms.emplace_back("positive", ms_since(t));
@@ -112,7 +115,7 @@ struct Pipeline::Impl {
     assess_crossing(config.robot, result);
     result.timing_ms.emplace_back("crossing", ms_since(t));
     result.timing_ms.emplace_back("total", ms_since(start));
-    result.counters.emplace_back("clusters", std::int64_t(roots.size()));
+    result.counters.emplace_back("clusters", clusters);
     layers.size = frame.grid.size;
     layers.origin_index = frame.grid.origin;
     layers.ground = frame.ground;

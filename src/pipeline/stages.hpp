@@ -1,6 +1,7 @@
 #pragma once
 // The detection stages after mapping, on the unwrapped layers of one frame.
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "map/grid.hpp"
@@ -29,6 +30,18 @@ struct FrameLayers {
 std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
                                                      const std::vector<std::int32_t>& label,
                                                      const std::vector<std::int32_t>& roots);
+
+// The box of one cluster: its cells `members`, labelled `root` in `label`; its length axis that of
+// the hull's minimum-area rectangle, or `yaw` when given.
+PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,
+                         const std::vector<int>& members, std::optional<double> yaw = std::nullopt);
+
+// Splits each cluster whose box covers more than `max_ground_area` m² of cells seen as ground (an
+// L-shaped wall, a kerb beside a parked car, a hedge along a bend) into parts with boxes of their
+// own (src/geometry/non_convex.cpp says how). A part's label is its smallest cell index; `roots`
+// and `positives` stay one box per root, in increasing order of root.
+void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, std::vector<std::int32_t>& label,
+                      std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
 // Drops the boxes whose cluster's top is less than above_threshold, or less than `gate` σ, over
 // the median height of the known ground beside it (the ground model sank under flat ground, or

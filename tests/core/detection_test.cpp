@@ -134,6 +134,91 @@ TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   EXPECT_NEAR(boxes[0].center.z(), top / 2, 1e-6);
 }
 
+// Axis-aligned blocks of obstacle cells on flat ground, clustered and boxed as the pipeline
+// does, then split where a box would cover open ground.
+struct Blocks {
+  FrameLayers frame = flat_frame();
+  std::vector<std::uint8_t> member = std::vector<std::uint8_t>(frame.height.size(), 0);
+  void add(double x0, double y0, double x1, double y1, double top) {
+    for_cells(frame, [&](int i, const Eigen::Vector2d& c) {
+      if (c.x() < x0 || c.x() >= x1 || c.y() < y0 || c.y() >= y1) return;
+      frame.height[i] = float(top);
+      frame.cls[i] = CellClass::above;
+      member[i] = 1;
+    });
+  }
+  std::vector<PositiveObstacle> boxes(std::vector<std::int32_t>& label, std::vector<std::int32_t>& roots) const {
+    roots = cluster_cells(frame.grid, member, 0.25, 3, label);
+    std::vector<PositiveObstacle> out = fit_positive_obstacles(frame, label, roots);
+    split_non_convex(frame, 0.5, 3, label, roots, out);
+    return out;
+  }
+};
+
+// m² of ground cells whose centres a box covers.
+double ground_under(const FrameLayers& f, const PositiveObstacle& box) {
+  const Eigen::Vector2d e(std::cos(box.yaw), std::sin(box.yaw)), n(-e.y(), e.x());
+  double area = 0;
+  for_cells(f, [&](int i, const Eigen::Vector2d& c) {
+    const Eigen::Vector2d d = c - box.center.head<2>();
+    if (f.cls[i] == CellClass::ground && std::abs(d.dot(e)) <= box.length / 2 && std::abs(d.dot(n)) <= box.width / 2)
+      area += 0.01;
+  });
+  return area;
+}
+
+TEST(PositiveObstacles, AnLShapedWallIsTwoBoxesThatCoverNoOpenGround) {
+  Blocks blocks;
+  blocks.add(1.0, -2.0, 5.0, -1.7, 0.8);  // along x
+  blocks.add(4.7, -1.7, 5.0, 2.0, 0.8);   // along y, meeting it at the corner
+  std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  ASSERT_EQ(boxes.size(), 2u);
+  ASSERT_EQ(roots.size(), 2u);
+  EXPECT_LT(roots[0], roots[1]);
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    EXPECT_LE(ground_under(blocks.frame, boxes[k]), 0.5) << k;
+    EXPECT_NEAR(boxes[k].width, 0.3, 0.05) << k;
+    // Each part's label is its smallest cell, and every cell of the wall keeps one.
+    EXPECT_EQ(label[roots[k]], roots[k]);
+  }
+  int labelled = 0;
+  for (std::size_t i = 0; i < label.size(); ++i) labelled += label[i] >= 0;
+  EXPECT_EQ(labelled, boxes[0].cells + boxes[1].cells);
+}
+
+TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
+  Blocks blocks;
+  blocks.add(-3.0, 2.0, 5.0, 2.2, 0.14);  // the kerb, 8 m
+  blocks.add(0.0, 0.0, 4.5, 1.8, 1.5);    // the car, its side 0.2 m from the kerb (joined at 0.25 m)
+  std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  ASSERT_EQ(boxes.size(), 2u);
+  const PositiveObstacle& car = boxes[0].height > boxes[1].height ? boxes[0] : boxes[1];
+  const PositiveObstacle& kerb = boxes[0].height > boxes[1].height ? boxes[1] : boxes[0];
+  EXPECT_NEAR(car.length, 4.5, 0.1);
+  EXPECT_NEAR(car.width, 1.8, 0.1);
+  EXPECT_NEAR(car.height, 1.5, 1e-6);
+  EXPECT_NEAR(kerb.length, 8.0, 0.1);
+  EXPECT_NEAR(kerb.height, 0.14, 1e-6);
+}
+
+TEST(PositiveObstacles, ABoxAndAnUnseenFootprintAreNotSplit) {
+  // A convex box is one box; so is a U whose inside was never seen (unknown, not ground).
+  Blocks blocks;
+  blocks.add(2.0, -1.0, 3.2, 0.2, 0.5);
+  blocks.add(-4.0, 1.0, -1.0, 1.3, 0.6);
+  blocks.add(-4.0, 3.0, -1.0, 3.3, 0.6);
+  blocks.add(-4.0, 1.3, -3.7, 3.0, 0.6);
+  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
+    if (c.x() >= -3.7 && c.x() < -1.0 && c.y() >= 1.3 && c.y() < 3.0) blocks.frame.cls[i] = CellClass::unknown;
+  });
+  std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_NEAR(boxes[0].length * boxes[0].width + boxes[1].length * boxes[1].width, 1.2 * 1.2 + 3.0 * 2.3, 0.3);
+}
+
 TEST(Holes, APitWithItsFloorSeenIsANegativeObstacleWithItsDepth) {
   FrameLayers f = flat_frame();
   cut_hole(f, 3.0, 4.2, 0.5, 0.4, 3.8);

@@ -1,0 +1,236 @@
+// Non-convex obstacles: one minimum-area rectangle around an L-shaped wall, a hedge along a bend
+// or a kerb that a parked car stands beside (their cells join within cluster.radius) covers open
+// ground the map has seen, and a planner would keep off ground it could drive on. So a box may
+// cover at most cluster.max_ground_area m² of cells classed as ground; a cluster whose box covers
+// more is first refitted along another edge of its hull (refit_off_the_ground), then cut in two,
+// and each part is boxed and checked again.
+//
+// The cut runs across one axis of the box or of an edge of its hull, between two of its cells'
+// centres as projected on that axis, where the two parts' bounding rectangles in the box's frame add up to the least area: the
+// corner of an L, the slot between a car and its kerb. A cut that leaves a part of fewer than
+// min_cells cells, whose parts' boxes do not cover less ground together, or that does not halve
+// the area boxed (kHollow), is not made.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <tuple>
+
+#include "geometry/convex_hull.hpp"
+#include "pipeline/stages.hpp"
+
+namespace relief {
+
+namespace {
+
+bool covers(const PositiveObstacle& box, const Eigen::Vector2d& point) {
+  const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
+  const Eigen::Vector2d d = point - box.center.head<2>();
+  return std::abs(d.dot(along)) <= 0.5 * box.length && std::abs(d.dot(across)) <= 0.5 * box.width;
+}
+
+// m² of the cells classed as ground whose centres lie inside the box's footprint.
+double ground_covered(const FrameLayers& frame, const PositiveObstacle& box) {
+  const Grid& grid = frame.grid;
+  Eigen::Vector2d lo = box.footprint[0], hi = box.footprint[0];
+  for (const Eigen::Vector2d& corner : box.footprint) {
+    lo = lo.cwiseMin(corner);
+    hi = hi.cwiseMax(corner);
+  }
+  const Eigen::Vector2i first = grid.cell_of(lo), last = grid.cell_of(hi);
+  int count = 0;
+  for (int iy = std::max(first.y(), 0); iy <= std::min(last.y(), grid.size - 1); ++iy)
+    for (int ix = std::max(first.x(), 0); ix <= std::min(last.x(), grid.size - 1); ++ix)
+      count += frame.cls[grid.index(ix, iy)] == CellClass::ground && covers(box, grid.center(ix, iy));
+  return count * grid.resolution * grid.resolution;
+}
+
+// The rectangles along each edge of the hull of the members' surface centroids.
+struct EdgeRectangle {
+  double yaw, area, perimeter;
+};
+
+std::vector<EdgeRectangle> hull_edge_rectangles(const FrameLayers& frame, const std::vector<int>& members) {
+  const Grid& grid = frame.grid;
+  std::vector<Eigen::Vector2d> centroids;
+  for (const int i : members) {
+    const Eigen::Vector2d o(frame.offset_x[i], frame.offset_y[i]);
+    centroids.push_back(grid.center(i) + (o.allFinite() ? o : Eigen::Vector2d::Zero()));
+  }
+  const std::vector<Eigen::Vector2d> hull = convex_hull(centroids);
+  std::vector<EdgeRectangle> out;
+  for (std::size_t k = 0; k < hull.size(); ++k) {
+    const Eigen::Vector2d edge = hull[(k + 1) % hull.size()] - hull[k];
+    if (edge.squaredNorm() == 0) continue;
+    const Eigen::Vector2d e = edge.normalized(), nrm(-e.y(), e.x());
+    double lo_e = 1e300, hi_e = -1e300, lo_n = 1e300, hi_n = -1e300;
+    for (const Eigen::Vector2d& p : hull) {
+      lo_e = std::min(lo_e, p.dot(e)), hi_e = std::max(hi_e, p.dot(e));
+      lo_n = std::min(lo_n, p.dot(nrm)), hi_n = std::max(hi_n, p.dot(nrm));
+    }
+    out.push_back({std::atan2(e.y(), e.x()), (hi_e - lo_e) * (hi_n - lo_n), 2 * (hi_e - lo_e + hi_n - lo_n)});
+  }
+  return out;
+}
+
+// The box of `members` refitted along the hull edge whose rectangle covers the least ground,
+// among the edges whose rectangles are within a cell of each side of the smallest. Two faces of
+// one box seen from its corner have as small a rectangle along the diagonal as along the faces;
+// the faces are the box's sides, and the diagonal one covers the ground in front of them.
+std::pair<PositiveObstacle, double> refit_off_the_ground(const FrameLayers& frame, const std::vector<std::int32_t>& label,
+                                                         const std::vector<int>& members, PositiveObstacle box,
+                                                         double ground) {
+  const Grid& grid = frame.grid;
+  const std::vector<EdgeRectangle> candidates = hull_edge_rectangles(frame, members);
+  double least = std::numeric_limits<double>::infinity();
+  for (const EdgeRectangle& c : candidates) least = std::min(least, c.area);
+  // A refit must keep the cells the box held: sides placed by the median of the open cells along
+  // them can cut across a shape that the orientation does not fit.
+  const auto held = [&](const PositiveObstacle& b) {
+    int count = 0;
+    for (const int i : members) count += covers(b, grid.center(i));
+    return count;
+  };
+  const int cells_held = held(box);
+  for (const EdgeRectangle& c : candidates) {
+    if (!(c.area <= least + grid.resolution * c.perimeter)) continue;
+    const PositiveObstacle refit = fit_box(frame, label, members.front(), members, c.yaw);
+    const double covered = ground_covered(frame, refit);
+    if (covered < ground && held(refit) >= cells_held) {
+      box = refit;
+      ground = covered;
+    }
+  }
+  return {box, ground};
+}
+
+struct Cut {
+  std::vector<int> near, far;  // the members on either side, each in increasing cell order
+};
+
+// The cut of `members` across one of the axes `yaws` or its normal whose two parts have the least
+// sum of bounding areas in that axis's frame; none when every cut leaves a part under min_cells.
+std::optional<Cut> best_cut(const Grid& grid, const std::vector<int>& members, const std::vector<double>& yaws,
+                            int min_cells) {
+  const double res = grid.resolution;
+  const std::size_t count = members.size(), least = std::size_t(std::max(min_cells, 1));
+  if (count < 2 * least) return std::nullopt;
+  double best_area = std::numeric_limits<double>::infinity();
+  std::vector<int> best_order;
+  std::size_t best_at = 0;
+  std::vector<int> order(count);
+  std::vector<double> lo(count), hi(count);
+  std::vector<double> axes;
+  for (const double yaw : yaws) axes.insert(axes.end(), {yaw, yaw + 0.5 * std::numbers::pi});
+  for (const double axis_yaw : axes) {
+    const Eigen::Vector2d axis(std::cos(axis_yaw), std::sin(axis_yaw)), other(-axis.y(), axis.x());
+    const auto a = [&](int i) { return grid.center(i).dot(axis); };
+    const auto b = [&](int i) { return grid.center(i).dot(other); };
+    order = members;
+    std::sort(order.begin(), order.end(), [&](int p, int q) { return a(p) < a(q) || (a(p) == a(q) && p < q); });
+    // lo/hi[j]: the extent across of order[0..j]; the suffix is swept from the far end.
+    for (std::size_t j = 0; j < count; ++j) {
+      lo[j] = std::min(j ? lo[j - 1] : b(order[j]), b(order[j]));
+      hi[j] = std::max(j ? hi[j - 1] : b(order[j]), b(order[j]));
+    }
+    double suffix_lo = b(order[count - 1]), suffix_hi = suffix_lo;
+    for (std::size_t j = count - 1; j >= least; --j) {
+      suffix_lo = std::min(suffix_lo, b(order[j]));
+      suffix_hi = std::max(suffix_hi, b(order[j]));
+      if (count - j < least || !(a(order[j]) > a(order[j - 1]))) continue;
+      const double area = (a(order[j - 1]) - a(order[0]) + res) * (hi[j - 1] - lo[j - 1] + res) +
+                          (a(order[count - 1]) - a(order[j]) + res) * (suffix_hi - suffix_lo + res);
+      if (area < best_area) {
+        best_area = area;
+        best_order = order;
+        best_at = j;
+      }
+    }
+  }
+  if (best_order.empty()) return std::nullopt;
+  Cut cut;
+  cut.near.assign(best_order.begin(), best_order.begin() + std::ptrdiff_t(best_at));
+  cut.far.assign(best_order.begin() + std::ptrdiff_t(best_at), best_order.end());
+  std::sort(cut.near.begin(), cut.near.end());
+  std::sort(cut.far.begin(), cut.far.end());
+  return cut;
+}
+
+// A cut is made only where the parts' boxes take at most this share of the whole's: a convex shape
+// cut anywhere keeps more (a rectangle all of it, a triangle three quarters), so what is cut is
+// hollow (an L, a kerb beside a car), not a box whose rectangle was fitted askew on a partial view.
+constexpr double kHollow = 0.5;
+
+struct Part {
+  std::vector<int> members;  // increasing cell order; members.front() is the label
+  PositiveObstacle box;
+  double ground = 0;         // m² of ground its box covers
+};
+
+}  // namespace
+
+void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, std::vector<std::int32_t>& label,
+                      std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives) {
+  if (positives.size() != roots.size()) return;  // one box per cluster, in the order of roots
+  const int cells = frame.grid.size * frame.grid.size;
+  // Only clusters whose box covers too much ground are gathered and cut; usually none is.
+  std::vector<std::size_t> wide;
+  std::vector<double> ground(roots.size());
+  for (std::size_t k = 0; k < roots.size(); ++k)
+    if ((ground[k] = ground_covered(frame, positives[k])) > max_ground_area) wide.push_back(k);
+  if (wide.empty()) return;
+  std::vector<std::vector<int>> members(wide.size());
+  for (int i = 0; i < cells; ++i)
+    if (label[i] >= 0)
+      for (std::size_t w = 0; w < wide.size(); ++w)
+        if (label[i] == roots[wide[w]]) members[w].push_back(i);
+
+  std::vector<std::pair<std::int32_t, PositiveObstacle>> boxes;  // (root, box) of every cluster or part
+  std::vector<bool> is_wide(roots.size(), false);
+  for (const std::size_t k : wide) is_wide[k] = true;
+  for (std::size_t k = 0; k < roots.size(); ++k)
+    if (!is_wide[k]) boxes.emplace_back(roots[k], positives[k]);
+  for (std::size_t w = 0; w < wide.size(); ++w) {
+    std::vector<Part> open = {{std::move(members[w]), positives[wide[w]], ground[wide[w]]}};
+    while (!open.empty()) {
+      Part part = std::move(open.back());
+      open.pop_back();
+      if (part.ground > max_ground_area)
+        std::tie(part.box, part.ground) = refit_off_the_ground(frame, label, part.members, part.box, part.ground);
+      std::optional<Cut> cut;
+      if (part.ground > max_ground_area) {
+        // Across the box's axes, or those of any edge of its hull: a kerb and a car beside it
+        // part along the kerb, which a rectangle fitted to both need not be aligned with.
+        std::vector<double> yaws = {part.box.yaw};
+        for (const EdgeRectangle& r : hull_edge_rectangles(frame, part.members)) yaws.push_back(r.yaw);
+        cut = best_cut(frame.grid, part.members, yaws, min_cells);
+      }
+      if (cut) {
+        Part near{std::move(cut->near), {}, 0}, far{std::move(cut->far), {}, 0};
+        for (Part* p : {&near, &far}) {
+          for (const int i : p->members) label[i] = p->members.front();
+          p->box = fit_box(frame, label, p->members.front(), p->members);
+          p->ground = ground_covered(frame, p->box);
+        }
+        const auto area = [](const PositiveObstacle& b) { return b.length * b.width; };
+        if (near.ground + far.ground < part.ground && area(near.box) + area(far.box) <= kHollow * area(part.box)) {
+          open.push_back(std::move(near));
+          open.push_back(std::move(far));
+          continue;
+        }
+        for (const int i : part.members) label[i] = part.members.front();  // the cut did not help
+      }
+      boxes.emplace_back(part.members.front(), part.box);
+    }
+  }
+  std::sort(boxes.begin(), boxes.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  roots.clear();
+  positives.clear();
+  for (auto& [root, box] : boxes) {
+    roots.push_back(root);
+    positives.push_back(box);
+  }
+}
+
+}  // namespace relief
