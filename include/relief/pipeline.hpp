@@ -36,6 +36,10 @@ struct FrameResult {
   std::vector<std::string> warnings;
 };
 
+// One Pipeline serves one thread at a time: a call to process() or detect() while another thread
+// is inside either throws relief::Error instead of racing. A moved-from Pipeline throws
+// relief::Error from every member but assignment and destruction. Running out of memory throws
+// relief::Error naming the map and cloud sizes, not std::bad_alloc.
 class Pipeline {
  public:
   // Throws relief::Error for an invalid configuration (naming the key) or an unavailable backend.
@@ -49,7 +53,8 @@ class Pipeline {
   // is not integrated, the map is not touched, the obstacles are those of the map as it was,
   // seen from the last accepted pose, and the result carries a warning and poses_refused = 1.
   // After pose.relocalize_after refusals in a row the map is cleared and the pose accepted
-  // (map_resets = 1). Throws relief::Error for an invalid pose or a stamp that goes back.
+  // (map_resets = 1). Throws relief::Error for an invalid pose, a stamp that goes back, a pose
+  // more than 1e5 m above or below the world origin, or a cloud over config.input.max_points.
   FrameResult process(const PointCloudView& cloud, const Pose& pose);
   // Runs only the detection stages on the current map, as seen from `pose`.
   FrameResult detect(const Pose& pose);
@@ -60,6 +65,7 @@ class Pipeline {
 
  private:
   struct Impl;
+  Impl& impl(const char* caller) const;  // throws when moved from
   std::unique_ptr<Impl> impl_;
 };
 

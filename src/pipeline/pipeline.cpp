@@ -1,8 +1,10 @@
 #include "relief/pipeline.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <new>
 #include <optional>
 
 #include "backend/backend.hpp"
@@ -64,6 +66,36 @@ std::vector<std::pair<std::string, std::int64_t>> frame_counters(const Integrate
           {"map_resets", resets}};
 }
 
+// The map stores heights as float: beyond this height above or below the world origin a float
+// step exceeds 8 mm (2^-7 m from 2^16 m on) and eq. 3's squares leave float range long before
+// FLT_MAX, so such a pose is refused rather than mapped into ±Inf.
+constexpr double kMaxAbsHeight = 1e5;  // m
+
+void check_height(const Pose& pose) {
+  const double z = pose.T_world_sensor.translation().z();
+  if (std::abs(z) > kMaxAbsHeight) {
+    char text[160];
+    std::snprintf(text, sizeof(text), "pose: z = %.6g m is beyond ±%.6g m, where the map's float heights lose their centimetres",
+                  z, kMaxAbsHeight);
+    throw Error(text);
+  }
+}
+
+// What one frame needs in memory, for the message of an allocation that failed.
+std::string memory_context(const Config& config, std::size_t points) {
+  const double side = std::round(config.map.length / config.map.resolution);
+  const double cells = side * side;
+  // The map's layers plus the frame's copies of them, the ground, the class and the label.
+  const double mib = cells * (2 * kLayerCount * 4.0 + 4 + 1 + 4) / (1024.0 * 1024.0);
+  char text[256];
+  std::snprintf(text, sizeof(text), "a map of %.0f cells (map.length %.6g m at map.resolution %.6g m, about %.0f MiB of layers)",
+                cells, config.map.length, config.map.resolution, mib);
+  std::string out = text;
+  if (points) out += " and a cloud of " + std::to_string(points) + " points (" +
+                     std::to_string(points * 3 * sizeof(float) >> 20) + " MiB of coordinates)";
+  return out;
+}
+
 }  // namespace
 
 struct Pipeline::Impl {
@@ -74,8 +106,11 @@ struct Pipeline::Impl {
   std::optional<Pose> last_accepted;  // the motion check's reference
   detail::PoseHistory stamps;         // of the accepted poses
   int refused_in_a_row = 0;
+  std::atomic<bool> busy{false};  // set while process() or detect() runs (the two-thread guard)
 
   explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {}
+
+  FrameResult process(const PointCloudView& cloud, const Pose& pose);
 
   FrameResult detect(const Pose& pose, FrameResult result, Clock::time_point start) {
     auto t = Clock::now();
@@ -121,15 +156,60 @@ struct Pipeline::Impl {
   }
 };
 
-Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>(config)) {}
+Pipeline::Pipeline(const Config& config) {
+  validate(config);  // before memory_context reads the geometry
+  try {
+    impl_ = std::make_unique<Impl>(config);
+  } catch (const std::bad_alloc&) {
+    throw Error("Pipeline: out of memory for " + memory_context(config, 0));
+  }
+}
 Pipeline::~Pipeline() = default;
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
 Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
 
+namespace {
+// One caller at a time: a second thread inside process() or detect() would race on the map and
+// the per-frame buffers (heap corruption, not a wrong answer), so it is refused instead.
+class OneCaller {
+ public:
+  OneCaller(std::atomic<bool>& busy, const char* what) : busy_(busy) {
+    if (busy_.exchange(true, std::memory_order_acquire))
+      throw Error(std::string("Pipeline::") + what +
+                  ": called while another thread is inside this pipeline; give each thread its own Pipeline");
+  }
+  ~OneCaller() { busy_.store(false, std::memory_order_release); }
+  OneCaller(const OneCaller&) = delete;
+  OneCaller& operator=(const OneCaller&) = delete;
+
+ private:
+  std::atomic<bool>& busy_;
+};
+}  // namespace
+
+Pipeline::Impl& Pipeline::impl(const char* what) const {
+  if (!impl_) throw Error(std::string("Pipeline::") + what + ": this pipeline was moved from");
+  return *impl_;
+}
+
 FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
-  const auto start = Clock::now();
+  Impl& impl = this->impl("process");
+  const OneCaller guard(impl.busy, "process");
   validate(pose);
-  Impl& impl = *impl_;
+  check_height(pose);
+  if (double(cloud.size()) > impl.config.input.max_points)
+    throw Error("Pipeline::process: a cloud of " + std::to_string(cloud.size()) +
+                " points is more than input.max_points = " + std::to_string(std::int64_t(impl.config.input.max_points)));
+  try {
+    return impl.process(cloud, pose);
+  } catch (const std::bad_alloc&) {
+    throw Error("Pipeline::process: out of memory for " + memory_context(impl.config, cloud.size()));
+  }
+}
+
+FrameResult Pipeline::Impl::process(const PointCloudView& cloud, const Pose& pose) {
+  const auto start = Clock::now();
+  Impl& impl = *this;
   FrameResult result;
   std::int64_t resets = 0;
   if (impl.last_accepted) {
@@ -160,12 +240,19 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
 }
 
 FrameResult Pipeline::detect(const Pose& pose) {
+  Impl& impl = this->impl("detect");
+  const OneCaller guard(impl.busy, "detect");
   validate(pose);
-  return impl_->detect(pose, FrameResult{}, Clock::now());
+  check_height(pose);
+  try {
+    return impl.detect(pose, FrameResult{}, Clock::now());
+  } catch (const std::bad_alloc&) {
+    throw Error("Pipeline::detect: out of memory for " + memory_context(impl.config, 0));
+  }
 }
 
-const ElevationMap& Pipeline::map() const { return impl_->backend->map(); }
-const DetectionLayers& Pipeline::layers() const { return impl_->layers; }
-const Config& Pipeline::config() const { return impl_->config; }
+const ElevationMap& Pipeline::map() const { return impl("map").backend->map(); }
+const DetectionLayers& Pipeline::layers() const { return impl("layers").layers; }
+const Config& Pipeline::config() const { return impl("config").config; }
 
 }  // namespace relief
