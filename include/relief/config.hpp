@@ -87,7 +87,16 @@ struct PoseConfig {
   int relocalize_after = 10;
 };
 
+// Limits on what one frame may bring in, checked before anything is allocated for it.
+struct InputConfig {
+  // Points per cloud: the file readers and Pipeline::process refuse larger clouds. A 128-beam
+  // lidar with dual returns makes about 1.8 million points a scan at its slowest spin (Hesai
+  // Pandar128 at 5 Hz); the default leaves room for that five times over.
+  double max_points = 1e7;
+};
+
 struct Config {
+  InputConfig input;
   MapConfig map;
   MapperConfig mapper;
   SensorModel sensor;

@@ -28,6 +28,13 @@ std::vector<int> order_channels(const std::vector<std::string>& names,
   return channel;
 }
 
+void check_point_count(std::size_t points, const ReadLimits& limits, const std::string& where) {
+  if (points > limits.max_points)
+    fail(where, std::to_string(points) + " points is more than input.max_points = " +
+                    std::to_string(limits.max_points) +
+                    " (the points-per-cloud cap; raise it with --max-points or input.max_points)");
+}
+
 void check_writable(const Cloud& cloud, const std::string& path) {
   const auto& f = cloud.fields;
   if (f.size() < 3 || f[0] != "x" || f[1] != "y" || f[2] != "z")

@@ -14,6 +14,9 @@ namespace relief::io {
 std::vector<int> order_channels(const std::vector<std::string>& names,
                                 std::vector<std::string>& fields, const std::string& where);
 
+// Throws relief::Error starting with `where` when a file declares more than limits.max_points.
+void check_point_count(std::size_t points, const ReadLimits& limits, const std::string& where);
+
 // Throws relief::Error naming `path` unless the cloud can be written: x y z first, field names
 // that are single non-empty tokens, and data.size() a multiple of the channel count.
 void check_writable(const Cloud& cloud, const std::string& path);

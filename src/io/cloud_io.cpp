@@ -9,13 +9,13 @@
 
 namespace relief::io {
 
-Cloud read_cloud(const std::filesystem::path& path) {
+Cloud read_cloud(const std::filesystem::path& path, const ReadLimits& limits) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".pcd") return read_pcd(path);
-  if (ext == ".ply") return read_ply(path);
-  if (ext == ".bin") return read_kitti_bin(path);
+  if (ext == ".pcd") return read_pcd(path, limits);
+  if (ext == ".ply") return read_ply(path, limits);
+  if (ext == ".bin") return read_kitti_bin(path, limits);
   fail(path.string(),
        "unknown point-cloud extension " + quote_token(ext) + " (expected .pcd, .ply or .bin)");
 }

@@ -1,6 +1,7 @@
 // KITTI velodyne scans: a bare array of little-endian float32 x y z intensity, 16 bytes a point.
 #include <algorithm>
 #include <string>
+#include <system_error>
 
 #include "io/byte_reader.hpp"
 #include "io/cloud_fields.hpp"
@@ -15,11 +16,12 @@ namespace {
 constexpr std::size_t kitti_point_bytes = 4 * sizeof(float);
 }
 
-Cloud parse_kitti_bin(const std::string& bytes, const std::string& name) {
+Cloud parse_kitti_bin(const std::string& bytes, const std::string& name, const ReadLimits& limits) {
   if (bytes.size() % kitti_point_bytes != 0)
     fail_at_byte(name, bytes.size() - bytes.size() % kitti_point_bytes,
                  "size " + std::to_string(bytes.size()) +
                      " bytes is not a multiple of 16 (float32 x y z intensity); truncated?");
+  check_point_count(bytes.size() / kitti_point_bytes, limits, name);
   Cloud cloud;
   cloud.fields = {"x", "y", "z", "intensity"};
   cloud.data.resize(bytes.size() / sizeof(float));
@@ -29,8 +31,12 @@ Cloud parse_kitti_bin(const std::string& bytes, const std::string& name) {
   return cloud;
 }
 
-Cloud read_kitti_bin(const std::filesystem::path& path) {
-  return parse_kitti_bin(read_file_bytes(path), path.string());
+Cloud read_kitti_bin(const std::filesystem::path& path, const ReadLimits& limits) {
+  // The size alone gives the point count: refuse before reading the file into memory.
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec) check_point_count(size / kitti_point_bytes, limits, path.string());
+  return parse_kitti_bin(read_file_bytes(path), path.string(), limits);
 }
 
 void write_kitti_bin(const std::filesystem::path& path, const Cloud& cloud) {

@@ -162,6 +162,10 @@ Header parse_header(std::string_view bytes, const std::string& name) {
       fail(at_fields, "field " + quote_token(field) + ": unsupported TYPE " + quote_token(kind) +
                           " SIZE " + std::to_string(size));
     if (count == 0) fail(at_fields, "field " + quote_token(field) + " has COUNT 0");
+    // Each value is a channel name and a slot below, so the total is capped before any exists.
+    if (count > kMaxValuesPerPoint - values_per_point)
+      fail(at_fields, "field " + quote_token(field) + ": COUNT " + std::to_string(count) +
+                          " takes the values per point past " + std::to_string(kMaxValuesPerPoint));
     // Each value of a point costs at least a byte of the file (or one name in memory), so a
     // COUNT larger than the whole file is a lie; checking it bounds what we allocate below.
     if (count > bytes.size() - values_per_point)
@@ -305,8 +309,9 @@ std::string header_text(const Cloud& cloud, const char* data) {
 
 }  // namespace
 
-Cloud parse_pcd(const std::string& bytes, const std::string& name) {
+Cloud parse_pcd(const std::string& bytes, const std::string& name, const ReadLimits& limits) {
   const Header h = parse_header(bytes, name);
+  check_point_count(h.points, limits, name + ":" + std::to_string(h.data_line));
   Cloud cloud;
   cloud.fields = h.fields;
   switch (h.body) {
@@ -323,8 +328,8 @@ Cloud parse_pcd(const std::string& bytes, const std::string& name) {
   return cloud;
 }
 
-Cloud read_pcd(const std::filesystem::path& path) {
-  return parse_pcd(read_file_bytes(path), path.string());
+Cloud read_pcd(const std::filesystem::path& path, const ReadLimits& limits) {
+  return parse_pcd(read_file_bytes(path), path.string(), limits);
 }
 
 void write_pcd(const std::filesystem::path& path, const Cloud& cloud, PcdEncoding encoding) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -105,6 +106,8 @@ Header parse_header(std::string_view bytes, const std::string& name) {
       } else {
         bad("property needs a type and a name");
       }
+      if (h.elements.back().properties.size() == kMaxValuesPerPoint)
+        bad("more than " + std::to_string(kMaxValuesPerPoint) + " properties in one element");
       h.elements.back().properties.push_back(p);
       // Lists cannot be channels; an empty name tells order_channels to drop them.
       h.elements.back().property_names.push_back(p.list_count ? "" : std::string(property_name));
@@ -132,11 +135,13 @@ Header parse_header(std::string_view bytes, const std::string& name) {
   return h;
 }
 
-// A list length read from the file, which must be a non-negative integer.
-std::optional<std::size_t> list_length(double value) {
-  if (!(value >= 0.0) || value != std::floor(value) ||
-      value > static_cast<double>(std::numeric_limits<std::uint32_t>::max()))
-    return std::nullopt;
+// A list length read from the file: a non-negative integer of at most 2^32 - 1 (a PLY list of
+// more items could not be addressed by most writers' counts). Throws naming what is wrong.
+std::size_t list_length(double value, const std::function<void(const std::string&)>& bad) {
+  if (!(value >= 0.0)) bad("negative list length " + format_number(value));
+  if (value != std::floor(value)) bad("list length " + format_number(value) + " is not an integer");
+  if (value > static_cast<double>(std::numeric_limits<std::uint32_t>::max()))
+    bad("list length " + format_number(value) + " is more than 2^32 - 1");
   return static_cast<std::size_t>(value);
 }
 
@@ -155,10 +160,10 @@ void read_binary(std::string_view bytes, const std::string& name, const Header& 
       for (const Property& p : e.properties) {
         if (p.list_count) {
           const std::size_t at = reader.offset();
-          const auto n = list_length(reader.read(*p.list_count, big_endian, "list length"));
-          if (!n) fail_at_byte(name, at, "negative list length");
-          reader.require(*n, scalar_size(p.type), "list");
-          reader.take(*n * scalar_size(p.type), "list");
+          const std::size_t n = list_length(reader.read(*p.list_count, big_endian, "list length"),
+                                            [&](const std::string& m) { fail_at_byte(name, at, m); });
+          reader.require(n, scalar_size(p.type), "list");
+          reader.take(n * scalar_size(p.type), "list");
         } else {
           const double v = reader.read(p.type, big_endian, e.name.c_str());
           if (out && p.channel >= 0) out[p.channel] = to_float(v);
@@ -215,11 +220,12 @@ void read_ascii(std::string_view bytes, const std::string& name, const Header& h
         if (p.list_count) {
           double length = 0.0;
           if (!parse_double(token, length)) not_a_number(token);
-          const auto n = list_length(length);
-          if (!n) fail_at_line(name, line_number(), "bad list length " + quote_token(token));
-          if (*n > tokens.size() - t)
+          const std::size_t n = list_length(length, [&](const std::string& m) {
+            fail_at_line(name, line_number(), m + " (" + quote_token(token) + ")");
+          });
+          if (n > tokens.size() - t)
             fail_at_line(name, line_number(), "list longer than its line");
-          for (std::size_t k = 0; k < *n; ++k) {
+          for (std::size_t k = 0; k < n; ++k) {
             double item = 0.0;
             if (const auto v = next_token(); !parse_double(v, item)) not_a_number(v);
           }
@@ -240,8 +246,10 @@ void read_ascii(std::string_view bytes, const std::string& name, const Header& h
 
 }  // namespace
 
-Cloud parse_ply(const std::string& bytes, const std::string& name) {
+Cloud parse_ply(const std::string& bytes, const std::string& name, const ReadLimits& limits) {
   const Header h = parse_header(bytes, name);
+  for (const Element& e : h.elements)
+    if (e.name == "vertex") check_point_count(e.count, limits, name + ":" + std::to_string(e.line));
   Cloud cloud;
   cloud.fields = h.fields;
   if (h.format == Format::ascii)
@@ -251,8 +259,8 @@ Cloud parse_ply(const std::string& bytes, const std::string& name) {
   return cloud;
 }
 
-Cloud read_ply(const std::filesystem::path& path) {
-  return parse_ply(read_file_bytes(path), path.string());
+Cloud read_ply(const std::filesystem::path& path, const ReadLimits& limits) {
+  return parse_ply(read_file_bytes(path), path.string(), limits);
 }
 
 void write_ply(const std::filesystem::path& path, const Cloud& cloud, bool binary) {

@@ -28,6 +28,7 @@ struct Entry {
 
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
+      {"input.max_points", RELIEF_FIELD(input.max_points), 1, 2147483647, "largest cloud accepted, in points; readers and the pipeline refuse more before allocating (memory guard)"},
       {"map.resolution", RELIEF_FIELD(map.resolution), 1e-3, 10, "m per cell"},
       {"map.length", RELIEF_FIELD(map.length), 0.1, 1e4, "m, side of the square robot-centric map"},
       {"map.max_cells", RELIEF_FIELD(map.max_cells), 1, 1e10, "largest map allowed, in cells (memory guard)"},

@@ -5,9 +5,19 @@
 #include <string>
 #include <vector>
 
+#include "relief/config.hpp"
 #include "relief/point_cloud.hpp"
 
 namespace relief::io {
+
+// What a reader accepts, checked against the header (or the file size) before the points are
+// allocated. The default is relief::Config's input.max_points (`relief ... --max-points`).
+struct ReadLimits {
+  std::size_t max_points = static_cast<std::size_t>(InputConfig{}.max_points);
+};
+// Values per point (the PCD COUNTs summed, or a PLY vertex's properties). PCL's widest standard
+// point type, ESF, has 640; a header that claims more is refused before any is laid out.
+inline constexpr std::size_t kMaxValuesPerPoint = 4096;
 
 // Points as interleaved floats: x y z first, then any extra fields the file had, in file order.
 struct Cloud {
@@ -21,11 +31,11 @@ struct Cloud {
 
 // Reads by extension (.pcd, .ply, .bin). Throws relief::Error naming the file and the position
 // (line or byte offset) of any problem; never allocates from a size the file declares before
-// checking it against the file's real size.
-Cloud read_cloud(const std::filesystem::path& path);
-Cloud read_pcd(const std::filesystem::path& path);
-Cloud read_ply(const std::filesystem::path& path);
-Cloud read_kitti_bin(const std::filesystem::path& path);  // float32 x y z intensity
+// checking it against the file's real size and against `limits`.
+Cloud read_cloud(const std::filesystem::path& path, const ReadLimits& limits = {});
+Cloud read_pcd(const std::filesystem::path& path, const ReadLimits& limits = {});
+Cloud read_ply(const std::filesystem::path& path, const ReadLimits& limits = {});
+Cloud read_kitti_bin(const std::filesystem::path& path, const ReadLimits& limits = {});  // x y z intensity
 
 enum class PcdEncoding { ascii, binary, binary_compressed };
 void write_pcd(const std::filesystem::path& path, const Cloud& cloud,
@@ -36,8 +46,8 @@ void write_kitti_bin(const std::filesystem::path& path, const Cloud& cloud);
 
 // Parsers over memory, used by the file readers and by the fuzz targets. `name` is used in
 // error messages.
-Cloud parse_pcd(const std::string& bytes, const std::string& name);
-Cloud parse_ply(const std::string& bytes, const std::string& name);
-Cloud parse_kitti_bin(const std::string& bytes, const std::string& name);
+Cloud parse_pcd(const std::string& bytes, const std::string& name, const ReadLimits& limits = {});
+Cloud parse_ply(const std::string& bytes, const std::string& name, const ReadLimits& limits = {});
+Cloud parse_kitti_bin(const std::string& bytes, const std::string& name, const ReadLimits& limits = {});
 
 }  // namespace relief::io
