@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <map>
 #include <cctype>
 #include <string>
 #include <string_view>
@@ -25,16 +26,26 @@ std::size_t line_of(const YAML::Mark& mark) {
 }
 std::size_t line_of(const YAML::Node& node) { return line_of(node.Mark()); }
 
+// Dotted key -> the line that set it: a key given twice (`a: 1` and `a: 2`, or `ground:
+// {th_dist: ..}` beside `ground.th_dist: ..`) is refused rather than letting the last one win.
+using SeenKeys = std::map<std::string, std::size_t>;
+
 void apply_node(const YAML::Node& node, const std::string& prefix, const std::string& name,
-                Config& config) {
+                Config& config, SeenKeys& seen) {
   for (const auto& entry : node) {
     const YAML::Node& key = entry.first;
     const YAML::Node& value = entry.second;
     const std::size_t line = line_of(key);
     if (!key.IsScalar()) fail_at_line(name, line, "keys must be plain names");
     const std::string path = prefix.empty() ? key.Scalar() : prefix + "." + key.Scalar();
+    if (!value.IsMap()) {
+      const auto [first, inserted] = seen.emplace(path, line);
+      if (!inserted)
+        fail_at_line(name, line, "key '" + path + "' is set twice (first on line " +
+                                     std::to_string(first->second) + ")");
+    }
     if (value.IsMap()) {
-      apply_node(value, path, name, config);
+      apply_node(value, path, name, config, seen);
     } else if (value.IsScalar()) {
       try {
         set_parameter(config, path, value.Scalar());
@@ -60,6 +71,38 @@ void apply_node(const YAML::Node& node, const std::string& prefix, const std::st
           path + ": expected " + (is_list_parameter(path) ? "a list of numbers" : "a single value") + ", not " +
               (value.IsSequence() ? "a list" : value.IsMap() ? "a map" : "nothing"));
     }
+  }
+}
+
+// yaml-cpp parses flow collections ([ { ) by recursion, one stack frame per level: a file of
+// brackets nested a hundred thousand deep overflows the stack. No configuration nests more than
+// a few levels, so deeper flow nesting is refused before the parser sees it.
+constexpr int kMaxFlowDepth = 64;
+
+void check_flow_depth(const std::string& text, const std::string& name) {
+  int depth = 0;
+  std::size_t line = 1;
+  char quote = 0;
+  bool comment = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {  // quotes are closed per line: a plain `it's` must not hide the rest
+      ++line;
+      comment = false;
+      quote = 0;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == quote) quote = 0;
+      continue;
+    }
+    if (c == '#' && (i == 0 || std::isspace(static_cast<unsigned char>(text[i - 1])))) comment = true;
+    if (c == '"' || c == '\'') quote = c;
+    if (c == '[' || c == '{') ++depth;
+    if (c == ']' || c == '}') depth = std::max(0, depth - 1);
+    if (depth > kMaxFlowDepth)
+      fail_at_line(name, line, "brackets nested deeper than " + std::to_string(kMaxFlowDepth) + " levels");
   }
 }
 
@@ -93,16 +136,23 @@ std::string yaml_scalar(const std::string& value) {
 }  // namespace
 
 void apply_config_yaml(const std::string& text, const std::string& name, Config& config) {
-  YAML::Node root;
+  check_flow_depth(text, name);
+  std::vector<YAML::Node> documents;
   try {
-    root = YAML::Load(text);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     fail_at_line(name, line_of(e.mark), e.msg);
   }
-  if (root.IsNull()) return;  // an empty file changes nothing
+  if (documents.empty()) return;  // an empty file changes nothing
+  // A second document would be read by nothing: refuse it rather than drop it unseen.
+  if (documents.size() > 1)
+    fail_at_line(name, line_of(documents[1]), "a second YAML document; a configuration file holds one");
+  const YAML::Node& root = documents[0];
+  if (root.IsNull()) return;
   if (!root.IsMap()) fail_at_line(name, line_of(root), "expected a map of parameters at the top");
   try {
-    apply_node(root, "", name, config);
+    SeenKeys seen;
+    apply_node(root, "", name, config, seen);
   } catch (const YAML::Exception& e) {  // e.g. an alias to a missing anchor
     fail_at_line(name, line_of(e.mark), e.msg);
   }

@@ -31,14 +31,12 @@ std::vector<std::filesystem::path> files_with(const std::filesystem::path& dir,
 std::vector<std::filesystem::path> list_sequence_clouds(const std::filesystem::path& dir) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) fail(dir.string(), "no such directory");
+  // The README's promise: velodyne/ may hold .pcd or .ply scans as well as KITTI's .bin.
+  const std::vector<std::string> extensions = {".bin", ".pcd", ".ply"};
   const auto velodyne = dir / "velodyne";
-  if (std::filesystem::is_directory(velodyne, ec)) {
-    auto files = files_with(velodyne, {".bin"});
-    if (files.empty()) fail(velodyne.string(), "no .bin scans");
-    return files;
-  }
-  auto files = files_with(dir, {".bin", ".pcd", ".ply"});
-  if (files.empty()) fail(dir.string(), "no .bin, .pcd or .ply clouds");
+  const auto& folder = std::filesystem::is_directory(velodyne, ec) ? velodyne : dir;
+  auto files = files_with(folder, extensions);
+  if (files.empty()) fail(folder.string(), "no .bin, .pcd or .ply clouds");
   return files;
 }
 

@@ -26,6 +26,19 @@ TEST(SequenceClouds, UsesVelodyneFolderWhenPresent) {
             (std::vector<std::string>{"000000.bin", "000001.bin", "000002.bin", "000010.bin"}));
 }
 
+// Issue 15, item 13: the README promises velodyne/*.pcd and *.ply; they were "no .bin scans".
+TEST(SequenceClouds, VelodyneFolderMayHoldPcdAndPly) {
+  ScratchDir dir;
+  std::filesystem::create_directory(dir / "velodyne");
+  for (const char* n : {"000001.ply", "000000.pcd", "000002.pcd", "readme.txt"}) write_bytes(dir / "velodyne" / n, "");
+  EXPECT_EQ(names(list_sequence_clouds(dir.path())),
+            (std::vector<std::string>{"000000.pcd", "000001.ply", "000002.pcd"}));
+  std::filesystem::remove(dir / "velodyne" / "000000.pcd");
+  std::filesystem::remove(dir / "velodyne" / "000001.ply");
+  std::filesystem::remove(dir / "velodyne" / "000002.pcd");
+  EXPECT_TRUE(throws_error([&] { list_sequence_clouds(dir.path()); }, {"velodyne", "no .bin, .pcd or .ply"}));
+}
+
 TEST(SequenceClouds, FlatFolderTakesBinPcdAndPlyInNameOrder) {
   ScratchDir dir;
   for (const char* n : {"b.pcd", "a.ply", "c.bin", "poses.txt", "d.las"}) write_bytes(dir / n, "");

@@ -15,8 +15,8 @@ std::vector<Eigen::Isometry3d> read_poses(const std::filesystem::path& path);
 std::vector<Eigen::Isometry3d> parse_poses(const std::string& text, const std::string& name);
 void write_poses(const std::filesystem::path& path, const std::vector<Eigen::Isometry3d>& poses);
 
-// The cloud files of a sequence in name order: DIR/velodyne/*.bin if that folder exists, else
-// DIR/*.bin, *.pcd, *.ply. Throws relief::Error when there are none.
+// The cloud files of a sequence in name order: DIR/velodyne/*.bin, *.pcd, *.ply if that folder
+// exists, else DIR/*.bin, *.pcd, *.ply. Throws relief::Error when there are none.
 std::vector<std::filesystem::path> list_sequence_clouds(const std::filesystem::path& dir);
 
 }  // namespace relief::io
