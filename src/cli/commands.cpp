@@ -3,12 +3,13 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <fstream>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
 #include "cli/json_output.hpp"
 #include "cli/render.hpp"
+#include "io/file_bytes.hpp"
 #include "relief/io/cloud_io.hpp"
 #include "relief/io/config_io.hpp"
 #include "relief/io/sequence_io.hpp"
@@ -18,11 +19,21 @@ namespace relief::cli {
 
 Config build_config(const ConfigOptions& o);
 
+namespace {
+// A number as set_parameter text, with every digit: std::to_string(1e-7) is "0.000000".
+std::string exact_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.17g", v);
+  return text;
+}
+}  // namespace
+
 Config build_config(const ConfigOptions& o) {
   Config config;
   if (!o.sensor.empty()) config.sensor = SensorModel::preset(o.sensor);
   if (!o.config_file.empty()) io::load_config(o.config_file, config);
-  if (o.sensor_height) set_parameter(config, "robot.sensor_height", std::to_string(*o.sensor_height));
+  if (o.sensor_height) set_parameter(config, "robot.sensor_height", exact_text(*o.sensor_height));
+  if (o.max_points) set_parameter(config, "input.max_points", exact_text(*o.max_points));
   if (!o.backend.empty()) set_parameter(config, "backend", o.backend);
   if (!o.pose_sigma.empty()) {
     const auto comma = o.pose_sigma.find(',');
@@ -83,23 +94,36 @@ void write_map_pcd(const std::string& path, const ElevationMap& map) {
   io::write_pcd(path, cloud, io::PcdEncoding::binary);
 }
 
+// Invalid UTF-8 in a string (a file name from the disk) is replaced, not a dump() exception.
+std::string json_text(const nlohmann::json& j) {
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
 void write_json(const std::string& path, const nlohmann::json& j) {
-  if (path.empty()) {
-    std::cout << j.dump(2) << "\n";
-    return;
-  }
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) throw Error("cannot write '" + path + "'");
+  if (path.empty())
+    write_stdout(json_text(j));
+  else
+    io::write_file_bytes(path, json_text(j));
 }
 
 }  // namespace
 
+void write_stdout(const std::string& text) {
+  std::cout << text << std::flush;
+  // eval prints its tables with printf: C's stdout has its own buffer and error flag.
+  const bool c_failed = std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (!std::cout || c_failed) throw Error("standard output: write error (disk full or pipe closed?)");
+}
+
 int run_detect(const DetectOptions& o) {
   if (o.cloud.empty() == o.sequence.empty()) throw Error("detect: give either --cloud (with --pose) or --sequence");
   if (!o.cloud.empty() && o.pose.empty()) throw Error("detect: --cloud needs --pose x,y,z,roll,pitch,yaw");
+  if (!o.sequence.empty() && !o.pose.empty())
+    throw Error("detect: --pose goes with --cloud; a --sequence takes its poses from poses.txt");
   const Config config = build_config(o.config);
   Pipeline pipeline(config);
+  io::ReadLimits limits;
+  limits.max_points = std::size_t(config.input.max_points);
 
   std::vector<std::filesystem::path> clouds;
   std::vector<Pose> poses;
@@ -111,9 +135,10 @@ int run_detect(const DetectOptions& o) {
     clouds = io::list_sequence_clouds(o.sequence);
     const auto poses_path = std::filesystem::path(o.sequence) / "poses.txt";
     const auto transforms = io::read_poses(poses_path);
-    if (transforms.size() < clouds.size())
+    // One pose a cloud: with more poses, which scan goes with which is a guess.
+    if (transforms.size() != clouds.size())
       throw Error(poses_path.string() + ": " + std::to_string(transforms.size()) + " poses for " +
-                  std::to_string(clouds.size()) + " clouds");
+                  std::to_string(clouds.size()) + " clouds; poses.txt needs one line per cloud");
     for (std::size_t i = 0; i < clouds.size(); ++i) {
       Pose pose;
       pose.T_world_sensor = transforms[i];
@@ -126,8 +151,17 @@ int run_detect(const DetectOptions& o) {
   nlohmann::json frames = nlohmann::json::array();
   FrameResult last;
   for (std::size_t i = 0; i < clouds.size(); ++i) {
-    const io::Cloud cloud = io::read_cloud(clouds[i]);
-    last = pipeline.process(cloud.view(), poses[i]);
+    const io::Cloud cloud = io::read_cloud(clouds[i], limits);
+    try {
+      last = pipeline.process(cloud.view(), poses[i]);
+    } catch (const Error& e) {
+      // The pipeline knows neither the file nor the line of poses.txt that the pose came from.
+      const std::string pose_source =
+          o.sequence.empty() ? "--pose" : (std::filesystem::path(o.sequence) / "poses.txt").string() + ":" +
+                                              std::to_string(i + 1);
+      throw Error("frame " + std::to_string(i) + " (" + clouds[i].string() + ", pose from " + pose_source +
+                  "): " + e.what());
+    }
     for (const std::string& warning : last.warnings)
       std::cerr << (progress ? "\n" : "") << "relief: frame " << i << " (" << clouds[i].string() << "): " << warning
                 << "\n";
@@ -149,98 +183,29 @@ int run_detect(const DetectOptions& o) {
   return 0;
 }
 
-namespace {
-Eigen::Vector2d read_xy(const nlohmann::json& j) { return {j.at(0).get<double>(), j.at(1).get<double>()}; }
-
-HoleEdge read_edge(const nlohmann::json& j) {
-  HoleEdge e;
-  e.center = read_xy(j.at("edge_center"));
-  e.ends = {read_xy(j.at("edge").at(0)), read_xy(j.at("edge").at(1))};
-  e.normal_yaw = j.at("normal_yaw").get<double>();
-  e.width = j.at("edge_width").get<double>();
-  return e;
-}
-
-// Obstacles back from the detect JSON (or truth.json), for drawing.
-FrameResult read_obstacles(const nlohmann::json& list) {
-  FrameResult r;
-  for (const auto& o : list) {
-    const std::string type = o.at("type");
-    if (type == "positive") {
-      PositiveObstacle b;
-      const auto& c = o.at("center");
-      b.center = {c.at(0).get<double>(), c.at(1).get<double>(), c.at(2).get<double>()};
-      b.length = o.at("length");
-      b.width = o.at("width");
-      b.height = o.at("height");
-      b.yaw = o.at("yaw");
-      for (int k = 0; k < 4; ++k) b.footprint[k] = read_xy(o.at("footprint").at(k));
-      r.positives.push_back(b);
-    } else if (type == "negative") {
-      NegativeObstacle n;
-      n.edge = read_edge(o);
-      n.depth = o.at("depth");
-      n.depth_is_lower_bound = o.value("depth_is_lower_bound", false);
-      r.negatives.push_back(n);
-    } else if (type == "trench") {
-      Trench t;
-      t.edge = read_edge(o);
-      t.span = o.at("span");
-      r.trenches.push_back(t);
-    }
-  }
-  return r;
-}
-}  // namespace
-
 int run_render(const RenderOptions& o) {
-  const io::Cloud cloud = io::read_cloud(o.map_pcd);
-  if (cloud.size() == 0) throw Error("render: '" + o.map_pcd + "' has no cells");
-  if (!(o.resolution > 0)) throw Error("render: --resolution must be positive");
-  Eigen::Vector2i lo(INT32_MAX, INT32_MAX), hi(INT32_MIN, INT32_MIN);
-  const std::size_t ch = cloud.channels();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector2i g(int(std::floor(cloud.data[i * ch] / o.resolution)),
-                            int(std::floor(cloud.data[i * ch + 1] / o.resolution)));
-    lo = lo.cwiseMin(g);
-    hi = hi.cwiseMax(g);
+  io::ReadLimits limits;
+  if (o.max_points) {
+    Config config;
+    set_parameter(config, "input.max_points", exact_text(*o.max_points));
+    limits.max_points = std::size_t(config.input.max_points);
   }
-  const int size = std::max(hi.x() - lo.x(), hi.y() - lo.y()) + 1;
-  if (size > 20000) throw Error("render: '" + o.map_pcd + "' spans too many cells at this --resolution");
-  RenderInput input;
-  input.grid = {size, o.resolution, lo};
-  input.height.assign(std::size_t(size) * size, NAN);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector2i g = input.grid.cell_of({cloud.data[i * ch], cloud.data[i * ch + 1]});
-    input.height[input.grid.index(g.x(), g.y())] = cloud.data[i * ch + 2];
-  }
+  RenderInput input = map_from_cloud(io::read_cloud(o.map_pcd, limits), o.resolution, o.map_pcd);
   if (!o.json_in.empty()) {
-    std::ifstream in(o.json_in);
-    if (!in) throw Error("cannot read '" + o.json_in + "'");
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(in);
-      const nlohmann::json* list = nullptr;
-      if (j.contains("frames")) {
-        const auto& frames = j.at("frames");
-        if (frames.empty()) throw Error("render: '" + o.json_in + "' has no frames");
-        const int k = o.frame < 0 ? int(frames.size()) - 1 : o.frame;
-        if (k >= int(frames.size())) throw Error("render: --frame " + std::to_string(k) + " is past the last frame");
-        list = &frames.at(k).at("obstacles");
-      } else {
-        list = &j.at("obstacles");
-      }
-      input.obstacles = read_obstacles(*list);
+      j = nlohmann::json::parse(io::read_file_bytes(o.json_in));
     } catch (const nlohmann::json::exception& e) {
       throw Error("'" + o.json_in + "': " + e.what());
     }
+    input.obstacles = obstacles_from_json(j, o.frame, o.json_in);
   }
   render_png(o.png_out, input);
   return 0;
 }
 
 int run_config_dump(const ConfigOptions& o) {
-  std::cout << io::dump_config_yaml(build_config(o));
+  write_stdout(io::dump_config_yaml(build_config(o)));
   return 0;
 }
 

@@ -13,6 +13,7 @@ struct ConfigOptions {
   std::string sensor;             // preset name of the noise model
   std::string backend;
   std::string pose_sigma;         // "position[,angle]": pose.position_sigma, pose.angle_sigma
+  std::optional<double> max_points;  // input.max_points
 };
 
 struct DetectOptions {
@@ -32,6 +33,7 @@ struct SimulateOptions {
 
 struct RenderOptions {
   std::string map_pcd, json_in, png_out;
+  std::optional<double> max_points;  // input.max_points for reading the map
   double resolution = 0.1;
   int frame = -1;
 };
@@ -43,6 +45,9 @@ struct EvalOptions {
   std::string types = "all", json_out, sensor = "os1-64";
   int frames = 20;
 };
+
+// Writes and flushes `text` to standard output; throws relief::Error when that fails.
+void write_stdout(const std::string& text);
 
 int run_detect(const DetectOptions& options);
 int run_simulate(const SimulateOptions& options);

@@ -16,6 +16,8 @@ void add_config_options(CLI::App* app, ConfigOptions& o) {
                   "height of the sensor origin above the ground under the robot, m (robot.sensor_height)");
   app->add_option("--sensor", o.sensor, "sensor noise preset: vlp16, hdl32, hdl64, os1-64, os1-128");
   app->add_option("--backend", o.backend, "cpu | opencl | auto")->check(CLI::IsMember({"cpu", "opencl", "auto"}));
+  app->add_option("--max-points", o.max_points,
+                  "largest cloud accepted, in points; larger files are refused before they are decoded (input.max_points)");
 }
 }  // namespace
 
@@ -58,6 +60,7 @@ int main(int argc, char** argv) {
   r->add_option("--frame", render.frame, "frame of the JSON to draw (default: last)");
   r->add_option("--resolution", render.resolution, "m per cell of the map")->capture_default_str();
   r->add_option("--out", render.png_out, "PNG to write")->required();
+  r->add_option("--max-points", render.max_points, "largest map PCD accepted, in points (input.max_points)");
 
   EvalOptions eval;
   auto* e = app.add_subcommand("eval", "evaluate on randomised synthetic scenes (paper Tables 1-3)");
@@ -81,11 +84,15 @@ int main(int argc, char** argv) {
     return app.exit(error);
   }
   try {
-    if (*d) return run_detect(detect);
-    if (*s) return run_simulate(sim);
-    if (*r) return run_render(render);
-    if (*e) return run_eval(eval);
-    if (*c) return run_config_dump(config);
+    int status = 0;
+    if (*d) status = run_detect(detect);
+    if (*s) status = run_simulate(sim);
+    if (*r) status = run_render(render);
+    if (*e) status = run_eval(eval);
+    if (*c) status = run_config_dump(config);
+    // Whatever a command printed (eval's tables) reaches its destination or the run fails.
+    write_stdout("");
+    return status;
   } catch (const relief::Error& error) {
     std::cerr << "relief: error: " << error.what() << "\n";
     return 1;

@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <numeric>
@@ -13,6 +12,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/eval.hpp"
+#include "io/file_bytes.hpp"
 #include "relief/relief.hpp"
 #include "relief/sim/lidar.hpp"
 #include "relief/sim/scene.hpp"
@@ -217,9 +217,7 @@ int run_eval(const EvalOptions& o) {
   }
   std::printf("| Average | - | - | %.1f %% | - | - |\n", truths ? 100.0 * found / truths : 100.0);
   if (!o.json_out.empty()) {
-    std::ofstream out(o.json_out);
-    out << nlohmann::json{{"scenes", per_scene}}.dump(2) << "\n";
-    if (!out) throw Error("cannot write '" + o.json_out + "'");
+    io::write_file_bytes(o.json_out, nlohmann::json{{"scenes", per_scene}}.dump(2) + "\n");
   }
   return 0;
 }

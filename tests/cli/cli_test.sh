@@ -76,5 +76,88 @@ check "auto without a platform runs on the CPU" test $? -eq 0
 check "auto says so once" test "$(grep -c 'notice: backend auto' "$work/err")" -eq 1
 RELIEF_BACKEND=cuda expect_error "a bad RELIEF_BACKEND names itself" "RELIEF_BACKEND" detect "${one_cloud[@]}" --backend auto
 
+# Issue 15: hostile inputs, second round. Each case crashed, hung, ran unbounded or was taken
+# without a word before its fix; every run is bounded by `timeout` so a regression fails, not hangs.
+t() { timeout 20 "$@"; }
+printf 'VERSION 0.7\nFIELDS x y z variance\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\nnan 0 0 0\n1 1 0 0\n' > "$work/nan.pcd"
+expect_error "render: a NaN x is refused" "nan.pcd" render --map "$work/nan.pcd" --out "$work/n.png"
+sed 's/^nan 0 0 0/0 0 inf 0/' "$work/nan.pcd" > "$work/inf.pcd"
+expect_error "render: an Inf height is refused" "non-finite" render --map "$work/inf.pcd" --out "$work/n.png"
+sed 's/^nan 0 0 0/3e9 0 0 0/' "$work/nan.pcd" > "$work/far.pcd"
+expect_error "render: x / resolution beyond INT_MAX is refused" "far.pcd" render --map "$work/far.pcd" --out "$work/n.png"
+expect_error "render: a canvas past 8192 cells is refused at once" "--resolution" render --map "$work/map.pcd" --resolution 0.001 --out "$work/n.png"
+for far in 1e7 1e8 1e308; do
+  python3 - "$work/det.json" "$work/far_$far.json" "$far" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+v = float(sys.argv[3])
+d["frames"][-1]["obstacles"] = [{"type": "positive", "center": [v, 0, 0], "length": 1, "width": 1, "height": 1,
+    "yaw": 0, "footprint": [[v, 0], [v, 1], [0, 1], [0, 0]]}]
+json.dump(d, open(sys.argv[2], "w"))
+PY
+  start=$SECONDS
+  t "$relief" render --map "$work/map.pcd" --json "$work/far_$far.json" --out "$work/far.png"
+  check "render: a footprint at $far m is drawn clipped, at once" test $? -eq 0 -a $((SECONDS - start)) -le 2
+done
+python3 -c "import sys; open(sys.argv[1],'w').write(open(sys.argv[2]).read().replace('\"yaw\": 0', '\"yaw\": 1e999', 1))" "$work/inf.json" "$work/far_1e7.json"
+expect_error "render: a JSON number of 1e999 is refused" "not finite" render --map "$work/map.pcd" --json "$work/inf.json" --out "$work/n.png"
+
+cp -r "$work/seq" "$work/highseq"
+awk 'NR==2 {$12 = "1e39"} {print}' "$work/seq/poses.txt" > "$work/highseq/poses.txt"
+expect_error "a pose at z = 1e39 is refused naming frame and poses.txt line" "poses.txt:2" detect --sequence "$work/highseq"
+check "...and the pose problem" grep -q "pose: z = 1e+39" "$work/err"
+
+if [[ -w /dev/full ]]; then
+  # expect_error sends standard output to a file, so these two run by hand.
+  t "$relief" detect --sequence "$work/seq" > /dev/full 2> "$work/err"
+  check "detect to a full standard output exits non-zero" test $? -ne 0
+  check "...naming standard output" grep -q "standard output" "$work/err"
+  expect_error "--json to a full disk names the file" "/dev/full" detect "${one_cloud[@]}" --json /dev/full
+  expect_error "--png to a full disk names the file" "/dev/full" detect "${one_cloud[@]}" --json "$work/x.json" --png /dev/full
+  expect_error "--map to a full disk names the file" "/dev/full" detect "${one_cloud[@]}" --json "$work/x.json" --map /dev/full
+  expect_error "render --out to a full disk names the file" "/dev/full" render --map "$work/map.pcd" --out /dev/full
+  "$relief" config --dump > /dev/full 2> "$work/err"
+  check "config --dump to a full standard output exits non-zero" test $? -ne 0
+  check "...naming standard output" grep -q "standard output" "$work/err"
+fi
+
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 20000000\nHEIGHT 1\nPOINTS 20000000\nDATA binary_compressed\n' > "$work/big.pcd"
+head -c 64 /dev/zero >> "$work/big.pcd"
+expect_error "a cloud over input.max_points is refused naming the cap" "input.max_points = 10000000" detect --cloud "$work/big.pcd" --pose 0,0,0.8,0,0,0
+expect_error "--max-points lowers the cap" "input.max_points = 1000" detect "${one_cloud[@]}" --max-points 1000
+"$relief" config --dump --max-points 123456 | grep -q "max_points: 123456" 
+check "--max-points reaches the configuration" test $? -eq 0
+
+cp -r "$work/seq" "$work/longposes"
+head -2 "$work/seq/poses.txt" >> "$work/longposes/poses.txt"
+expect_error "more poses than clouds is refused" "6 poses for 4 clouds" detect --sequence "$work/longposes"
+expect_error "--pose with --sequence is refused" "--pose" detect --sequence "$work/seq" --pose 0,0,0,0,0,0
+expect_error "eval --scenes -1 is refused" "--scenes" eval --scenes -1
+printf 'ground:\n  th_dist: 0.1\n  th_dist: 0.2\n' > "$work/dup.yaml"
+expect_error "a YAML key given twice is refused" "twice" config --dump --config "$work/dup.yaml"
+printf 'ground:\n  th_dist: 0.1\n---\nground:\n  th_dist: 0.2\n' > "$work/two.yaml"
+expect_error "a second YAML document is refused" "second YAML document" config --dump --config "$work/two.yaml"
+python3 -c "print('ground:\n  th_dist: ' + '[' * 100000)" > "$work/deep.yaml"
+expect_error "deeply nested YAML names the nesting" "nested deeper" config --dump --config "$work/deep.yaml"
+expect_error "--sensor-height 1e-7 is reported as 1e-07" "1e-07" config --dump --sensor-height 1e-7
+
+mkdir -p "$work/pcdseq/velodyne"
+cp "$work/seq/poses.txt" "$work/pcdseq/"
+python3 - "$work/seq/velodyne" "$work/pcdseq/velodyne" <<'PY'
+import struct, sys, os
+for i in range(4):
+    data = open(os.path.join(sys.argv[1], "%06d.bin" % i), "rb").read()
+    n = len(data) // 16
+    ext = "pcd" if i % 2 == 0 else "ply"
+    out = open(os.path.join(sys.argv[2], "%06d.%s" % (i, ext)), "wb")
+    if ext == "pcd":
+        out.write(("VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH %d\nHEIGHT 1\nPOINTS %d\nDATA binary\n" % (n, n)).encode())
+    else:
+        out.write(("ply\nformat binary_little_endian 1.0\nelement vertex %d\nproperty float x\nproperty float y\nproperty float z\nproperty float intensity\nend_header\n" % n).encode())
+    out.write(data)
+PY
+"$relief" detect --sequence "$work/pcdseq" --sensor-height 0.8 > "$work/pcdseq.json"
+check "velodyne/*.pcd and *.ply make a sequence" python3 -c "import json; assert len(json.load(open('$work/pcdseq.json'))['frames']) == 4"
+
 echo "$passed passed, $failures failed"
 [[ $failures -eq 0 ]]
