@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of the file readers with clang and runs each for
+# Builds the libFuzzer targets (the file readers, `relief render`, the JSON writer) with clang and runs each for
 # ${RELIEF_FUZZ_SECONDS:-60} seconds from its seed corpus. A crash, leak or sanitizer report fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,7 +10,7 @@ CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInf
   -DCMAKE_DISABLE_FIND_PACKAGE_OpenCL=ON > /dev/null
 cmake --build "$build_dir" --target relief_fuzz -j"$(nproc)"
 seconds=${RELIEF_FUZZ_SECONDS:-60}
-for name in pcd ply kitti poses config; do
+for name in pcd ply kitti poses config render json; do
   corpus=$(mktemp -d)
   cp tests/fuzz/corpus/$name/* "$corpus"/
   dict=()

@@ -94,11 +94,6 @@ void write_map_pcd(const std::string& path, const ElevationMap& map) {
   io::write_pcd(path, cloud, io::PcdEncoding::binary);
 }
 
-// Invalid UTF-8 in a string (a file name from the disk) is replaced, not a dump() exception.
-std::string json_text(const nlohmann::json& j) {
-  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-}
-
 void write_json(const std::string& path, const nlohmann::json& j) {
   if (path.empty())
     write_stdout(json_text(j));

@@ -68,4 +68,8 @@ nlohmann::json frame_json(int index, const std::string& source, const FrameResul
           {"warnings", result.warnings}, {"obstacles", obstacles_json(result)}};
 }
 
+std::string json_text(const nlohmann::json& document) {
+  return document.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
 }  // namespace relief::cli

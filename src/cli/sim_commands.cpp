@@ -12,6 +12,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/eval.hpp"
+#include "cli/json_output.hpp"
 #include "io/file_bytes.hpp"
 #include "relief/relief.hpp"
 #include "relief/sim/lidar.hpp"
@@ -217,7 +218,7 @@ int run_eval(const EvalOptions& o) {
   }
   std::printf("| Average | - | - | %.1f %% | - | - |\n", truths ? 100.0 * found / truths : 100.0);
   if (!o.json_out.empty()) {
-    io::write_file_bytes(o.json_out, nlohmann::json{{"scenes", per_scene}}.dump(2) + "\n");
+    io::write_file_bytes(o.json_out, json_text({{"scenes", per_scene}}));
   }
   return 0;
 }

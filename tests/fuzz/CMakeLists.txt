@@ -30,13 +30,26 @@ target_compile_options(relief_io_fuzz PRIVATE -fsanitize=fuzzer-no-link ${RELIEF
 target_link_libraries(relief_io_fuzz PUBLIC relief PRIVATE yaml-cpp)
 target_compile_features(relief_io_fuzz PUBLIC cxx_std_20)
 
+# `relief render` and the detect JSON writer (src/cli), compiled here with the same
+# instrumentation; the CLI program itself is not needed.
+find_package(nlohmann_json 3 REQUIRED)
+add_library(relief_cli_fuzz STATIC ${RELIEF_ROOT}/src/cli/render.cpp ${RELIEF_ROOT}/src/cli/json_output.cpp)
+target_include_directories(relief_cli_fuzz PUBLIC ${RELIEF_ROOT}/src)
+target_include_directories(relief_cli_fuzz SYSTEM PRIVATE /usr/include/stb)
+target_compile_options(relief_cli_fuzz PRIVATE -fsanitize=fuzzer-no-link ${RELIEF_FUZZ_SANITIZERS}
+                       -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(relief_cli_fuzz PUBLIC relief_io_fuzz nlohmann_json::nlohmann_json)
+
 add_custom_target(relief_fuzz)
-foreach(name pcd ply kitti poses config)
+foreach(name pcd ply kitti poses config render json)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${RELIEF_FUZZ_SANITIZERS}
                          -Wall -Wextra -Wpedantic -Werror)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${RELIEF_FUZZ_SANITIZERS})
   target_link_libraries(fuzz_${name} PRIVATE relief_io_fuzz)
+  if(name STREQUAL "render" OR name STREQUAL "json")
+    target_link_libraries(fuzz_${name} PRIVATE relief_cli_fuzz)
+  endif()
   add_dependencies(relief_fuzz fuzz_${name})
   # Replays the seed corpus once (regressions found by fuzzing live there too).
   add_test(NAME fuzz_${name}_corpus
