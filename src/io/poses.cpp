@@ -62,6 +62,10 @@ std::vector<Eigen::Isometry3d> read_poses(const std::filesystem::path& path) {
 }
 
 void write_poses(const std::filesystem::path& path, const std::vector<Eigen::Isometry3d>& poses) {
+  write_file_bytes(path, format_poses(poses));
+}
+
+std::string format_poses(const std::vector<Eigen::Isometry3d>& poses) {
   std::string out;
   for (const auto& pose : poses) {
     const Eigen::Matrix4d& m = pose.matrix();
@@ -71,7 +75,7 @@ void write_poses(const std::filesystem::path& path, const std::vector<Eigen::Iso
     }
     out += '\n';
   }
-  write_file_bytes(path, out);
+  return out;
 }
 
 }  // namespace relief::io

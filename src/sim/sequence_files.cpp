@@ -1,7 +1,10 @@
 // Sequences on disk in the KITTI odometry layout; the point and pose files go through relief::io.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <optional>
 #include <system_error>
+#include <utility>
 
 #include "relief/error.hpp"
 #include "relief/io/cloud_io.hpp"
@@ -18,53 +21,86 @@ std::string frame_name(std::size_t frame) {
   return name;
 }
 
+// Writes a sequence a part of the drive at a time: frames as they are scanned, pose lines
+// appended to poses.txt and poses_true.txt, truth.json at the end. Memory stays that of one part.
+class SequenceWriter {
+ public:
+  explicit SequenceWriter(const std::filesystem::path& dir) : dir_(dir), velodyne_(dir / "velodyne") {
+    std::error_code error;
+    std::filesystem::create_directories(velodyne_, error);
+    if (error)
+      throw Error("write_sequence: cannot create " + velodyne_.string() + ": " + error.message());
+    // Frames left from an earlier, longer sequence would no longer match poses.txt.
+    for (const auto& entry : std::filesystem::directory_iterator(velodyne_, error))
+      if (entry.is_regular_file() && entry.path().extension() == ".bin")
+        std::filesystem::remove(entry.path(), error);
+    open(poses_, "poses.txt");
+    open(true_poses_, "poses_true.txt");
+  }
+
+  void append(const Trajectory& part, const Scanner& scanner, std::uint64_t scan_seed) {
+    if (part.true_poses.size() != part.poses.size())
+      throw Error("write_sequence: the trajectory has " + std::to_string(part.true_poses.size()) +
+                  " true poses but " + std::to_string(part.poses.size()) + " reported poses");
+    io::Cloud cloud;
+    cloud.fields = {"x", "y", "z", "intensity"};
+    for (std::size_t k = 0; k < part.true_poses.size(); ++k, ++frames_) {
+      cloud.data = scanner.scan(part.true_poses[k], scan_seed, frames_).xyzi;
+      io::write_kitti_bin(velodyne_ / frame_name(frames_), cloud);
+    }
+    std::vector<Eigen::Isometry3d> reported;
+    for (const Pose& pose : part.poses) reported.push_back(pose.T_world_sensor);
+    write(poses_, "poses.txt", io::format_poses(reported));
+    write(true_poses_, "poses_true.txt", io::format_poses(part.true_poses));
+    if (!first_covariance_ && !part.poses.empty()) first_covariance_ = part.poses[0].covariance.diagonal();
+    sensor_height_ = part.sensor_height;
+    rate_hz_ = part.rate_hz;
+  }
+
+  void finish(const Scene& scene, const Scanner& scanner, std::uint64_t scan_seed) {
+    for (auto [file, name] : {std::pair{&poses_, "poses.txt"}, std::pair{&true_poses_, "poses_true.txt"}}) {
+      file->close();
+      if (!*file) throw Error("write_sequence: " + (dir_ / name).string() + ": write error");
+    }
+    TruthRecord record;
+    // Movers where the last scan saw them (scans are taken at frame / rotation_hz).
+    record.truth = frames_ == 0 ? scene.truth()
+                                : scene.truth_at(double(frames_ - 1) / scanner.model().rotation_hz);
+    record.scene = scene.name();
+    record.seed = scene.spec().seed;
+    record.sensor = scanner.model().name;
+    record.sensor_height = sensor_height_;
+    record.scan_seed = scan_seed;
+    record.frame_rate = rate_hz_;
+    if (first_covariance_)
+      for (int i = 0; i < 6; ++i) record.pose_covariance_diagonal[i] = (*first_covariance_)[i];
+    write_truth_json(dir_ / "truth.json", record);
+  }
+
+ private:
+  void open(std::ofstream& file, const char* name) {
+    file.open(dir_ / name, std::ios::binary | std::ios::trunc);
+    if (!file) throw Error("write_sequence: " + (dir_ / name).string() + ": cannot open for writing");
+  }
+  void write(std::ofstream& file, const char* name, const std::string& text) {
+    file << text;
+    if (!file) throw Error("write_sequence: " + (dir_ / name).string() + ": write error");
+  }
+
+  std::filesystem::path dir_, velodyne_;
+  std::ofstream poses_, true_poses_;
+  std::size_t frames_ = 0;
+  std::optional<Eigen::Matrix<double, 6, 1>> first_covariance_;
+  double sensor_height_ = 0.8, rate_hz_ = 10;
+};
+
 }  // namespace
 
 void write_sequence(const std::filesystem::path& dir, const Scene& scene, const Scanner& scanner,
                     const Trajectory& trajectory, std::uint64_t scan_seed) {
-  if (trajectory.true_poses.size() != trajectory.poses.size())
-    throw Error("write_sequence: the trajectory has " +
-                std::to_string(trajectory.true_poses.size()) + " true poses but " +
-                std::to_string(trajectory.poses.size()) + " reported poses");
-  const std::filesystem::path velodyne = dir / "velodyne";
-  std::error_code error;
-  std::filesystem::create_directories(velodyne, error);
-  if (error)
-    throw Error("write_sequence: cannot create " + velodyne.string() + ": " + error.message());
-
-  // Frames left from an earlier, longer sequence would no longer match poses.txt.
-  for (const auto& entry : std::filesystem::directory_iterator(velodyne, error))
-    if (entry.is_regular_file() && entry.path().extension() == ".bin")
-      std::filesystem::remove(entry.path(), error);
-
-  io::Cloud cloud;
-  cloud.fields = {"x", "y", "z", "intensity"};
-  for (std::size_t frame = 0; frame < trajectory.true_poses.size(); ++frame) {
-    cloud.data = scanner.scan(trajectory.true_poses[frame], scan_seed, frame).xyzi;
-    io::write_kitti_bin(velodyne / frame_name(frame), cloud);
-  }
-
-  std::vector<Eigen::Isometry3d> reported;
-  for (const Pose& pose : trajectory.poses) reported.push_back(pose.T_world_sensor);
-  io::write_poses(dir / "poses.txt", reported);
-  io::write_poses(dir / "poses_true.txt", trajectory.true_poses);
-
-  TruthRecord record;
-  // Movers where the last scan saw them (scans are taken at frame / rotation_hz).
-  record.truth = trajectory.true_poses.empty()
-                     ? scene.truth()
-                     : scene.truth_at(double(trajectory.true_poses.size() - 1) /
-                                      scanner.model().rotation_hz);
-  record.scene = scene.name();
-  record.seed = scene.spec().seed;
-  record.sensor = scanner.model().name;
-  record.sensor_height = trajectory.sensor_height;
-  record.scan_seed = scan_seed;
-  record.frame_rate = trajectory.rate_hz;
-  if (!trajectory.poses.empty())
-    for (int i = 0; i < 6; ++i)
-      record.pose_covariance_diagonal[i] = trajectory.poses[0].covariance(i, i);
-  write_truth_json(dir / "truth.json", record);
+  SequenceWriter writer(dir);
+  writer.append(trajectory, scanner, scan_seed);
+  writer.finish(scene, scanner, scan_seed);
 }
 
 SequenceData read_sequence(const std::filesystem::path& dir) {
@@ -96,8 +132,14 @@ void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& 
   model.dropout = options.dropout;
   if (options.ego_body) model.body = vehicle_body(options.trajectory.sensor_height);
   const Scanner scanner(scene, model);
-  write_sequence(dir, scene, scanner, make_trajectory(scene, options.trajectory),
-                 options.scan_seed);
+  // A part at a time: `relief simulate --frames 2000000000` made every pose before the first
+  // frame (8 GB in 60 s); now frames reach the disk from the start and memory stays flat.
+  constexpr int kPart = 256;
+  make_trajectory_part(scene, options.trajectory, 0, 0);  // checks the options before writing
+  SequenceWriter writer(dir);
+  for (int first = 0; first < options.trajectory.frames; first += kPart)
+    writer.append(make_trajectory_part(scene, options.trajectory, first, kPart), scanner, options.scan_seed);
+  writer.finish(scene, scanner, options.scan_seed);
 }
 
 }  // namespace relief::sim

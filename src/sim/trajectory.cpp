@@ -1,6 +1,7 @@
 // Straight drives through a scene, with the sensor tilted by the ground under the robot.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "relief/error.hpp"
@@ -46,6 +47,11 @@ double free_distance(const Scene& scene, const Eigen::Vector2d& start, double ya
 }
 
 Trajectory make_trajectory(const Scene& scene, const TrajectoryOptions& options) {
+  return make_trajectory_part(scene, options, 0, options.frames);
+}
+
+Trajectory make_trajectory_part(const Scene& scene, const TrajectoryOptions& options, int first, int count) {
+  require(first >= 0 && count >= 0, "a part needs first >= 0 and count >= 0");
   require(options.frames >= 1, "frames must be >= 1, got " + std::to_string(options.frames));
   require(std::isfinite(options.rate_hz) && options.rate_hz > 0, "rate_hz must be positive");
   require(std::isfinite(options.speed) && options.speed >= 0, "speed must be >= 0");
@@ -78,7 +84,8 @@ Trajectory make_trajectory(const Scene& scene, const TrajectoryOptions& options)
   covariance.diagonal().head<3>().setConstant(options.position_sigma * options.position_sigma);
   covariance.diagonal().tail<3>().setConstant(options.angle_sigma * options.angle_sigma);
 
-  for (int k = 0; k < options.frames; ++k) {
+  const int end = int(std::min<std::int64_t>(std::int64_t(first) + count, options.frames));
+  for (int k = first; k < end; ++k) {
     const double stamp = k / options.rate_hz;
     const Eigen::Vector2d xy = start + std::min(options.speed * stamp, max_travel) * ahead;
     // The robot's z axis is the ground normal; its x axis the heading laid onto the ground.

@@ -159,5 +159,10 @@ PY
 "$relief" detect --sequence "$work/pcdseq" --sensor-height 0.8 > "$work/pcdseq.json"
 check "velodyne/*.pcd and *.ply make a sequence" python3 -c "import json; assert len(json.load(open('$work/pcdseq.json'))['frames']) == 4"
 
+# Item 10: 2e9 frames made every pose first (8 GB in 60 s, no frame written); now frames stream.
+timeout 8 "$relief" simulate --scene flat --sensor vlp16 --frames 2000000000 --out "$work/long" 2> /dev/null
+check "simulate --frames 2e9 writes frames from the start" test -f "$work/long/velodyne/000000.bin"
+rm -rf "$work/long"
+
 echo "$passed passed, $failures failed"
 [[ $failures -eq 0 ]]

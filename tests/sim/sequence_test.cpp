@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "relief/error.hpp"
+#include "relief/io/sequence_io.hpp"
 
 namespace relief::sim {
 namespace {
@@ -256,6 +257,35 @@ TEST(Sequence, SimulateWritesAPresetDrive) {
   EXPECT_EQ(read_sequence(dir).clouds.size(), 2u);
   std::filesystem::remove_all(dir);
   EXPECT_THROW(read_sequence(dir), Error);
+}
+
+// Issue 15, item 10: simulate_sequence writes a part of the drive at a time (so that
+// `--frames 2000000000` writes frames instead of filling memory with poses). Across a part's
+// boundary the files are those of the whole drive made at once.
+TEST(Sequence, SimulatePartByPartWritesTheWholeDrive) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("relief_sim_parts_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  SimulateOptions options;
+  options.scene = "flat";
+  options.sensor = "vlp16";
+  options.trajectory.frames = 258;  // a part is 256 frames
+  options.trajectory.position_sigma = 0.01;
+  options.trajectory.noise_seed = 5;
+  options.trajectory.glitch_frame = 257;
+  simulate_sequence(dir, options);
+  const Trajectory whole = make_trajectory(Scene::preset("flat", options.seed), options.trajectory);
+  std::vector<Eigen::Isometry3d> reported;
+  for (const Pose& pose : whole.poses) reported.push_back(pose.T_world_sensor);
+  std::ifstream poses(dir / "poses.txt"), true_poses(dir / "poses_true.txt");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(poses), {}), io::format_poses(reported));
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(true_poses), {}), io::format_poses(whole.true_poses));
+  EXPECT_TRUE(std::filesystem::exists(dir / "velodyne" / "000257.bin"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "velodyne" / "000258.bin"));
+  const Trajectory tail = make_trajectory_part(Scene::preset("flat", options.seed), options.trajectory, 256, 10);
+  ASSERT_EQ(tail.poses.size(), 2u);
+  EXPECT_TRUE(tail.poses[1].T_world_sensor.isApprox(whole.poses[257].T_world_sensor, 0));
+  std::filesystem::remove_all(dir);
 }
 #endif
 

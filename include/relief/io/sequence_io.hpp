@@ -14,6 +14,8 @@ namespace relief::io {
 std::vector<Eigen::Isometry3d> read_poses(const std::filesystem::path& path);
 std::vector<Eigen::Isometry3d> parse_poses(const std::string& text, const std::string& name);
 void write_poses(const std::filesystem::path& path, const std::vector<Eigen::Isometry3d>& poses);
+// The lines write_poses writes, for a file written a part at a time.
+std::string format_poses(const std::vector<Eigen::Isometry3d>& poses);
 
 // The cloud files of a sequence in name order: DIR/velodyne/*.bin, *.pcd, *.ply if that folder
 // exists, else DIR/*.bin, *.pcd, *.ply. Throws relief::Error when there are none.

@@ -60,6 +60,9 @@ struct Trajectory {
 // field for frames < 1 or a non-positive or non-finite rate, speed or height, negative sigma,
 // glitch_frame outside [-1, frames) or a non-finite glitch offset or yaw.
 Trajectory make_trajectory(const Scene& scene, const TrajectoryOptions& options = {});
+// Frames [first, first + count) of make_trajectory(scene, options) (fewer past options.frames),
+// the same bit for bit: a long drive is made and written a part at a time.
+Trajectory make_trajectory_part(const Scene& scene, const TrajectoryOptions& options, int first, int count);
 
 // How far the robot's centre can move from `start` along `yaw` before its corridor
 // (±half_width across the heading, from the centre forward) meets an obstacle footprint (any
@@ -127,8 +130,9 @@ struct SimulateOptions {
   bool ego_body = false;  // the scans hold vehicle_body(trajectory.sensor_height)
   TrajectoryOptions trajectory;
 };
-// Throws relief::Error as Scene::preset, LidarModel::preset, make_trajectory and
-// write_sequence do.
+// Frames are made and written a part at a time, so memory does not grow with
+// options.trajectory.frames. Throws relief::Error as Scene::preset, LidarModel::preset,
+// make_trajectory and write_sequence do.
 void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& options);
 
 }  // namespace relief::sim
