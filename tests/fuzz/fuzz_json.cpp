@@ -23,7 +23,10 @@ struct Bytes {
     return v;
   }
   std::string text() {
-    const std::size_t n = at < size ? std::min<std::size_t>(data[at++], size - at) : 0;
+    if (at >= size) return {};
+    const std::size_t length = data[at];
+    ++at;
+    const std::size_t n = std::min(length, size - at);
     std::string s(reinterpret_cast<const char*>(data + std::min(at, size)), n);
     at += n;
     return s;
@@ -60,7 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   r.counters.emplace_back(in.text(), std::int64_t(in.number() > 0 ? size : 0));
   const std::string source = in.text();
 
-  const std::string text = relief::cli::json_text({{"frames", {relief::cli::frame_json(0, source, r)}}});
+  const std::string text = relief::cli::json_text({{"frames", nlohmann::json::array({relief::cli::frame_json(0, source, r)})}});
   const auto back = nlohmann::json::parse(text, nullptr, false);
   if (back.is_discarded()) __builtin_trap();
   try {
