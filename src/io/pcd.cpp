@@ -162,15 +162,15 @@ Header parse_header(std::string_view bytes, const std::string& name) {
       fail(at_fields, "field " + quote_token(field) + ": unsupported TYPE " + quote_token(kind) +
                           " SIZE " + std::to_string(size));
     if (count == 0) fail(at_fields, "field " + quote_token(field) + " has COUNT 0");
-    // Each value is a channel name and a slot below, so the total is capped before any exists.
-    if (count > kMaxValuesPerPoint - values_per_point)
-      fail(at_fields, "field " + quote_token(field) + ": COUNT " + std::to_string(count) +
-                          " takes the values per point past " + std::to_string(kMaxValuesPerPoint));
     // Each value of a point costs at least a byte of the file (or one name in memory), so a
     // COUNT larger than the whole file is a lie; checking it bounds what we allocate below.
     if (count > bytes.size() - values_per_point)
       fail(at_fields, "field " + quote_token(field) + ": COUNT " + std::to_string(count) +
                           " is larger than the file");
+    // Each value is a channel name and a slot below, so the total is capped before any exists.
+    if (count > kMaxValuesPerPoint - values_per_point)
+      fail(at_fields, "field " + quote_token(field) + ": COUNT " + std::to_string(count) +
+                          " takes the values per point past " + std::to_string(kMaxValuesPerPoint));
     values_per_point += count;
     if ((field == "x" || field == "y" || field == "z") && count != 1)
       fail(at_fields, "field " + field + " must have COUNT 1");

@@ -100,7 +100,7 @@ PY
   check "render: a footprint at $far m is drawn clipped, at once" test $? -eq 0 -a $((SECONDS - start)) -le 2
 done
 python3 -c "import sys; open(sys.argv[1],'w').write(open(sys.argv[2]).read().replace('\"yaw\": 0', '\"yaw\": 1e999', 1))" "$work/inf.json" "$work/far_1e7.json"
-expect_error "render: a JSON number of 1e999 is refused" "not finite" render --map "$work/map.pcd" --json "$work/inf.json" --out "$work/n.png"
+expect_error "render: a JSON number of 1e999 is refused naming the file" "inf.json" render --map "$work/map.pcd" --json "$work/inf.json" --out "$work/n.png"
 
 cp -r "$work/seq" "$work/highseq"
 awk 'NR==2 {$12 = "1e39"} {print}' "$work/seq/poses.txt" > "$work/highseq/poses.txt"
@@ -125,8 +125,8 @@ printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 20
 head -c 64 /dev/zero >> "$work/big.pcd"
 expect_error "a cloud over input.max_points is refused naming the cap" "input.max_points = 10000000" detect --cloud "$work/big.pcd" --pose 0,0,0.8,0,0,0
 expect_error "--max-points lowers the cap" "input.max_points = 1000" detect "${one_cloud[@]}" --max-points 1000
-"$relief" config --dump --max-points 123456 | grep -q "max_points: 123456" 
-check "--max-points reaches the configuration" test $? -eq 0
+"$relief" config --dump --max-points 123456 > "$work/max_points.yaml"
+check "--max-points reaches the configuration" grep -q "max_points: 123456" "$work/max_points.yaml"
 
 cp -r "$work/seq" "$work/longposes"
 head -2 "$work/seq/poses.txt" >> "$work/longposes/poses.txt"

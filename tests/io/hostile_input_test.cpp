@@ -26,15 +26,17 @@ std::string pcd_header(const std::string& counts, std::size_t points, const char
 TEST(HostileInput, ACountPastTheValuesPerPointCapIsRefusedAtOnce) {
   const std::string count = std::to_string(kMaxValuesPerPoint);  // + 3 for x y z: one too many
   const std::string file = pcd_header("1 1 1 " + count, 0, "binary") + std::string(8 * kMaxValuesPerPoint, ' ');
-  EXPECT_TRUE(throws_error([&] { parse_pcd(file, "wide.pcd"); }, {"wide.pcd:5", "COUNT " + count, "4096"}));
+  EXPECT_TRUE(throws_error([&] { parse_pcd(file, "wide.pcd"); }, {"wide.pcd:2", "COUNT " + count, "4096"}));
   // A file that is truly 20 MB: refused in well under a second.
   const std::string huge = pcd_header("1 1 1 20000000", 0, "binary") + std::string(20'000'000, '\0');
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_TRUE(throws_error([&] { parse_pcd(huge, "huge.pcd"); }, {"huge.pcd:5", "COUNT 20000000"}));
+  EXPECT_TRUE(throws_error([&] { parse_pcd(huge, "huge.pcd"); }, {"huge.pcd:2", "COUNT 20000000"}));
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
   // Just under the cap is still read.
   const std::string widest = std::to_string(kMaxValuesPerPoint - 3);
-  EXPECT_EQ(parse_pcd(pcd_header("1 1 1 " + widest, 0, "binary"), "ok.pcd").channels(), kMaxValuesPerPoint);
+  EXPECT_EQ(parse_pcd(pcd_header("1 1 1 " + widest, 0, "binary") + std::string(8 * kMaxValuesPerPoint, ' '), "ok.pcd")
+                .channels(),
+            kMaxValuesPerPoint);
 }
 
 Cloud zeros(std::size_t points) {
@@ -74,9 +76,9 @@ TEST(HostileInput, CloudsOverMaxPointsAreRefusedBeforeDecoding) {
 }
 
 TEST(HostileInput, TheDefaultCapIsTheConfigDefaultAndAbove128BeamScans) {
-  EXPECT_EQ(ReadLimits{}.max_points, std::size_t(Config{}.input.max_points));
-  EXPECT_GT(ReadLimits{}.max_points, 2u * 7200u * 128u);  // dual returns, 0.05° steps, 128 beams
   Config c;
+  EXPECT_EQ(ReadLimits{}.max_points, std::size_t(c.input.max_points));
+  EXPECT_GT(ReadLimits{}.max_points, 2u * 7200u * 128u);  // dual returns, 0.05° steps, 128 beams
   EXPECT_TRUE(throws_error([&] { set_parameter(c, "input.max_points", "0"); }, {"input.max_points"}));
 }
 

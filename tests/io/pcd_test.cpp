@@ -294,9 +294,12 @@ TEST(PcdErrors, CompressedSizesThatLie) {
   EXPECT_TRUE(throws_error([&] { parse_pcd(header + "\x01\x02", "c.pcd"); }, {"c.pcd: byte"}));
   const std::string huge_header =
       "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 300000000\nDATA binary_compressed\n";
-  EXPECT_TRUE(
-      throws_error([&] { parse_pcd(huge_header + sizes(13, 3600000000u) + literal, "c.pcd"); },
-                   {"c.pcd: byte", "impossible"}));
+  // Past input.max_points's default too: lifted, so that the LZF check is what refuses it.
+  ReadLimits unlimited;
+  unlimited.max_points = std::size_t(-1);
+  EXPECT_TRUE(throws_error(
+      [&] { parse_pcd(huge_header + sizes(13, 3600000000u) + literal, "c.pcd", unlimited); },
+      {"c.pcd: byte", "impossible"}));
 }
 
 TEST(PcdErrors, ReadErrorsNameTheFile) {
