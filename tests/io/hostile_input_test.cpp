@@ -39,6 +39,16 @@ TEST(HostileInput, ACountPastTheValuesPerPointCapIsRefusedAtOnce) {
             kMaxValuesPerPoint);
 }
 
+// The same cap for PLY: the properties of one element.
+TEST(HostileInput, APlyElementPastTheValuesPerPointCapIsRefused) {
+  std::string header = "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+                       "property float y\nproperty float z\n";
+  for (std::size_t k = 3; k < kMaxValuesPerPoint; ++k) header += "property float p" + std::to_string(k) + "\n";
+  EXPECT_EQ(parse_ply(header + "end_header\n", "ok.ply").channels(), kMaxValuesPerPoint);
+  EXPECT_TRUE(throws_error([&] { parse_ply(header + "property float one_more\nend_header\n", "wide.ply"); },
+                           {"wide.ply:" + std::to_string(4 + kMaxValuesPerPoint), "more than 4096 properties"}));
+}
+
 Cloud zeros(std::size_t points) {
   Cloud c;
   c.data.assign(points * 3, 0.0f);
