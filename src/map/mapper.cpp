@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "map/pose_terms.hpp"
@@ -69,9 +70,12 @@ Mapper& Mapper::operator=(Mapper&&) noexcept = default;
 namespace detail {
 
 void PoseHistory::check_stamp(const Pose& pose) const {
-  if (has_last_ && pose.stamp < last_stamp_)
-    throw Error("pose: stamp " + std::to_string(pose.stamp) + " s goes back in time (last " +
-                std::to_string(last_stamp_) + " s)");
+  if (has_last_ && pose.stamp < last_stamp_) {
+    // %.15g: every digit a stamp in seconds carries, and -1e300 as "-1e+300", not 300 digits.
+    char text[128];
+    std::snprintf(text, sizeof(text), "pose: stamp %.15g s goes back in time (last %.15g s)", pose.stamp, last_stamp_);
+    throw Error(text);
+  }
 }
 
 double PoseHistory::accept(const Pose& pose, double movement_update_period) {

@@ -219,6 +219,22 @@ TEST(BadPoses, TimeGoingBackIsRejectedWhateverTheMovementUpdatePeriod) {
   EXPECT_THROW(pipeline.process(view(drive.clouds[3]), back), Error);
 }
 
+TEST(BadPoses, AStampFarBackIsNamedInAFewDigits) {
+  const Drive& drive = complex_drive();
+  Pipeline pipeline(drive.config);
+  pipeline.process(view(drive.clouds[0]), drive.poses[0]);
+  Pose back = drive.poses[1];
+  back.stamp = -1e300;
+  try {
+    pipeline.process(view(drive.clouds[1]), back);
+    FAIL() << "a stamp of -1e300 s after 0 s was accepted";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("stamp -1e+300 s goes back in time"), std::string::npos) << what;
+    EXPECT_LT(what.size(), 100u) << what;
+  }
+}
+
 TEST(BadPoses, AnEqualStampIsAccepted) {
   const Drive& drive = complex_drive();
   Pipeline pipeline(drive.config);
