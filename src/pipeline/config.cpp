@@ -28,6 +28,7 @@ struct Entry {
 
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
+      {"input.max_points", RELIEF_FIELD(input.max_points), 1, 2147483647, "largest cloud accepted, in points; readers and the pipeline refuse more before allocating (memory guard)"},
       {"map.resolution", RELIEF_FIELD(map.resolution), 1e-3, 10, "m per cell"},
       {"map.length", RELIEF_FIELD(map.length), 0.1, 1e4, "m, side of the square robot-centric map"},
       {"map.max_cells", RELIEF_FIELD(map.max_cells), 1, 1e10, "largest map allowed, in cells (memory guard)"},
@@ -55,6 +56,7 @@ const std::vector<Entry>& entries() {
       {"ground.min_support", RELIEF_FIELD(ground.min_support), 3, 1e6, "ground cells a segment needs to fit a plane of its own"},
       {"cluster.radius", RELIEF_FIELD(cluster.radius), 1e-3, 100, "m between cell centres that joins two obstacle cells"},
       {"cluster.min_cells", RELIEF_FIELD(cluster.min_cells), 1, 1e9, "smallest cluster reported as an obstacle"},
+      {"cluster.max_ground_area", RELIEF_FIELD(cluster.max_ground_area), 0, 1e9, "m² of cells seen as ground that one box may cover; a cluster whose box covers more is split"},
       {"negative.detection_radius", RELIEF_FIELD(negative.detection_radius), 0.1, 1e4, "m from the robot searched for holes (Th_dist of section 3.4)"},
       {"negative.blind_radius", RELIEF_FIELD(negative.blind_radius), 0, 1e4, "m around the robot never searched (0: none)"},
       {"negative.min_cells", RELIEF_FIELD(negative.min_cells), 1, 1e9, "hole cells a negative obstacle needs"},
