@@ -57,7 +57,7 @@ TEST(PipelineGuards, ASecondThreadInsideOnePipelineIsRefused) {
   EXPECT_EQ(other_errors.load(), 0) << other;
   // The pipeline is still sound for its one thread afterwards.
   const FrameResult result = pipeline.process(view(drive.clouds[1]), drive.poses[1]);
-  EXPECT_GT(counter(result, "points_used"), 0);
+  EXPECT_GT(result.counters.points_used, 0);
 }
 
 // Item 5: using a moved-from Pipeline dereferenced a null pointer.
@@ -78,9 +78,9 @@ TEST(PipelineGuards, AMovedFromPipelineThrowsFromEveryMember) {
   EXPECT_TRUE(moved_from([&] { (void)from.map(); }));
   EXPECT_TRUE(moved_from([&] { (void)from.layers(); }));
   EXPECT_TRUE(moved_from([&] { (void)from.config(); }));
-  EXPECT_GT(counter(to.process(view(drive.clouds[0]), drive.poses[0]), "points_used"), 0);
+  EXPECT_GT(to.process(view(drive.clouds[0]), drive.poses[0]).counters.points_used, 0);
   from = Pipeline(drive.config);  // assignment brings it back
-  EXPECT_GT(counter(from.process(view(drive.clouds[0]), drive.poses[0]), "points_used"), 0);
+  EXPECT_GT(from.process(view(drive.clouds[0]), drive.poses[0]).counters.points_used, 0);
 }
 
 // Item 2: z = 1e39 (past FLT_MAX) was accepted; the map held ±Inf and the JSON null.
@@ -107,7 +107,7 @@ TEST(PipelineGuards, APoseBeyondTheHeightRangeIsRefusedAndLeavesNoTrace) {
   Pose raised = drive.poses[0];
   raised.T_world_sensor.translation().z() += 5000;
   const FrameResult result = up.process(view(drive.clouds[0]), raised);
-  EXPECT_GT(counter(result, "points_used"), 0);
+  EXPECT_GT(result.counters.points_used, 0);
   for (const float h : up.map().layer(Layer::height)) EXPECT_FALSE(std::isinf(h));
   for (const auto& box : result.positives) EXPECT_TRUE(std::isfinite(box.center.z()) && std::isfinite(box.height));
 }
@@ -127,7 +127,7 @@ TEST(PipelineGuards, ACloudOverMaxPointsIsRefusedNamingTheKey) {
   }
   config.input.max_points = double(points);
   Pipeline exact(config);
-  EXPECT_EQ(counter(exact.process(view(drive.clouds[0]), drive.poses[0]), "points_in"), std::int64_t(points));
+  EXPECT_EQ(exact.process(view(drive.clouds[0]), drive.poses[0]).counters.points_in, std::int64_t(points));
 }
 
 #if defined(__SANITIZE_ADDRESS__)
