@@ -6,10 +6,10 @@
 // and each part is boxed and checked again.
 //
 // The cut runs across one axis of the box or of an edge of its hull, between two of its cells'
-// centres as projected on that axis, where the two parts' bounding rectangles in the box's frame add up to the least area: the
-// corner of an L, the slot between a car and its kerb. A cut that leaves a part of fewer than
-// min_cells cells, whose parts' boxes do not cover less ground together, or that does not halve
-// the area boxed (kHollow), is not made.
+// centres as projected on that axis, where the two parts' bounding rectangles in that axis's
+// frame add up to the least area: the corner of an L, the slot between a car and its kerb. A cut
+// that leaves a part of fewer than min_cells cells, whose parts' boxes do not cover less ground
+// together, or that does not halve the area boxed (kHollow), is not made.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -78,7 +78,8 @@ std::vector<EdgeRectangle> hull_edge_rectangles(const FrameLayers& frame, const 
 // among the edges whose rectangles are within a cell of each side of the smallest. Two faces of
 // one box seen from its corner have as small a rectangle along the diagonal as along the faces;
 // the faces are the box's sides, and the diagonal one covers the ground in front of them.
-std::pair<PositiveObstacle, double> refit_off_the_ground(const FrameLayers& frame, const std::vector<std::int32_t>& label,
+std::pair<PositiveObstacle, double> refit_off_the_ground(const FrameLayers& frame,
+                                                         const std::vector<std::int32_t>& label,
                                                          const std::vector<int>& members, PositiveObstacle box,
                                                          double ground) {
   const Grid& grid = frame.grid;

@@ -3,10 +3,13 @@
 // so this file knows no parameter by name and never falls out of step with config.cpp.
 #include "relief/io/config_io.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <map>
+#include <optional>
+#include <sstream>
 #include <cctype>
 #include <string>
 #include <string_view>
@@ -133,21 +136,46 @@ std::string yaml_scalar(const std::string& value) {
   return out + "\"";
 }
 
+// Where a second document of `text` starts, if it has one. Not YAML::LoadAll: yaml-cpp 0.7 (Debian
+// 12) loops in it on some malformed input (a lone ",") pushing null documents until memory runs
+// out (found by fuzz_config; fixed upstream in yaml-cpp PR #1319). The parser is asked for two
+// documents at most.
+std::optional<YAML::Mark> second_document(const std::string& text) {
+  struct DocumentStarts : YAML::EventHandler {
+    std::optional<YAML::Mark> start;
+    void OnDocumentStart(const YAML::Mark& mark) override { start = mark; }
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  };
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts handler;
+  if (!parser.HandleNextDocument(handler)) return std::nullopt;
+  handler.start.reset();
+  if (!parser.HandleNextDocument(handler)) return std::nullopt;
+  return handler.start ? handler.start : std::optional<YAML::Mark>(YAML::Mark());
+}
+
 }  // namespace
 
 void apply_config_yaml(const std::string& text, const std::string& name, Config& config) {
   check_flow_depth(text, name);
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
+  std::optional<YAML::Mark> second;
   try {
-    documents = YAML::LoadAll(text);
+    root = YAML::Load(text);
+    second = second_document(text);
   } catch (const YAML::Exception& e) {
     fail_at_line(name, line_of(e.mark), e.msg);
   }
-  if (documents.empty()) return;  // an empty file changes nothing
   // A second document would be read by nothing: refuse it rather than drop it unseen.
-  if (documents.size() > 1)
-    fail_at_line(name, line_of(documents[1]), "a second YAML document; a configuration file holds one");
-  const YAML::Node& root = documents[0];
+  if (second) fail_at_line(name, line_of(*second), "a second YAML document; a configuration file holds one");
   if (root.IsNull()) return;
   if (!root.IsMap()) fail_at_line(name, line_of(root), "expected a map of parameters at the top");
   try {

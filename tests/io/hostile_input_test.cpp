@@ -123,6 +123,15 @@ TEST(HostileInput, YamlKeysGivenTwiceAndSecondDocumentsAreRefused) {
   EXPECT_EQ(c.negative.min_cells, 7);
 }
 
+// yaml-cpp 0.7's LoadAll loops on a lone "," pushing null documents until memory runs out (found
+// by fuzz_config after the second-document check came in); relief asks for two documents at most.
+TEST(HostileInput, ALoneCommaIsRefusedInsteadOfFillingMemory) {
+  Config c;
+  EXPECT_TRUE(throws_error([&] { apply_config_yaml("\n,\n", "comma.yaml", c); }, {"comma.yaml:"}));
+  apply_config_yaml("map:\n  length: 30\n...\n", "end.yaml", c);  // an explicit end is one document
+  EXPECT_EQ(c.map.length, 30);
+}
+
 // Item 14: brackets nested 100,000 deep were reported as "bad file" (or overflowed the stack).
 TEST(HostileInput, DeeplyNestedYamlIsRefusedNamingTheLine) {
   Config c;
