@@ -4,7 +4,6 @@
 #include <cstdint>
 #include <memory>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "relief/config.hpp"
@@ -26,19 +25,74 @@ struct DetectionLayers {
   std::vector<std::int32_t> label;    // cluster label of obstacle cells (-1: none)
 };
 
+// Wall time of each stage of one frame, in milliseconds. for_each visits them in pipeline order
+// under their JSON names (docs/json.md), `total` last.
+struct StageTimings {
+  double mapping = 0;   // movement + measurement update (0 when the pose was refused)
+  double load = 0;      // the map copied into the frame's unwrapped layers
+  double ground = 0;
+  double cluster = 0;
+  double positive = 0;
+  double negative = 0;  // holes and trenches
+  double crossing = 0;
+  double total = 0;     // the whole process() or detect() call
+
+  template <typename F>
+  void for_each(F&& visit) const {
+    visit("mapping", mapping), visit("load", load), visit("ground", ground), visit("cluster", cluster);
+    visit("positive", positive), visit("negative", negative), visit("crossing", crossing), visit("total", total);
+  }
+};
+
+// What one frame counted: the mapper's IntegrateStats (a refused pose integrates nothing, so
+// only points_in is set), then the pipeline's own counts. for_each visits every field under its
+// JSON name (docs/json.md), in that order.
+struct FrameCounters : IntegrateStats {
+  std::int64_t poses_refused = 0;  // 1: the pose moved faster than config.pose allows
+  std::int64_t map_resets = 0;     // 1: pose.relocalize_after refusals in a row cleared the map
+  std::int64_t clusters = 0;       // clusters of obstacle cells before boxes were split or filtered
+
+  template <typename F>
+  void for_each(F&& visit) const {
+    visit("points_in", points_in), visit("points_used", points_used);
+    visit("rejected_nonfinite", rejected_nonfinite), visit("rejected_body", rejected_body);
+    visit("rejected_range", rejected_range), visit("rejected_outside", rejected_outside);
+    visit("cells_fused", cells_fused), visit("cells_reset", cells_reset);
+    visit("cells_ignored_below", cells_ignored_below), visit("cells_seen_through", cells_seen_through);
+    visit("rays_traced", rays_traced), visit("cells_cleared", cells_cleared);
+    visit("poses_refused", poses_refused), visit("map_resets", map_resets), visit("clusters", clusters);
+  }
+  // Every field's value, in for_each's order.
+  std::vector<std::int64_t> values() const {
+    std::vector<std::int64_t> out;
+    for_each([&](const char*, std::int64_t value) { out.push_back(value); });
+    return out;
+  }
+  // The public headers are C++17, which has no defaulted comparisons.
+  bool operator==(const FrameCounters& other) const { return values() == other.values(); }
+  bool operator!=(const FrameCounters& other) const { return !(*this == other); }
+};
+
 struct FrameResult {
   std::vector<PositiveObstacle> positives;
   std::vector<NegativeObstacle> negatives;
   std::vector<Trench> trenches;
-  std::vector<std::pair<std::string, double>> timing_ms;     // per stage, then "total"
-  std::vector<std::pair<std::string, std::int64_t>> counters;
+  StageTimings timing_ms;
+  FrameCounters counters;
   // What went wrong in this frame without stopping it, one sentence each (a refused pose).
   std::vector<std::string> warnings;
 };
 
+// One Pipeline serves one thread at a time: a call to process() or detect() while another thread
+// is inside either throws relief::Error instead of racing. A moved-from Pipeline throws
+// relief::Error from every member but assignment and destruction. Running out of memory throws
+// relief::Error naming the map and cloud sizes, not std::bad_alloc.
 class Pipeline {
  public:
   // Throws relief::Error for an invalid configuration (naming the key) or an unavailable backend.
+  // Allocates and touches what every frame reuses (it runs the detection stages once on the
+  // empty map, so layers() describe that map until the first frame), and starts config.threads
+  // OpenMP threads: the first frame costs what a later one does.
   explicit Pipeline(const Config& config);
   ~Pipeline();
   Pipeline(Pipeline&&) noexcept;
@@ -49,7 +103,8 @@ class Pipeline {
   // is not integrated, the map is not touched, the obstacles are those of the map as it was,
   // seen from the last accepted pose, and the result carries a warning and poses_refused = 1.
   // After pose.relocalize_after refusals in a row the map is cleared and the pose accepted
-  // (map_resets = 1). Throws relief::Error for an invalid pose or a stamp that goes back.
+  // (map_resets = 1). Throws relief::Error for an invalid pose, a stamp that goes back, a pose
+  // more than 1e5 m above or below the world origin, or a cloud over config.input.max_points.
   FrameResult process(const PointCloudView& cloud, const Pose& pose);
   // Runs only the detection stages on the current map, as seen from `pose`.
   FrameResult detect(const Pose& pose);
@@ -60,6 +115,7 @@ class Pipeline {
 
  private:
   struct Impl;
+  Impl& impl(const char* caller) const;  // throws when moved from
   std::unique_ptr<Impl> impl_;
 };
 

@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <numeric>
@@ -13,6 +12,8 @@
 
 #include "cli/commands.hpp"
 #include "cli/eval.hpp"
+#include "cli/json_output.hpp"
+#include "io/file_bytes.hpp"
 #include "relief/relief.hpp"
 #include "relief/sim/lidar.hpp"
 #include "relief/sim/scene.hpp"
@@ -194,7 +195,7 @@ int run_eval(const EvalOptions& o) {
       for (std::size_t f = 0; f < trajectory.poses.size(); ++f) {
         const sim::Scan scan = scanner.scan(trajectory.true_poses[f], seed, f);
         result = pipeline.process(scan.view(), trajectory.poses[f]);
-        total_ms += result.timing_ms.back().second;
+        total_ms += result.timing_ms.total;
       }
       const Eigen::Vector2d robot = trajectory.poses.back().T_world_sensor.translation().head<2>();
       const double last_time = double(trajectory.poses.size() - 1) / lidar.rotation_hz;
@@ -225,9 +226,7 @@ int run_eval(const EvalOptions& o) {
   }
   std::printf("| Average | - | - | %.1f %% | - | - |\n", truths ? 100.0 * found / truths : 100.0);
   if (!o.json_out.empty()) {
-    std::ofstream out(o.json_out);
-    out << nlohmann::json{{"scenes", per_scene}}.dump(2) << "\n";
-    if (!out) throw Error("cannot write '" + o.json_out + "'");
+    io::write_file_bytes(o.json_out, json_text({{"scenes", per_scene}}));
   }
   return 0;
 }

@@ -28,6 +28,7 @@ struct Entry {
 
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
+      {"input.max_points", RELIEF_FIELD(input.max_points), 1, 2147483647, "largest cloud accepted, in points; readers and the pipeline refuse more before allocating (memory guard)"},
       {"map.resolution", RELIEF_FIELD(map.resolution), 1e-3, 10, "m per cell"},
       {"map.length", RELIEF_FIELD(map.length), 0.1, 1e4, "m, side of the square robot-centric map"},
       {"map.max_cells", RELIEF_FIELD(map.max_cells), 1, 1e10, "largest map allowed, in cells (memory guard)"},
@@ -56,6 +57,7 @@ const std::vector<Entry>& entries() {
       {"ground.min_support", RELIEF_FIELD(ground.min_support), 3, 1e6, "ground cells a segment needs to fit a plane of its own"},
       {"cluster.radius", RELIEF_FIELD(cluster.radius), 1e-3, 100, "m between cell centres that joins two obstacle cells"},
       {"cluster.min_cells", RELIEF_FIELD(cluster.min_cells), 1, 1e9, "smallest cluster reported as an obstacle"},
+      {"cluster.max_ground_area", RELIEF_FIELD(cluster.max_ground_area), 0, 1e9, "m² of cells seen as ground that one box may cover; a cluster whose box covers more is split"},
       {"negative.detection_radius", RELIEF_FIELD(negative.detection_radius), 0.1, 1e4, "m from the robot searched for holes (Th_dist of section 3.4)"},
       {"negative.blind_radius", RELIEF_FIELD(negative.blind_radius), 0, 1e4, "m around the robot never searched (0: none)"},
       {"negative.min_cells", RELIEF_FIELD(negative.min_cells), 1, 1e9, "hole cells a negative obstacle needs"},
@@ -79,6 +81,7 @@ const std::vector<Entry>& entries() {
       {"pose.max_turn_rate", RELIEF_FIELD(pose.max_turn_rate), 1e-3, 1e4, "rad/s of rotation since the last accepted pose; faster poses are refused"},
       {"pose.relocalize_after", RELIEF_FIELD(pose.relocalize_after), 1, 1e9, "refused poses in a row after which the map is cleared and the pose taken (a relocalisation)"},
       {"backend", RELIEF_FIELD(backend), 0, 0, "cpu | opencl | auto (env RELIEF_BACKEND overrides auto)"},
+      {"threads", RELIEF_FIELD(threads), 0, 1024, "OpenMP threads per frame; 0: OpenMP's default (OMP_NUM_THREADS, else all cores); 1 suits cores shared with other processes"},
   };
   return table;
 }

@@ -1,11 +1,14 @@
 #include "relief/pipeline.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <new>
 #include <optional>
 
 #include "backend/backend.hpp"
+#include "parallel/thread_scope.hpp"
 #include "pipeline/stages.hpp"
 #include "relief/error.hpp"
 
@@ -46,22 +49,42 @@ std::optional<std::string> implausible_motion(const PoseConfig& limits, const Po
                   limits.max_turn_rate);
   return std::nullopt;
 }
-std::vector<std::pair<std::string, std::int64_t>> frame_counters(const IntegrateStats& stats, std::int64_t refused,
-                                                                std::int64_t resets) {
-  return {{"points_in", stats.points_in},
-          {"points_used", stats.points_used},
-          {"rejected_nonfinite", stats.rejected_nonfinite},
-          {"rejected_body", stats.rejected_body},
-          {"rejected_range", stats.rejected_range},
-          {"rejected_outside", stats.rejected_outside},
-          {"cells_fused", stats.cells_fused},
-          {"cells_reset", stats.cells_reset},
-          {"cells_ignored_below", stats.cells_ignored_below},
-          {"cells_seen_through", stats.cells_seen_through},
-          {"rays_traced", stats.rays_traced},
-          {"cells_cleared", stats.cells_cleared},
-          {"poses_refused", refused},
-          {"map_resets", resets}};
+FrameCounters frame_counters(const IntegrateStats& stats, std::int64_t refused, std::int64_t resets) {
+  FrameCounters counters;
+  static_cast<IntegrateStats&>(counters) = stats;
+  counters.poses_refused = refused;
+  counters.map_resets = resets;
+  return counters;
+}
+
+// The map stores heights as float: beyond this height above or below the world origin a float
+// step exceeds 8 mm (2^-7 m from 2^16 m on) and eq. 3's squares leave float range long before
+// FLT_MAX, so such a pose is refused rather than mapped into ±Inf.
+constexpr double kMaxAbsHeight = 1e5;  // m
+
+void check_height(const Pose& pose) {
+  const double z = pose.T_world_sensor.translation().z();
+  if (std::abs(z) > kMaxAbsHeight) {
+    char text[160];
+    std::snprintf(text, sizeof(text), "pose: z = %.6g m is beyond ±%.6g m, where the map's float heights lose their centimetres",
+                  z, kMaxAbsHeight);
+    throw Error(text);
+  }
+}
+
+// What one frame needs in memory, for the message of an allocation that failed.
+std::string memory_context(const Config& config, std::size_t points) {
+  const double side = std::round(config.map.length / config.map.resolution);
+  const double cells = side * side;
+  // The map's layers plus the frame's copies of them, the ground, the class and the label.
+  const double mib = cells * (2 * kLayerCount * 4.0 + 4 + 1 + 4) / (1024.0 * 1024.0);
+  char text[256];
+  std::snprintf(text, sizeof(text), "a map of %.0f cells (map.length %.6g m at map.resolution %.6g m, about %.0f MiB of layers)",
+                cells, config.map.length, config.map.resolution, mib);
+  std::string out = text;
+  if (points) out += " and a cloud of " + std::to_string(points) + " points (" +
+                     std::to_string(points * 3 * sizeof(float) >> 20) + " MiB of coordinates)";
+  return out;
 }
 
 }  // namespace
@@ -74,8 +97,18 @@ struct Pipeline::Impl {
   std::optional<Pose> last_accepted;  // the motion check's reference
   detail::PoseHistory stamps;         // of the accepted poses
   int refused_in_a_row = 0;
+  std::atomic<bool> busy{false};  // set while process() or detect() runs (the two-thread guard)
 
-  explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {}
+  // The first frame allocates and touches what every later frame reuses: the frame's layers and
+  // the detection stages' buffers (run once on the empty map, seen from the origin), and
+  // OpenMP's threads. Without it the first frame's load and negative stages took about 5x a later
+  // frame's: fresh allocations fault page by page (docs/benchmarks.md, "First frame").
+  explicit Impl(const Config& c) : config((validate(c), c)), backend(make_backend(c)) {
+    const ThreadScope threads(config.threads);
+    detect(Pose(), FrameResult{}, Clock::now());
+  }
+
+  FrameResult process(const PointCloudView& cloud, const Pose& pose);
 
   FrameResult detect(const Pose& pose, FrameResult result, Clock::time_point start) {
     auto t = Clock::now();
@@ -84,35 +117,38 @@ struct Pipeline::Impl {
     frame.robot_xy = sensor.head<2>();
     frame.base_height = sensor.z() - config.robot.sensor_height;
     frame.sensor_height = config.robot.sensor_height;
-    result.timing_ms.emplace_back("load", ms_since(t));
+    result.timing_ms.load = ms_since(t);
 
     t = Clock::now();
     backend->segment_ground(config.ground, {frame.robot_xy, frame.base_height, pose.T_world_sensor.linear().col(2)},
                             frame);
-    result.timing_ms.emplace_back("ground", ms_since(t));
+    result.timing_ms.ground = ms_since(t);
 
     t = Clock::now();
-    const std::vector<std::int32_t> roots = backend->cluster_above(frame, config.cluster, layers.label);
-    result.timing_ms.emplace_back("cluster", ms_since(t));
+    std::vector<std::int32_t> roots = backend->cluster_above(frame, config.cluster, layers.label);
+    const std::int64_t clusters = std::int64_t(roots.size());
+    result.timing_ms.cluster = ms_since(t);
 
     t = Clock::now();
     result.positives = backend->fit_positive(frame, layers.label, roots);
+    split_non_convex(frame, config.cluster.max_ground_area, config.cluster.min_cells, layers.label, roots,
+                     result.positives);
     keep_standing_out(frame, config.ground.above_threshold, config.mapper.mahalanobis_gate, layers.label, roots,
                       result.positives);
-    result.timing_ms.emplace_back("positive", ms_since(t));
+    result.timing_ms.positive = ms_since(t);
 
     t = Clock::now();
     detect_holes(frame, config.negative, config.robot, result.negatives,
                  result.trenches);
     keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, config.negative.hole_depth, result.negatives,
                            result.trenches);
-    result.timing_ms.emplace_back("negative", ms_since(t));
+    result.timing_ms.negative = ms_since(t);
 
     t = Clock::now();
     assess_crossing(config.robot, result);
-    result.timing_ms.emplace_back("crossing", ms_since(t));
-    result.timing_ms.emplace_back("total", ms_since(start));
-    result.counters.emplace_back("clusters", std::int64_t(roots.size()));
+    result.timing_ms.crossing = ms_since(t);
+    result.timing_ms.total = ms_since(start);
+    result.counters.clusters = clusters;  // before the non-convex ones were split
     layers.size = frame.grid.size;
     layers.origin_index = frame.grid.origin;
     layers.ground = frame.ground;
@@ -121,15 +157,61 @@ struct Pipeline::Impl {
   }
 };
 
-Pipeline::Pipeline(const Config& config) : impl_(std::make_unique<Impl>(config)) {}
+Pipeline::Pipeline(const Config& config) {
+  validate(config);  // before memory_context reads the geometry
+  try {
+    impl_ = std::make_unique<Impl>(config);
+  } catch (const std::bad_alloc&) {
+    throw Error("Pipeline: out of memory for " + memory_context(config, 0));
+  }
+}
 Pipeline::~Pipeline() = default;
 Pipeline::Pipeline(Pipeline&&) noexcept = default;
 Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
 
+namespace {
+// One caller at a time: a second thread inside process() or detect() would race on the map and
+// the per-frame buffers (heap corruption, not a wrong answer), so it is refused instead.
+class OneCaller {
+ public:
+  OneCaller(std::atomic<bool>& busy, const char* what) : busy_(busy) {
+    if (busy_.exchange(true, std::memory_order_acquire))
+      throw Error(std::string("Pipeline::") + what +
+                  ": called while another thread is inside this pipeline; give each thread its own Pipeline");
+  }
+  ~OneCaller() { busy_.store(false, std::memory_order_release); }
+  OneCaller(const OneCaller&) = delete;
+  OneCaller& operator=(const OneCaller&) = delete;
+
+ private:
+  std::atomic<bool>& busy_;
+};
+}  // namespace
+
+Pipeline::Impl& Pipeline::impl(const char* what) const {
+  if (!impl_) throw Error(std::string("Pipeline::") + what + ": this pipeline was moved from");
+  return *impl_;
+}
+
 FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
-  const auto start = Clock::now();
+  Impl& impl = this->impl("process");
+  const OneCaller guard(impl.busy, "process");
   validate(pose);
-  Impl& impl = *impl_;
+  check_height(pose);
+  if (double(cloud.size()) > impl.config.input.max_points)
+    throw Error("Pipeline::process: a cloud of " + std::to_string(cloud.size()) +
+                " points is more than input.max_points = " + std::to_string(std::int64_t(impl.config.input.max_points)));
+  const ThreadScope threads(impl.config.threads);
+  try {
+    return impl.process(cloud, pose);
+  } catch (const std::bad_alloc&) {
+    throw Error("Pipeline::process: out of memory for " + memory_context(impl.config, cloud.size()));
+  }
+}
+
+FrameResult Pipeline::Impl::process(const PointCloudView& cloud, const Pose& pose) {
+  const auto start = Clock::now();
+  Impl& impl = *this;
   FrameResult result;
   std::int64_t resets = 0;
   if (impl.last_accepted) {
@@ -139,7 +221,6 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
         result.warnings.push_back(*why);
         IntegrateStats none;
         none.points_in = std::int64_t(cloud.size());
-        result.timing_ms.emplace_back("mapping", 0.0);
         result.counters = frame_counters(none, 1, 0);
         return impl.detect(*impl.last_accepted, std::move(result), start);
       }
@@ -154,18 +235,26 @@ FrameResult Pipeline::process(const PointCloudView& cloud, const Pose& pose) {
   impl.last_accepted = pose;
   impl.stamps.accept(pose, 0);
   impl.refused_in_a_row = 0;
-  result.timing_ms.emplace_back("mapping", ms_since(start));
+  result.timing_ms.mapping = ms_since(start);
   result.counters = frame_counters(stats, 0, resets);
   return impl.detect(pose, std::move(result), start);
 }
 
 FrameResult Pipeline::detect(const Pose& pose) {
+  Impl& impl = this->impl("detect");
+  const OneCaller guard(impl.busy, "detect");
   validate(pose);
-  return impl_->detect(pose, FrameResult{}, Clock::now());
+  check_height(pose);
+  const ThreadScope threads(impl.config.threads);
+  try {
+    return impl.detect(pose, FrameResult{}, Clock::now());
+  } catch (const std::bad_alloc&) {
+    throw Error("Pipeline::detect: out of memory for " + memory_context(impl.config, 0));
+  }
 }
 
-const ElevationMap& Pipeline::map() const { return impl_->backend->map(); }
-const DetectionLayers& Pipeline::layers() const { return impl_->layers; }
-const Config& Pipeline::config() const { return impl_->config; }
+const ElevationMap& Pipeline::map() const { return impl("map").backend->map(); }
+const DetectionLayers& Pipeline::layers() const { return impl("layers").layers; }
+const Config& Pipeline::config() const { return impl("config").config; }
 
 }  // namespace relief
