@@ -36,7 +36,7 @@ void add(std::vector<double>& abs_err, std::vector<double>& rel_err, double dete
 }  // namespace
 
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
-                 const Eigen::Vector2d& robot_xy, double radius) {
+                 const Eigen::Vector2d& robot_xy, double radius, double min_height) {
   SceneScore s;
   s.type = type;
   std::vector<bool> used_pos(result.positives.size()), used_neg(result.negatives.size()),
@@ -44,7 +44,7 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
   const auto in_range = [&](const Eigen::Vector2d& xy) { return (xy - robot_xy).norm() <= radius; };
 
   for (const PositiveObstacle& t : truth.positives) {
-    if (!in_range(t.center.head<2>())) continue;
+    if (!in_range(t.center.head<2>()) || t.height < min_height) continue;
     ++s.truths;
     const double tolerance = std::max(0.5, 0.5 * t.length);
     int best = -1;

@@ -26,8 +26,10 @@ struct SceneScore {
 // Matches every truth obstacle within `radius` of the robot to the nearest detection of any type
 // (positives by footprint centre within max(0.5 m, half the truth length); holes and trenches by
 // edge: the detected edge centre within 0.5 m of the truth edge segment and normals within 45°),
-// scores the right type as found, and counts detections that match no truth as false.
+// scores the right type as found, and counts detections that match no truth as false. A truth
+// box lower than `min_height` (the detector's obstacle threshold) is ground the robot drives over:
+// it is no truth to find, and a detection on it is false.
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
-                 const Eigen::Vector2d& robot_xy, double radius);
+                 const Eigen::Vector2d& robot_xy, double radius, double min_height = 0);
 
 }  // namespace relief::cli

@@ -58,13 +58,16 @@ struct EvalType {
   double position_sigma = -1;  // m of pose noise per frame; < 0: the default drive's
   double angle_sigma = 0;      // rad
   bool glitch = false;         // one frame half-way whose reported pose is 5 m too high
+  double range_sigma = 0;      // m of range noise; 0: the lidar preset's
 };
 
-// The paper's scenes, then the field conditions: road scans from a KITTI-like car (HDL-64E
-// 1.73 m up) with parked cars and kerbs, walls, hedges and poles; the robot's own body in the
-// scan; people and cars crossing; 2 cm / 0.2 deg pose noise; a pose glitch.
+// The paper's scenes; the limits of accuracy: holes on 0.1 rad slopes, narrow trenches, boxes
+// just over the obstacle threshold beside bumps under it, sensors 0.5 and 1.2 m up, 3 cm range
+// noise; then the field conditions: road scans from a KITTI-like car (HDL-64E 1.73 m up) with
+// parked cars and kerbs, walls, hedges and poles; the robot's own body in the scan; people and
+// cars crossing; 2 cm / 0.2 deg pose noise; a pose glitch.
 const std::vector<EvalType> kTypes = {
-    // name, preset, sensor, sensor height, ego body, position σ, angle σ, glitch
+    // name, preset, sensor, sensor height, ego body, position σ, angle σ, glitch, range σ
     {"boxes", "boxes", "", 0, false, -1, 0, false},
     {"rocks", "rocks", "", 0, false, -1, 0, false},
     {"pits", "pit", "", 0, false, -1, 0, false},
@@ -76,6 +79,11 @@ const std::vector<EvalType> kTypes = {
     {"trenches-uphill", "trench-uphill", "", 0, false, -1, 0, false},
     {"trenches-downhill", "trench-downhill", "", 0, false, -1, 0, false},
     {"inclined", "inclined", "", 0, false, -1, 0, false},
+    {"small", "small", "", 0, false, -1, 0, false},
+    {"small-low", "small", "", 0.5, false, -1, 0, false},
+    {"boxes-low", "boxes", "", 0.5, false, -1, 0, false},
+    {"boxes-high", "boxes", "", 1.2, false, -1, 0, false},
+    {"boxes-noisy", "boxes", "", 0, false, -1, 0, false, 0.03},
     {"flat", "flat", "", 0, false, -1, 0, false},
     {"slope", "slope", "", 0, false, -1, 0, false},
     {"rough", "rough", "", 0, false, -1, 0, false},
@@ -166,6 +174,7 @@ int run_eval(const EvalOptions& o) {
   std::map<std::string, TypeSummary> summary;
   for (const EvalType& type : types) {
     sim::LidarModel lidar = sim::LidarModel::preset(type.sensor.empty() ? o.sensor : type.sensor);
+    if (type.range_sigma > 0) lidar.range_sigma = type.range_sigma;
     Config config = base_config;
     config.sensor = lidar.sensor_model();
     if (type.sensor_height > 0) config.robot.sensor_height = type.sensor_height;
@@ -199,7 +208,8 @@ int run_eval(const EvalOptions& o) {
       }
       const Eigen::Vector2d robot = trajectory.poses.back().T_world_sensor.translation().head<2>();
       const double last_time = double(trajectory.poses.size() - 1) / lidar.rotation_hz;
-      SceneScore s = score(type.name, scene.truth_at(last_time), result, robot, config.negative.detection_radius);
+      SceneScore s = score(type.name, scene.truth_at(last_time), result, robot, config.negative.detection_radius,
+                           config.ground.above_threshold);
       s.frame_ms = total_ms / double(trajectory.poses.size());
       summary[type.name].add(s);
       per_scene.push_back({{"type", type.name}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},

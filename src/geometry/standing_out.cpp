@@ -7,6 +7,9 @@
 //    3.5 cm at 10 m (eq. 4's rotation term): rings a few σ apart are noise, not a step.
 // So the top of the cluster must exceed the median of the known ground cells beside it by
 // above_threshold, and by `gate` σ of the two heights (their variances from the map).
+// "Beside" is the ring two cells out, not the cells touching the cluster: an obstacle's edge runs
+// through those, and they hold its side and ground together (a box 0.12 m tall ringed by edge
+// cells 0.07-0.10 m up did not stand 0.1 m above them, and was dropped).
 #include <algorithm>
 #include <cmath>
 
@@ -36,20 +39,27 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
       if (k >= 0) members[std::size_t(k)].push_back(i);
     }
   std::vector<bool> drop(roots.size(), false);
+  // The cells within `reach` of cluster k's members, each once (visit order: members, then dy, dx).
+  std::vector<std::int32_t> near(positives.empty() ? 0 : std::size_t(n) * n, -1);
+  const auto around = [&](std::size_t k, int reach, auto&& visit) {
+    for (const int i : members[k]) {
+      const int ix = i % n, iy = i / n;
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx)
+          if (grid.contains(ix + dx, iy + dy)) visit(grid.index(ix + dx, iy + dy));
+    }
+  };
   for (std::size_t k = 0; k < roots.size(); ++k) {
     border.clear();
     int top = -1;
-    for (const int i : members[k]) {
+    for (const int i : members[k])
       if (top < 0 || frame.height[i] > frame.height[top]) top = i;
-      const int ix = i % n, iy = i / n;
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (!grid.contains(ix + dx, iy + dy)) continue;
-          const int j = grid.index(ix + dx, iy + dy);
-          if (label[j] == roots[k] || frame.cls[j] == CellClass::above || frame.cls[j] == CellClass::unknown) continue;
-          border.push_back(j);
-        }
-    }
+    around(k, 1, [&](int j) { near[j] = std::int32_t(k); });
+    around(k, 2, [&](int j) {
+      if (near[j] == std::int32_t(k) || frame.cls[j] == CellClass::above || frame.cls[j] == CellClass::unknown) return;
+      near[j] = std::int32_t(k);  // counted once
+      border.push_back(j);
+    });
     // A cluster with no known ground beside it (all shadow) cannot be judged and is kept.
     if (!border.empty()) {
       auto mid = border.begin() + std::ptrdiff_t(border.size() / 2);

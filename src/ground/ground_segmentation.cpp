@@ -6,6 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "ground/ground_seeds.hpp"
+
 namespace relief {
 
 namespace {
@@ -93,14 +95,14 @@ struct TileFit {
       }
     Tile tile{predicted, false, rings};
     if (int(candidates.size()) < config.min_support) return tile;
-    // The lowest point representative, anchored at the median: the N_LPR lowest cells no lower
-    // than th_seeds under the median residual. Plain GPF takes the lowest cells outright, which
-    // in a tile over a pit are its floor; the median belongs to the ground wherever most of the
-    // tile is ground.
+    // The lowest point representative: the N_LPR lowest cells no lower than th_seeds under the
+    // anchor (kernels/ground_seeds.cl). Plain GPF takes the lowest cells outright, which in a tile over a pit
+    // are its floor.
     sorted.assign(residuals.begin(), residuals.end());
     std::sort(sorted.begin(), sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    const auto first = std::lower_bound(sorted.begin(), sorted.end(), median - config.th_seeds);
+    const int m = int(sorted.size());
+    const double anchor = ground_seeds::ground_lpr_anchor(sorted.data(), m, config.th_seeds, config.min_support);
+    const auto first = sorted.begin() + ground_seeds::ground_lower_bound(sorted.data(), m, anchor - config.th_seeds);
     const std::size_t k = std::min<std::size_t>(std::size_t(sorted.end() - first), std::size_t(config.n_lpr));
     double lpr = 0;
     for (std::size_t i = 0; i < k; ++i) lpr += first[i];

@@ -59,6 +59,20 @@ BoxSpec random_box(SceneRng& rng, Layout& layout, double yaw) {
   return box;
 }
 
+// Boxes 0.12 m tall, 1.2 times the default obstacle threshold (ground.above_threshold), which
+// must always be found, and bumps 0.06 m tall, which are ground: scored only as false obstacles.
+constexpr double kSmallBoxHeight = 0.12, kBumpHeight = 0.06;
+
+BoxSpec random_low_box(SceneRng& rng, Layout& layout, double height) {
+  BoxSpec box;
+  box.length = rng.uniform(0.3, 1.0);
+  box.width = rng.uniform(0.3, 1.0);
+  box.height = height;
+  box.yaw = rng.uniform(-kPi / 2, kPi / 2);
+  box.center = layout.place(half_diagonal(box.length, box.width));
+  return box;
+}
+
 RockSpec random_rock(SceneRng& rng, Layout& layout) {
   RockSpec rock;
   rock.length = rng.uniform(0.5, 1.5);
@@ -155,6 +169,12 @@ const std::map<std::string, Builder>& builders() {
          for (int i = 0; i < 4; ++i)
            s.boxes.push_back(random_box(rng, layout, rng.signed_uniform(20 * kDeg, 70 * kDeg)));
        }},
+      {"small",
+       [](SceneSpec& s, SceneRng& rng) {
+         Layout layout(rng);
+         for (int i = 0; i < 2; ++i) s.boxes.push_back(random_low_box(rng, layout, kSmallBoxHeight));
+         for (int i = 0; i < 2; ++i) s.boxes.push_back(random_low_box(rng, layout, kBumpHeight));
+       }},
       {"rocks",
        [](SceneSpec& s, SceneRng& rng) {
          Layout layout(rng);
@@ -224,7 +244,7 @@ std::vector<std::string> preset_names() {
   return {"regular",       "irregular",  "trench",     "complex",      "inclined",      "flat",
           "slope",         "rough",      "pit",        "dropoff",      "boxes",         "rocks",
           "tall",          "cars",       "street",     "moving",       "body",          "trench-narrow",
-          "pit-uphill",    "pit-downhill", "trench-uphill", "trench-downhill"};
+          "pit-uphill",    "pit-downhill", "trench-uphill", "trench-downhill", "small"};
 }
 
 SceneSpec preset_spec(const std::string& name, std::uint64_t seed) {

@@ -96,6 +96,27 @@ TEST(GroundSegmentation, DoesNotFollowTheGroundDownADropOff) {
   EXPECT_EQ(cls[grid.index(grid.cell_of({4.05, 0.05}).x(), grid.cell_of({4.05, 0.05}).y())], CellClass::below);
 }
 
+TEST(GroundSegmentation, ALowBoxThatCoversMostOfATileIsAboveTheGroundAroundIt) {
+  // A box 0.12 m tall (1.2 times above_threshold) on 64 of the 100 cells of the tile x in [3, 4),
+  // y in [0, 1): within the seed band, and the tile's median. The ground is where the tiles
+  // nearer the robot say it continues.
+  Grid grid{100, 0.1, {-50, -50}};
+  std::vector<float> height(100 * 100), ground(100 * 100);
+  std::vector<CellClass> cls(100 * 100);
+  for (int iy = 0; iy < 100; ++iy)
+    for (int ix = 0; ix < 100; ++ix) {
+      const Eigen::Vector2d c = grid.center(ix, iy);
+      const bool box = c.x() > 3.0 && c.x() < 3.8 && c.y() > 0.1 && c.y() < 0.9;
+      height[grid.index(ix, iy)] = c.norm() < 2.0 ? NAN : float(box ? 0.12 : 0.0);
+    }
+  segment_ground(GroundConfig{}, grid, height.data(), {{0, 0}, 0.0, Eigen::Vector3d::UnitZ()}, ground.data(),
+                 cls.data());
+  const auto at = [&](double x, double y) { return grid.index(grid.cell_of({x, y}).x(), grid.cell_of({x, y}).y()); };
+  EXPECT_NEAR(ground[at(3.45, 0.45)], 0.0, 0.005);
+  EXPECT_EQ(cls[at(3.45, 0.45)], CellClass::above);
+  EXPECT_EQ(cls[at(3.95, 0.95)], CellClass::ground);
+}
+
 TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   FrameLayers f = flat_frame();
   const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;
@@ -217,6 +238,28 @@ TEST(PositiveObstacles, ABoxAndAnUnseenFootprintAreNotSplit) {
   const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
   ASSERT_EQ(boxes.size(), 2u);
   EXPECT_NEAR(boxes[0].length * boxes[0].width + boxes[1].length * boxes[1].width, 1.2 * 1.2 + 3.0 * 2.3, 0.3);
+}
+
+TEST(PositiveObstacles, ALowBoxStandsOutFromTheGroundBeyondItsEdgeCells) {
+  // A box 0.12 m tall ringed by the cells its edge runs through, which hold its side and the
+  // ground together (0.08 m, classed ground): it stands out from the ground beyond them.
+  Blocks blocks;
+  blocks.frame.variance.assign(blocks.frame.height.size(), 1e-4f);
+  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
+    if (c.x() >= 2.9 && c.x() < 3.7 && c.y() >= -0.1 && c.y() < 0.5) blocks.frame.height[i] = 0.08f;
+  });
+  blocks.add(3.0, 0.0, 3.6, 0.4, 0.12);
+  std::vector<std::int32_t> label, roots;
+  std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  ASSERT_EQ(boxes.size(), 1u);
+  keep_standing_out(blocks.frame, 0.1, 3.0, label, roots, boxes);
+  EXPECT_EQ(boxes.size(), 1u);
+  // The same box, 0.09 m over the ground beyond: not an obstacle.
+  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d&) {
+    if (blocks.frame.cls[i] == CellClass::ground) blocks.frame.height[i] = std::min(blocks.frame.height[i] + 0.03f, 0.08f);
+  });
+  keep_standing_out(blocks.frame, 0.1, 3.0, label, roots, boxes);
+  EXPECT_TRUE(boxes.empty());
 }
 
 TEST(Holes, APitWithItsFloorSeenIsANegativeObstacleWithItsDepth) {

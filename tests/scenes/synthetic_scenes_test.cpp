@@ -31,7 +31,7 @@ cli::SceneScore run_scene(const std::string& preset, std::uint64_t seed) {
   for (std::size_t f = 0; f < trajectory.poses.size(); ++f)
     result = pipeline.process(scanner.scan(trajectory.true_poses[f], seed, f).view(), trajectory.poses[f]);
   return cli::score(preset, scene.truth(), result, trajectory.poses.back().T_world_sensor.translation().head<2>(),
-                    config.negative.detection_radius);
+                    config.negative.detection_radius, config.ground.above_threshold);
 }
 
 double mean(const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / double(v.size()); }
@@ -113,6 +113,16 @@ TEST(SyntheticScenes, NoFalseObstaclesOnFreeGroundOrInShadows) {
 // Issue 12: on a 0.1 rad slope up or down, holes are proven and their edges placed as on level
 // ground. Before free space was traced along the slope, an uphill pit's edge came out where
 // the far wall's returns were, metres beyond the true edge (so not matched at all).
+TEST(SyntheticScenes, BoxesJustOverTheThresholdAreFoundAndBumpsStayGround) {
+  // Boxes 0.12 m tall (1.2 times above_threshold) beside bumps 0.06 m tall; before the ground's
+  // seeds kept to the ground around a tile, seeds 1 and 2 lost three of their four boxes.
+  const Totals t = run("small", 3);
+  EXPECT_EQ(t.all.found, t.all.truths);
+  EXPECT_EQ(t.all.truths, 6);
+  EXPECT_EQ(t.all.false_obstacles, 0);
+  EXPECT_LT(*std::max_element(t.all.height_err.begin(), t.all.height_err.end()), 0.02);
+}
+
 TEST(SyntheticScenes, PitsOnSlopesAreFoundAtTheirEdges) {
   for (const char* preset : {"pit-uphill", "pit-downhill"}) {
     const Totals t = run(preset, 2);
