@@ -6,7 +6,7 @@
 
 #include <Eigen/Cholesky>
 
-#include "ground/ground_seeds.hpp"
+#include "ground/ground_seed.hpp"
 
 namespace relief {
 
@@ -95,18 +95,12 @@ struct TileFit {
       }
     Tile tile{predicted, false, rings};
     if (int(candidates.size()) < config.min_support) return tile;
-    // The lowest point representative: the N_LPR lowest cells no lower than th_seeds under the
-    // anchor (kernels/ground_seeds.cl). Plain GPF takes the lowest cells outright, which in a tile over a pit
-    // are its floor.
+    // The lowest point representative, at the level that continues the predicted ground
+    // (kernels/ground_seed.cl).
     sorted.assign(residuals.begin(), residuals.end());
     std::sort(sorted.begin(), sorted.end());
-    const int m = int(sorted.size());
-    const double anchor = ground_seeds::ground_lpr_anchor(sorted.data(), m, config.th_seeds, config.min_support);
-    const auto first = sorted.begin() + ground_seeds::ground_lower_bound(sorted.data(), m, anchor - config.th_seeds);
-    const std::size_t k = std::min<std::size_t>(std::size_t(sorted.end() - first), std::size_t(config.n_lpr));
-    double lpr = 0;
-    for (std::size_t i = 0; i < k; ++i) lpr += first[i];
-    lpr /= double(k);
+    const double lpr = ground_seed::seed_lpr(sorted.data(), int(sorted.size()), config.th_seeds, config.n_lpr,
+                                             config.min_support);
     for (std::size_t i = 0; i < candidates.size(); ++i)
       if (std::abs(residuals[i] - lpr) < config.th_seeds) ground.push_back(candidates[i]);
     if (int(ground.size()) < config.min_support) return tile;

@@ -51,7 +51,9 @@ TEST(Scene, EveryPresetBuildsWithTruthInRelief_sConventions) {
         EXPECT_LT(box.yaw, kPi / 2);
         EXPECT_NEAR(signed_area(box.footprint), box.length * box.width, 1e-9);  // CCW
         EXPECT_NEAR(box.center.z(), box.ground_height + 0.5 * box.height, 1e-12);
-        EXPECT_GT(box.height, 0.1);
+        // Over the default obstacle threshold (0.1 m), but for the `small` scene's 0.06 m bumps,
+        // which are in the truth for the evaluation to score as ground.
+        EXPECT_GT(box.height, name == "small" ? 0.05 : 0.1);
         if (is_field_scene(name)) {
           // Within the 20 m around the path: x in [-4, 20], |y| <= 10.
           for (const auto& corner : box.footprint) {
