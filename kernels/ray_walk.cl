@@ -8,11 +8,14 @@
 //  - visibility: a ray that passes clearly below a cell's stored surface proves that surface is
 //    not there any more (a person who walked on, a car that drove off, a frame with a bad pose).
 //    The cell is marked `seen_through`; the fusion that follows forgets or lowers it.
-// "Clearly" means below the surface by more than clear_margin and by the gate in σ of the
-// cell's and the ray's variances together. It is never claimed in the first range_sigma * 3 of
-// the ray before its return (noise puts a return that far behind the surface it hit), nor in a
-// cell whose surface centroid lies farther than `lateral` cells from the ray's line: a ray that
-// passes beside a thin pole in the corner of its cell proves nothing about the pole.
+// The surface is where its points were: the cell's surface centroid (offset_x/y). The ray proves
+// something about it only where it passes that point, within `lateral` cells (a ray that passes
+// beside a thin pole in the corner of its cell proves nothing about the pole), and only more than
+// range_sigma * 3 before its return (noise puts a return that far behind the surface it hit).
+// There, "clearly below" means below the surface by more than clear_margin and by the gate in σ
+// of the cell's height and of the ray's own height at that point (eq. 4 split along the ray:
+// walk_line_variance). The return's own cell counts too: a ray that passes under a surface's
+// centroid and ends farther on in the same cell went through where the surface was.
 //
 // Most rays can clear nothing: they pass far above every surface. The map is summarised in
 // square tiles of RELIEF_WALK_TILE cells holding their highest known surface; a tile that the
@@ -51,6 +54,8 @@ typedef struct {
   real z0, dz;    // the return's height, sensor minus return height (m)
   real t_noise;   // fraction of the ray, from its return, where range noise may still lie
   real variance;  // m², the return's height variance (eq. 4)
+  real sensor_variance;   // m², of the sensor's height: moves the whole line (eq. 4, J_r Σ_r J_rᵀ)
+  real angular_variance;  // m², at the return, of what tilts the line about the sensor
 } WalkRay;
 
 typedef struct {
@@ -63,9 +68,10 @@ typedef struct {
   real gate;          // σ
 } WalkParams;
 
-// The ray from the sensor (sx, sy, sz) to its return (wx, wy, wz), world frame, m.
+// The ray from the sensor (sx, sy, sz) to its return (wx, wy, wz), world frame, m. `variance` is
+// the return's height variance (eq. 4), `sensor_variance` the pose's height variance Σ_r(z, z).
 inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real sz, real range, real variance,
-                             real range_sigma, real resolution, int ox, int oy) {
+                             real range_sigma, real sensor_variance, real resolution, int ox, int oy) {
   WalkRay r;
   r.ax = wx / resolution - (real)ox;
   r.ay = wy / resolution - (real)oy;
@@ -75,7 +81,19 @@ inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real s
   r.dz = sz - wz;
   r.t_noise = range > 0 ? (real)RELIEF_WALK_NOISE_SIGMAS * range_sigma / range : (real)1;
   r.variance = variance;
+  // Eq. 4 along the ray. Range noise (σ_r² c², c the beam's z component) moves the return along
+  // its line, not the line; the sensor's height moves the whole line; the rest (divergence, roll
+  // and pitch) tilts it about the sensor, so it grows with the distance from the sensor.
+  const real c = range > 0 ? r.dz / range : (real)0;
+  r.sensor_variance = sensor_variance;
+  r.angular_variance = fmax((real)0, variance - range_sigma * range_sigma * c * c - sensor_variance);
   return r;
+}
+
+// The height variance of the ray's line at parameter t (0 at the return, 1 at the sensor).
+inline real walk_line_variance(const WalkRay r, real t) {
+  const real s = (real)1 - t;
+  return r.sensor_variance + s * s * r.angular_variance;
 }
 
 // The highest known surface of tile (tx, ty); -inf when it has none.
@@ -114,29 +132,43 @@ inline real walk_boundary(int c, real a, real d, real inv_d, real inf) {
   return inf;
 }
 
+// Does the ray, crossing cell (cx, cy) (storage slot `slot`) for t in [t_enter, t_exit), pass
+// clearly below the cell's surface where that surface is? Marks the cell seen through if so.
+inline void walk_see_through(const WalkRay r, const WalkParams w, int slot, int cx, int cy, real t_enter,
+                             real t_exit, RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
+                             RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
+                             RELIEF_GLOBAL int* seen_through) {
+  if (!(t_exit > r.t_noise)) return;  // the whole crossing lies within the return's range noise
+  const real h = height[slot];
+  if (h != h) return;
+  // Below the surface by clear_margin at least, somewhere in the cell: most cells fail here.
+  const real z_low = fmin(r.z0 + r.dz * t_enter, r.z0 + r.dz * t_exit);
+  if (!(z_low < h - w.clear_margin)) return;
+  // The surface centroid relative to the return, in cells, and its distance from the ray's line.
+  const real qx = ((real)cx + (real)0.5 + (real)offset_x[slot] / w.resolution) - r.ax;
+  const real qy = ((real)cy + (real)0.5 + (real)offset_y[slot] / w.resolution) - r.ay;
+  const real length2 = r.dx * r.dx + r.dy * r.dy;
+  if (!(length2 > 0)) return;  // a vertical ray passes no surface beside its return
+  const real across = fabs(r.dx * qy - r.dy * qx);  // times sqrt(length2)
+  const real lateral = (real)RELIEF_WALK_LATERAL;
+  if (!(across * across <= lateral * lateral * length2)) return;
+  // Where the ray passes the centroid, within this cell: that far before its return, that high.
+  const real t = fmin(fmax((qx * r.dx + qy * r.dy) / length2, t_enter), t_exit);
+  if (t < r.t_noise) return;
+  const real z = r.z0 + r.dz * t;
+  const real margin = fmax(w.clear_margin, w.gate * sqrt((real)variance[slot] + walk_line_variance(r, t)));
+  if (z < h - margin) mark_seen_through(&seen_through[slot]);
+}
+
 // Cell (cx, cy), storage slot `slot`, crossed by the ray for t in [t_enter, t_exit).
 inline void walk_cell(const WalkRay r, const WalkParams w, real trace_below, int slot, int cx, int cy, real t_enter,
                       real t_exit,
                       RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                       RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                       RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
-  const real z_enter = r.z0 + r.dz * t_enter, z_exit = r.z0 + r.dz * t_exit;
   // Free space below the base: the ray's height where it leaves the cell towards the sensor.
-  if (z_enter < trace_below) atomic_min_float(&free_height[slot], (float)z_exit);
-  if (t_enter < r.t_noise) return;
-  const real h = height[slot];
-  if (h != h) return;
-  const real crossing = fmax(z_enter, z_exit);  // the ray's highest point in the cell
-  // The margin is at least clear_margin: most cells fail on that, before the square root.
-  if (!(crossing < h - w.clear_margin)) return;
-  const real margin = fmax(w.clear_margin, w.gate * sqrt((real)variance[slot] + r.variance));
-  if (!(crossing < h - margin)) return;
-  // Distance from the cell's surface centroid to the ray's line, in cells.
-  const real qx = ((real)cx + (real)0.5 + (real)offset_x[slot] / w.resolution) - r.ax;
-  const real qy = ((real)cy + (real)0.5 + (real)offset_y[slot] / w.resolution) - r.ay;
-  const real across = fabs(r.dx * qy - r.dy * qx);
-  const real lateral = (real)RELIEF_WALK_LATERAL;
-  if (across * across <= lateral * lateral * (r.dx * r.dx + r.dy * r.dy)) mark_seen_through(&seen_through[slot]);
+  if (r.z0 + r.dz * t_enter < trace_below) atomic_min_float(&free_height[slot], (float)(r.z0 + r.dz * t_exit));
+  walk_see_through(r, w, slot, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, seen_through);
 }
 
 inline real walk_diamond(real x, real y) {
@@ -241,8 +273,11 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
   int cx = walk_clamp((int)floor(r.ax + t0 * r.dx), 0, w.n - 1);
   int cy = walk_clamp((int)floor(r.ay + t0 * r.dy), 0, w.n - 1);
   if (t0 == 0) {
-    // The return's own cell proves nothing: the ray ends in it.
+    // The return's own cell: the ray ends in it, so it proves no free space there, but it may
+    // have passed under the cell's surface before its return.
     const real tx = walk_boundary(cx, r.ax, r.dx, inv_dx, inf), ty = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
+    walk_see_through(r, w, walk_wrap(w.oy + cy, w.n) * w.n + walk_wrap(w.ox + cx, w.n), cx, cy, 0,
+                     fmin(fmin(tx, ty), (real)1), height, variance, offset_x, offset_y, seen_through);
     t0 = fmin(tx, ty);
     if (tx < ty) cx += step_x; else cy += step_y;
     if (cx < 0 || cy < 0 || cx >= w.n || cy >= w.n) return;

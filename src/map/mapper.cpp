@@ -235,7 +235,7 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     const walk::WalkRay ray =
         walk::make_walk_ray(w.x(), w.y(), w.z(), sensor_w.x(), sensor_w.y(), sensor_w.z(),
                             std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
-                            s.point[i].variance, sensor.range_sigma, res, origin.x(), origin.y());
+                            s.point[i].variance, sensor.range_sigma, terms.sigma_z2, res, origin.x(), origin.y());
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.sector_table.data(), height, variance, offset_x, offset_y, free_height,
                    s.seen_through.data());
     ++walked;

@@ -274,3 +274,66 @@ TEST(Mapper, RaysIntoAHoleProveFreeSpaceBelowTheGround) {
   EXPECT_NEAR(at(3.95), 0.8 - 1.3 * 3.9 / 4, 1e-5);
   EXPECT_TRUE(std::isnan(at(1.0)));  // above the ground there: nothing proven
 }
+
+namespace {
+
+// Five returns of a low surface (0.12 m, a car's sill left behind) at (x, 0.05), from a sensor
+// 0.8 m up at the origin: the cell's surface centroid lies at x.
+Mapper mapper_with_low_surface(const Config& config, double x) {
+  Mapper mapper(config);
+  const std::vector<Eigen::Vector3f> sill(5, Eigen::Vector3f(float(x), 0.05f, 0.12f - 0.8f));
+  mapper.integrate(view(sill), Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0, 0.0));
+  return mapper;
+}
+
+double height_at(const Mapper& mapper, double x) {
+  const auto c = *mapper.map().index_of({x, 0.05});
+  return mapper.map().at(Layer::height, c.x(), c.y());
+}
+
+}  // namespace
+
+// A ray that ends on the ground in the same cell as a low surface, or just past it, went under
+// the surface where its points were (the cell's surface centroid): 8 cm before its return, 4
+// range σ, so not the face of what stands there pushed back by range noise. The surface is
+// lowered to the ground this scan hit. A return 3 cm past the centroid proves nothing.
+TEST(Mapper, ARayThatEndsJustPastALowSurfaceLowersIt) {
+  const Config config;  // 20 m: the surface lies 7 m off
+  const Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0, 0.1);
+  // Centroid at 7.01 in the cell [7.0, 7.1); the ground return at 7.09 in the same cell.
+  Mapper same_cell = mapper_with_low_surface(config, 7.01);
+  ASSERT_NEAR(height_at(same_cell, 7.01), 0.12, 1e-4);
+  const std::vector<Eigen::Vector3f> ground = {{7.09f, 0.05f, -0.8f}};
+  EXPECT_EQ(same_cell.integrate(view(ground), pose).cells_seen_through, 1);
+  EXPECT_NEAR(height_at(same_cell, 7.01), 0.0, 1e-4);
+  // Centroid at 7.05, the return at 7.12 in the next cell, 7 cm on.
+  Mapper next_cell = mapper_with_low_surface(config, 7.05);
+  const std::vector<Eigen::Vector3f> behind = {{7.12f, 0.05f, -0.8f}};
+  EXPECT_EQ(next_cell.integrate(view(behind), pose).cells_seen_through, 1);
+  EXPECT_TRUE(std::isnan(height_at(next_cell, 7.05)));
+  // Within range noise of the surface: it stays.
+  Mapper within_noise = mapper_with_low_surface(config, 7.05);
+  const std::vector<Eigen::Vector3f> at_face = {{7.08f, 0.05f, -0.8f}};
+  EXPECT_EQ(within_noise.integrate(view(at_face), pose).cells_seen_through, 0);
+  EXPECT_NEAR(height_at(within_noise, 7.05), 0.12, 1e-4);
+}
+
+// Half-way to its return, a ray's height is as uncertain as the pose's tilt and the beam's
+// divergence make it there, half what they make it at the return (eq. 4 along the ray; range
+// noise moves the return along the line, not the line). With 0.3 deg of roll and pitch noise, a
+// ray 0.1 m below a surface 4 m off, on its way to a return 8 m off, clears it; judged with its
+// return's noise (0.05 m), it could not.
+TEST(Mapper, ARayIsJudgedWithItsOwnHeightNoiseWhereItPassesTheSurface) {
+  const Config config;  // 20 m: the return lies 8 m off
+  Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0, 0.1);
+  const double tilt = 0.3 * M_PI / 180;
+  pose.covariance(3, 3) = pose.covariance(4, 4) = tilt * tilt;
+  Mapper mapper(config);
+  const std::vector<Eigen::Vector3f> surface(5, Eigen::Vector3f(4.05f, 0.05f, 0.3f - 0.8f));
+  mapper.integrate(view(surface), Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0, 0.0));
+  // The ray passes x = 4.05 at 0.2 m: it ends at 8.1 m, 0.4 m below the ground (a hole's floor).
+  const double end_z = 0.8 - 0.6 * 8.1 / 4.05;
+  const std::vector<Eigen::Vector3f> ray = {{8.1f, 0.1f, float(end_z - 0.8)}};
+  EXPECT_EQ(mapper.integrate(view(ray), pose).cells_seen_through, 1);
+  EXPECT_TRUE(std::isnan(height_at(mapper, 4.05)));
+}

@@ -129,7 +129,11 @@ TEST(FieldConditions, CarsAreFoundWithTheirHeightsAndMakeNoHoles) {
 
 // A pedestrian and a car cross the path. Where they were and are not any more, rays pass through
 // their old cells: no box stays on a mover's track once it has moved on (the last two seconds),
-// and none is as tall as a person or a car's body anywhere off their final footprints.
+// none is as tall as a person or a car's body anywhere off their final footprints, and none is
+// as low as a car's sill or the foot of its wheels anywhere (the scene holds nothing that low).
+// Such strips, 0.1-0.15 m high where the car was 8-14 m off, are crossed by rays that end a few
+// centimetres behind them on the ground (seeds 1 and 3 kept them before the walk judged a ray
+// where it passes the surface's centroid, with its own height noise there).
 TEST(FieldConditions, MovedObjectsLeaveNoBox) {
   for (std::uint64_t seed : {1, 2, 3}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -137,6 +141,7 @@ TEST(FieldConditions, MovedObjectsLeaveNoBox) {
     const double t_end = 1.9;
     const sim::GroundTruth now = run.scene.truth_at(t_end);
     for (const PositiveObstacle& b : run.frames.back().positives) {
+      EXPECT_GT(b.height, 0.3) << "a strip " << b.height << " m high left at " << b.center.head<2>().transpose();
       bool on_a_mover = false;
       for (const PositiveObstacle& m : now.positives)
         on_a_mover |= (b.center.head<2>() - m.center.head<2>()).norm() < 0.5 * m.length + 0.5;
