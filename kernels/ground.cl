@@ -187,29 +187,16 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   bool supported = candidates >= I_MIN_SUPPORT;
 
   if (supported) {
-    // The lowest point representative, anchored at the median: the mean of the n_lpr lowest
-    // residuals no lower than th_seeds under the median residual. One work-item sorts the
-    // tile's few candidates (heap sort in the tile's scratch), as the CPU does.
+    // The lowest point representative, at the level that continues the predicted ground
+    // (kernels/ground_seed.cl). One work-item sorts the tile's few candidates (heap sort in the
+    // tile's scratch), as the CPU does.
     if (lid == 0) {
       __global real* sorted = lowest + (long)tile * t * t;
       int m = 0;
       for (int c = 0; c < cells; ++c)
         if (res[c] == res[c]) sorted[m++] = res[c];
       sort_reals(sorted, m);
-      const real median = sorted[m / 2];
-      const real floor_value = median - G_TH_SEEDS;
-      int first = 0, last = m;  // lower_bound of floor_value
-      while (first < last) {
-        const int mid = (first + last) / 2;
-        if (sorted[mid] < floor_value)
-          first = mid + 1;
-        else
-          last = mid;
-      }
-      const int kl = min(m - first, I_N_LPR);
-      real lpr = 0;
-      for (int j = 0; j < kl; ++j) lpr += sorted[first + j];
-      shared_value[0] = lpr / (real)kl;
+      shared_value[0] = seed_lpr(sorted, m, G_TH_SEEDS, I_N_LPR, I_MIN_SUPPORT);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
     const real lpr = shared_value[0];

@@ -6,6 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "ground/ground_seed.hpp"
+
 namespace relief {
 
 namespace {
@@ -93,18 +95,12 @@ struct TileFit {
       }
     Tile tile{predicted, false, rings};
     if (int(candidates.size()) < config.min_support) return tile;
-    // The lowest point representative, anchored at the median: the N_LPR lowest cells no lower
-    // than th_seeds under the median residual. Plain GPF takes the lowest cells outright, which
-    // in a tile over a pit are its floor; the median belongs to the ground wherever most of the
-    // tile is ground.
+    // The lowest point representative, at the level that continues the predicted ground
+    // (kernels/ground_seed.cl).
     sorted.assign(residuals.begin(), residuals.end());
     std::sort(sorted.begin(), sorted.end());
-    const double median = sorted[sorted.size() / 2];
-    const auto first = std::lower_bound(sorted.begin(), sorted.end(), median - config.th_seeds);
-    const std::size_t k = std::min<std::size_t>(std::size_t(sorted.end() - first), std::size_t(config.n_lpr));
-    double lpr = 0;
-    for (std::size_t i = 0; i < k; ++i) lpr += first[i];
-    lpr /= double(k);
+    const double lpr = ground_seed::seed_lpr(sorted.data(), int(sorted.size()), config.th_seeds, config.n_lpr,
+                                             config.min_support);
     for (std::size_t i = 0; i < candidates.size(); ++i)
       if (std::abs(residuals[i] - lpr) < config.th_seeds) ground.push_back(candidates[i]);
     if (int(ground.size()) < config.min_support) return tile;

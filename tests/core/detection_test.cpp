@@ -96,6 +96,32 @@ TEST(GroundSegmentation, DoesNotFollowTheGroundDownADropOff) {
   EXPECT_EQ(cls[grid.index(grid.cell_of({4.05, 0.05}).x(), grid.cell_of({4.05, 0.05}).y())], CellClass::below);
 }
 
+// A parked car hides the road but for a strip of it between the car and a kerb, behind which the
+// pavement lies at the kerb's height. In the tile that holds the strip, most known cells are
+// pavement, but the ground goes on at the road's level, which the strip shows: the strip is
+// ground (not a hole under the kerb's level), the kerb stands above it, and one tile farther,
+// where only pavement is seen, the ground steps up onto it.
+TEST(GroundSegmentation, TheRoadBesideAKerbIsGroundWhereACarHidesTheRest) {
+  Grid grid{100, 0.1, {-50, -50}};
+  std::vector<float> height(100 * 100), ground(100 * 100);
+  std::vector<CellClass> cls(100 * 100);
+  for (int iy = 0; iy < 100; ++iy)
+    for (int ix = 0; ix < 100; ++ix) {
+      const Eigen::Vector2d c = grid.center(ix, iy);
+      const bool car = c.x() > 1.5 && c.x() < 4.5 && c.y() > 1.2 && c.y() < 3.1;
+      height[grid.index(ix, iy)] = car ? 1.5f : (c.y() > 3.3 ? 0.14f : 0.f);
+    }
+  segment_ground(GroundConfig{}, grid, height.data(), {{0, 0}, 0.0, Eigen::Vector3d::UnitZ()}, ground.data(),
+                 cls.data());
+  const auto at = [&](double x, double y) {
+    const Eigen::Vector2i c = grid.cell_of({x, y});
+    return cls[grid.index(c.x(), c.y())];
+  };
+  EXPECT_EQ(at(2.55, 3.15), CellClass::ground) << "the road between the car and the kerb";
+  EXPECT_EQ(at(2.55, 3.45), CellClass::above) << "the kerb";
+  EXPECT_EQ(at(2.55, 4.55), CellClass::ground) << "the pavement a tile on";
+}
+
 TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   FrameLayers f = flat_frame();
   const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;

@@ -69,6 +69,17 @@ int boxes_near_robot(const FieldRun& run, double radius) {
   return n;
 }
 
+// Holes and trenches reported in any frame of the run.
+void expect_no_hole_or_trench(const FieldRun& run) {
+  for (std::size_t f = 0; f < run.frames.size(); ++f) {
+    for (const NegativeObstacle& n : run.frames[f].negatives)
+      ADD_FAILURE() << "frame " << f << ": a hole at " << n.edge.center.transpose() << ", " << n.depth
+                    << " m deep";
+    for (const Trench& t : run.frames[f].trenches)
+      ADD_FAILURE() << "frame " << f << ": a trench at " << t.edge.center.transpose();
+  }
+}
+
 }  // namespace
 
 // The robot's own mast (0.8-1.1 m up, 1.2-1.5 m ahead of a sensor 0.8 m up) is in every scan.
@@ -84,30 +95,16 @@ TEST(FieldConditions, TheBodyBoxLeavesNoBox) {
 }
 
 // On a road seen from a car (HDL-64E 1.73 m up, the car's roof and hood in the scan, robot.body
-// set), the parked cars are found with their heights, and no hole or trench appears beside them
-// where they merely hide the road.
+// set), the parked cars are found with their heights, and no hole or trench appears in any
+// frame: not on the open road, and not in the 0.3 m slot between a car and its kerb, whose road
+// is seen at the road's height (seed 1 made one there, 0.7 m deep from the car's top beside it,
+// in frames 16-18 while the ground plane of a tile that the car hides followed the kerb top).
 TEST(FieldConditions, CarsAreFoundWithTheirHeightsAndMakeNoHoles) {
   for (std::uint64_t seed : {1, 2}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const FieldRun run = drive("cars", seed, "hdl64", 1.73, true, true);
     EXPECT_EQ(boxes_near_robot(run, 2.5), 0) << "the ego car's roof";
-    // No hole or trench on the open road: none farther than 0.6 m from every parked car, where
-    // the road is seen, not hidden. (The 0.3 m slot between a car and the kerb is hidden by
-    // both; docs/evaluation.md counts what happens there.)
-    const auto off_the_cars = [&](const Eigen::Vector2d& xy) {
-      for (const sim::CarSpec& car : run.scene.spec().cars) {
-        const Eigen::Rotation2Dd to_car(-car.yaw);
-        const Eigen::Vector2d local = to_car * (xy - car.center);
-        if (std::abs(local.x()) < 0.5 * car.length + 0.6 && std::abs(local.y()) < 0.5 * car.width + 0.6) return false;
-      }
-      return true;
-    };
-    for (std::size_t f = 0; f < run.frames.size(); ++f) {
-      for (const NegativeObstacle& n : run.frames[f].negatives)
-        EXPECT_FALSE(off_the_cars(n.edge.center)) << "frame " << f << ": a hole at " << n.edge.center.transpose();
-      for (const Trench& t : run.frames[f].trenches)
-        EXPECT_FALSE(off_the_cars(t.edge.center)) << "frame " << f << ": a trench at " << t.edge.center.transpose();
-    }
+    expect_no_hole_or_trench(run);
     // Every car within 20 m is reported, none more than 0.15 m too low or high.
     const Eigen::Vector2d robot = run.trajectory.poses.back().T_world_sensor.translation().head<2>();
     const sim::GroundTruth truth = run.scene.truth();
@@ -124,6 +121,17 @@ TEST(FieldConditions, CarsAreFoundWithTheirHeightsAndMakeNoHoles) {
       EXPECT_NEAR(height, car.height, 0.15) << "car at " << car.center.transpose();
     }
     EXPECT_GE(cars, 3);
+  }
+}
+
+// A street (walls, hedges, poles and kerbs, HDL-64E 1.73 m up): near the robot the road is in the
+// lidar's blind zone, and a tile holds the kerb's top and only a strip of the road beside it. The
+// road is the ground there, not a hole under the kerb's level (seeds 1 and 10 reported one at the
+// kerb in frames 2-3 and 8-18 while such tiles took the kerb top for their ground).
+TEST(FieldConditions, KerbsMakeNoHoleWhereTheRoadBesideThemIsHidden) {
+  for (std::uint64_t seed : {1, 10}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    expect_no_hole_or_trench(drive("street", seed, "hdl64", 1.73));
   }
 }
 

@@ -1,0 +1,48 @@
+// The lowest point representative of one ground tile (GPF, Zermas et al. 2017; the paper's
+// section 3.2), written once in the common subset of C++ and OpenCL C: src/ground/ground_seed.hpp
+// includes it for the CPU and the ground program is built with it, so both backends seed alike.
+//
+// Which level of a tile is its ground? Plain GPF takes the lowest cells, which in a tile over a
+// pit are its floor. The median of the tile belongs to the ground wherever most of the tile is
+// ground, but not where most of what the tile shows stands on it: a kerb top beside a strip of
+// road that a parked car hides, whose median is the kerb (and the road beside it a hole). So the
+// ground continues at the predicted ground (residual 0, the planes of the tiles nearer the robot)
+// wherever the tile shows at least min_support cells within th_seeds of it; only a tile that does
+// not show the predicted level (the ground changed grade or stepped where it was not seen) takes
+// its median. Either way, the representative is the mean of the n_lpr lowest candidates within
+// th_seeds of that level.
+//
+// The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier) and `real`.
+
+// First index in sorted[first, last) whose value is not below `value`.
+inline int seed_lower_bound(RELIEF_GLOBAL const real* sorted, int first, int last, real value) {
+  while (first < last) {
+    const int mid = first + (last - first) / 2;
+    if (sorted[mid] < value)
+      first = mid + 1;
+    else
+      last = mid;
+  }
+  return first;
+}
+
+// The residual (height minus predicted ground) of the tile's ground level; `sorted` holds the
+// m > 0 candidates' residuals in increasing order.
+inline real seed_level(RELIEF_GLOBAL const real* sorted, int m, real th_seeds, int min_support) {
+  const int lo = seed_lower_bound(sorted, 0, m, -th_seeds);
+  const int hi = seed_lower_bound(sorted, lo, m, th_seeds);
+  if (hi - lo >= (min_support > 1 ? min_support : 1)) return (real)0;
+  return sorted[m / 2];
+}
+
+// The lowest point representative, as a residual: the mean of the n_lpr lowest candidates within
+// th_seeds of the tile's ground level.
+inline real seed_lpr(RELIEF_GLOBAL const real* sorted, int m, real th_seeds, int n_lpr, int min_support) {
+  const real level = seed_level(sorted, m, th_seeds, min_support);
+  const int first = seed_lower_bound(sorted, 0, m, level - th_seeds);
+  const int last = seed_lower_bound(sorted, first, m, level + th_seeds);
+  const int k = last - first < n_lpr ? last - first : n_lpr;
+  real sum = 0;
+  for (int j = 0; j < k; ++j) sum += sorted[first + j];
+  return sum / (real)k;
+}

@@ -1,0 +1,14 @@
+#pragma once
+// The C++ side of kernels/ground_seed.cl: the compat definitions it asks for, then the file
+// itself, so that the CPU ground segmentation seeds its tiles with the very code the OpenCL
+// kernels run.
+
+namespace relief::ground_seed {
+
+using real = double;
+
+#define RELIEF_GLOBAL
+#include "../../kernels/ground_seed.cl"
+#undef RELIEF_GLOBAL
+
+}  // namespace relief::ground_seed
