@@ -18,6 +18,9 @@ struct SceneScore {
   // those are kept apart from depth_err as detected - truth, which must not be positive.
   std::vector<double> depth_bound_excess;
   double frame_ms = 0;
+  // In a scene without holes or trenches: the holes and trenches reported over all its frames,
+  // every one of them false (the score above sees the last frame only). -1 in a scene with any.
+  int holes_all_frames = -1;
 };
 
 // Matches every truth obstacle within `radius` of the robot to the nearest detection of any type

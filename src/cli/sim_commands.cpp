@@ -92,6 +92,7 @@ struct TypeSummary {
   std::vector<double> length, width, height, depth, span, length_rel, width_rel, height_rel, depth_rel, span_rel;
   std::vector<double> depth_bound_excess;
   int truths = 0, found = 0, false_obstacles = 0, scenes = 0;
+  int holes_all_frames = 0, hole_free_scenes = 0;  // over the scenes without holes or trenches
   std::vector<double> frame_ms;
   void add(const SceneScore& s) {
     const auto append = [](std::vector<double>& to, const std::vector<double>& from) {
@@ -102,6 +103,7 @@ struct TypeSummary {
     append(length_rel, s.length_rel), append(width_rel, s.width_rel), append(height_rel, s.height_rel);
     append(depth_rel, s.depth_rel), append(span_rel, s.span_rel);
     truths += s.truths, found += s.found, false_obstacles += s.false_obstacles, ++scenes;
+    if (s.holes_all_frames >= 0) holes_all_frames += s.holes_all_frames, ++hole_free_scenes;
     frame_ms.push_back(s.frame_ms);
   }
 };
@@ -185,24 +187,30 @@ int run_eval(const EvalOptions& o) {
       Pipeline pipeline(config);
       FrameResult result;
       double total_ms = 0;
+      const bool hole_free = scene.truth().negatives.empty() && scene.truth().trenches.empty();
+      int holes_all_frames = 0;
       for (std::size_t f = 0; f < trajectory.poses.size(); ++f) {
         const sim::Scan scan = scanner.scan(trajectory.true_poses[f], seed, f);
         result = pipeline.process(scan.view(), trajectory.poses[f]);
         total_ms += result.timing_ms.total;
+        holes_all_frames += int(result.negatives.size() + result.trenches.size());
       }
       const Eigen::Vector2d robot = trajectory.poses.back().T_world_sensor.translation().head<2>();
       const double last_time = double(trajectory.poses.size() - 1) / lidar.rotation_hz;
       SceneScore s = score(type.name, scene.truth_at(last_time), result, robot, config.negative.detection_radius);
       s.frame_ms = total_ms / double(trajectory.poses.size());
+      if (hole_free) s.holes_all_frames = holes_all_frames;
       summary[type.name].add(s);
       per_scene.push_back({{"type", type.name}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
-                           {"false", s.false_obstacles}, {"frame_ms", s.frame_ms}, {"length_err", s.length_err},
-                           {"width_err", s.width_err}, {"height_err", s.height_err}, {"depth_err", s.depth_err},
-                           {"span_err", s.span_err}, {"depth_lower_bound_excess", s.depth_bound_excess}});
+                           {"false", s.false_obstacles}, {"holes_all_frames", s.holes_all_frames},
+                           {"frame_ms", s.frame_ms}, {"length_err", s.length_err}, {"width_err", s.width_err},
+                           {"height_err", s.height_err}, {"depth_err", s.depth_err}, {"span_err", s.span_err},
+                           {"depth_lower_bound_excess", s.depth_bound_excess}});
     }
   }
-  std::printf("| Type | Mean error (m) | Error (%%) | Success | False obstacles / scene | Time per frame (ms) |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+  std::printf("| Type | Mean error (m) | Error (%%) | Success | False obstacles / scene | "
+              "Holes, all frames / scene | Time per frame (ms) |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
   int truths = 0, found = 0;
   for (const EvalType& type_info : types) {
     const std::string& type = type_info.name;
@@ -211,12 +219,16 @@ int run_eval(const EvalOptions& o) {
     const auto bar = err.find(" | ");
     const std::string abs_err = bar == std::string::npos ? err : err.substr(0, bar);
     const std::string rel_err = bar == std::string::npos ? "-" : err.substr(bar + 3);
-    std::printf("| %s | %s | %s | %d/%d | %.2f | %.2f |\n", type.c_str(), abs_err.c_str(), rel_err.c_str(), t.found,
-                t.truths, double(t.false_obstacles) / std::max(1, t.scenes), mean(t.frame_ms));
+    // Holes and trenches over all frames, where the scenes have none (else "-").
+    const std::string holes =
+        t.hole_free_scenes == t.scenes ? format_fixed(double(t.holes_all_frames) / std::max(1, t.scenes), 2) : "-";
+    std::printf("| %s | %s | %s | %d/%d | %.2f | %s | %.2f |\n", type.c_str(), abs_err.c_str(), rel_err.c_str(),
+                t.found, t.truths, double(t.false_obstacles) / std::max(1, t.scenes), holes.c_str(),
+                mean(t.frame_ms));
     truths += t.truths;
     found += t.found;
   }
-  std::printf("| Average | - | - | %.1f %% | - | - |\n", truths ? 100.0 * found / truths : 100.0);
+  std::printf("| Average | - | - | %.1f %% | - | - | - |\n", truths ? 100.0 * found / truths : 100.0);
   if (!o.json_out.empty()) {
     io::write_file_bytes(o.json_out, json_text({{"scenes", per_scene}}));
   }
