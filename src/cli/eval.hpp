@@ -21,6 +21,9 @@ struct SceneScore {
   // line (m, along the true normal, either way).
   std::vector<double> edge_err;
   double frame_ms = 0;
+  // In a scene without holes or trenches: the holes and trenches reported over all its frames,
+  // every one of them false (the score above sees the last frame only). -1 in a scene with any.
+  int holes_all_frames = -1;
 };
 
 // Matches every truth obstacle within `radius` of the robot to the nearest detection of any type

@@ -69,6 +69,17 @@ int boxes_near_robot(const FieldRun& run, double radius) {
   return n;
 }
 
+// Holes and trenches reported in any frame of the run.
+void expect_no_hole_or_trench(const FieldRun& run) {
+  for (std::size_t f = 0; f < run.frames.size(); ++f) {
+    for (const NegativeObstacle& n : run.frames[f].negatives)
+      ADD_FAILURE() << "frame " << f << ": a hole at " << n.edge.center.transpose() << ", " << n.depth
+                    << " m deep";
+    for (const Trench& t : run.frames[f].trenches)
+      ADD_FAILURE() << "frame " << f << ": a trench at " << t.edge.center.transpose();
+  }
+}
+
 }  // namespace
 
 // The robot's own mast (0.8-1.1 m up, 1.2-1.5 m ahead of a sensor 0.8 m up) is in every scan.
@@ -84,30 +95,16 @@ TEST(FieldConditions, TheBodyBoxLeavesNoBox) {
 }
 
 // On a road seen from a car (HDL-64E 1.73 m up, the car's roof and hood in the scan, robot.body
-// set), the parked cars are found with their heights, and no hole or trench appears beside them
-// where they merely hide the road.
+// set), the parked cars are found with their heights, and no hole or trench appears in any
+// frame: not on the open road, and not in the 0.3 m slot between a car and its kerb, whose road
+// is seen at the road's height (seed 1 made one there, 0.7 m deep from the car's top beside it,
+// in frames 16-18 while the ground plane of a tile that the car hides followed the kerb top).
 TEST(FieldConditions, CarsAreFoundWithTheirHeightsAndMakeNoHoles) {
   for (std::uint64_t seed : {1, 2}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const FieldRun run = drive("cars", seed, "hdl64", 1.73, true, true);
     EXPECT_EQ(boxes_near_robot(run, 2.5), 0) << "the ego car's roof";
-    // No hole or trench on the open road: none farther than 0.6 m from every parked car, where
-    // the road is seen, not hidden. (The 0.3 m slot between a car and the kerb is hidden by
-    // both; docs/evaluation.md counts what happens there.)
-    const auto off_the_cars = [&](const Eigen::Vector2d& xy) {
-      for (const sim::CarSpec& car : run.scene.spec().cars) {
-        const Eigen::Rotation2Dd to_car(-car.yaw);
-        const Eigen::Vector2d local = to_car * (xy - car.center);
-        if (std::abs(local.x()) < 0.5 * car.length + 0.6 && std::abs(local.y()) < 0.5 * car.width + 0.6) return false;
-      }
-      return true;
-    };
-    for (std::size_t f = 0; f < run.frames.size(); ++f) {
-      for (const NegativeObstacle& n : run.frames[f].negatives)
-        EXPECT_FALSE(off_the_cars(n.edge.center)) << "frame " << f << ": a hole at " << n.edge.center.transpose();
-      for (const Trench& t : run.frames[f].trenches)
-        EXPECT_FALSE(off_the_cars(t.edge.center)) << "frame " << f << ": a trench at " << t.edge.center.transpose();
-    }
+    expect_no_hole_or_trench(run);
     // Every car within 20 m is reported, none more than 0.15 m too low or high.
     const Eigen::Vector2d robot = run.trajectory.poses.back().T_world_sensor.translation().head<2>();
     const sim::GroundTruth truth = run.scene.truth();
@@ -127,9 +124,24 @@ TEST(FieldConditions, CarsAreFoundWithTheirHeightsAndMakeNoHoles) {
   }
 }
 
+// A street (walls, hedges, poles and kerbs, HDL-64E 1.73 m up): near the robot the road is in the
+// lidar's blind zone, and a tile holds the kerb's top and only a strip of the road beside it. The
+// road is the ground there, not a hole under the kerb's level (seeds 1 and 10 reported one at the
+// kerb in frames 2-3 and 8-18 while such tiles took the kerb top for their ground).
+TEST(FieldConditions, KerbsMakeNoHoleWhereTheRoadBesideThemIsHidden) {
+  for (std::uint64_t seed : {1, 10}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    expect_no_hole_or_trench(drive("street", seed, "hdl64", 1.73));
+  }
+}
+
 // A pedestrian and a car cross the path. Where they were and are not any more, rays pass through
 // their old cells: no box stays on a mover's track once it has moved on (the last two seconds),
-// and none is as tall as a person or a car's body anywhere off their final footprints.
+// none is as tall as a person or a car's body anywhere off their final footprints, and none is
+// as low as a car's sill or the foot of its wheels anywhere (the scene holds nothing that low).
+// Such strips, 0.1-0.15 m high where the car was 8-14 m off, are crossed by rays that end a few
+// centimetres behind them on the ground (seeds 1 and 3 kept them before the walk judged a ray
+// where it passes the surface's centroid, with its own height noise there).
 TEST(FieldConditions, MovedObjectsLeaveNoBox) {
   for (std::uint64_t seed : {1, 2, 3}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -137,6 +149,7 @@ TEST(FieldConditions, MovedObjectsLeaveNoBox) {
     const double t_end = 1.9;
     const sim::GroundTruth now = run.scene.truth_at(t_end);
     for (const PositiveObstacle& b : run.frames.back().positives) {
+      EXPECT_GT(b.height, 0.3) << "a strip " << b.height << " m high left at " << b.center.head<2>().transpose();
       bool on_a_mover = false;
       for (const PositiveObstacle& m : now.positives)
         on_a_mover |= (b.center.head<2>() - m.center.head<2>()).norm() < 0.5 * m.length + 0.5;
