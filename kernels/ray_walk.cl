@@ -11,7 +11,8 @@
 // The surface is where its points were: the cell's surface centroid (offset_x/y). The ray proves
 // something about it only where it passes that point, within `lateral` cells (a ray that passes
 // beside a thin pole in the corner of its cell proves nothing about the pole), and only more than
-// range_sigma * 3 before its return (noise puts a return that far behind the surface it hit).
+// RELIEF_WALK_NOISE_SIGMAS range σ before its return (noise puts a return that far behind the
+// surface it hit).
 // There, "clearly below" means below the surface by more than clear_margin and by the gate in σ
 // of the cell's height and of the ray's own height at that point (eq. 4 split along the ray:
 // walk_line_variance). The return's own cell counts too: a ray that passes under a surface's
@@ -28,8 +29,11 @@
 // floor/fabs/fmin/fmax/sqrt for `real`, INFINITY, atomic_min_float and mark_seen_through.
 
 #define RELIEF_WALK_TILE 8
-// Range noise of how many σ may put a return behind the surface it hit.
-#define RELIEF_WALK_NOISE_SIGMAS 3
+// How far behind the surface it hit range noise may put a return, in σ_r: 3 σ of the distance
+// between the return and the surface's centroid, each as noisy along the ray as one return
+// (3 √2; the centroid of a kerb's top lies a few centimetres in front of its face, and a return
+// at its foot a few behind it).
+#define RELIEF_WALK_NOISE_SIGMAS 4.2426406871192848
 // A cell is seen through only by a ray that passes this close (in cells) to its surface
 // centroid: objects thinner than twice this can hide in a cell corner and are left alone.
 #define RELIEF_WALK_LATERAL 0.3

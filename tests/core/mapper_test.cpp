@@ -294,26 +294,27 @@ double height_at(const Mapper& mapper, double x) {
 }  // namespace
 
 // A ray that ends on the ground in the same cell as a low surface, or just past it, went under
-// the surface where its points were (the cell's surface centroid): 8 cm before its return, 4
-// range σ, so not the face of what stands there pushed back by range noise. The surface is
-// lowered to the ground this scan hit. A return 3 cm past the centroid proves nothing.
+// the surface where its points were (the cell's surface centroid) if it ends far enough on: more
+// than 3 σ of the range noise of its return and of the centroid together (3 √2 σ_r, 8.5 cm for
+// σ_r = 2 cm), or it may have ended on the surface's face. The surface is lowered to the ground
+// this scan hit, or forgotten where the scan hit nothing there. 7 cm on proves nothing.
 TEST(Mapper, ARayThatEndsJustPastALowSurfaceLowersIt) {
   const Config config;  // 20 m: the surface lies 7 m off
   const Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0, 0.1);
-  // Centroid at 7.01 in the cell [7.0, 7.1); the ground return at 7.09 in the same cell.
-  Mapper same_cell = mapper_with_low_surface(config, 7.01);
-  ASSERT_NEAR(height_at(same_cell, 7.01), 0.12, 1e-4);
-  const std::vector<Eigen::Vector3f> ground = {{7.09f, 0.05f, -0.8f}};
+  // Centroid at 7.005 in the cell [7.0, 7.1); the ground return at 7.095 in the same cell.
+  Mapper same_cell = mapper_with_low_surface(config, 7.005);
+  ASSERT_NEAR(height_at(same_cell, 7.005), 0.12, 1e-4);
+  const std::vector<Eigen::Vector3f> ground = {{7.095f, 0.05f, -0.8f}};
   EXPECT_EQ(same_cell.integrate(view(ground), pose).cells_seen_through, 1);
-  EXPECT_NEAR(height_at(same_cell, 7.01), 0.0, 1e-4);
-  // Centroid at 7.05, the return at 7.12 in the next cell, 7 cm on.
+  EXPECT_NEAR(height_at(same_cell, 7.005), 0.0, 1e-4);
+  // Centroid at 7.05, the return at 7.15 in the next cell, 10 cm on.
   Mapper next_cell = mapper_with_low_surface(config, 7.05);
-  const std::vector<Eigen::Vector3f> behind = {{7.12f, 0.05f, -0.8f}};
+  const std::vector<Eigen::Vector3f> behind = {{7.15f, 0.05f, -0.8f}};
   EXPECT_EQ(next_cell.integrate(view(behind), pose).cells_seen_through, 1);
   EXPECT_TRUE(std::isnan(height_at(next_cell, 7.05)));
   // Within range noise of the surface: it stays.
   Mapper within_noise = mapper_with_low_surface(config, 7.05);
-  const std::vector<Eigen::Vector3f> at_face = {{7.08f, 0.05f, -0.8f}};
+  const std::vector<Eigen::Vector3f> at_face = {{7.12f, 0.05f, -0.8f}};
   EXPECT_EQ(within_noise.integrate(view(at_face), pose).cells_seen_through, 0);
   EXPECT_NEAR(height_at(within_noise, 7.05), 0.12, 1e-4);
 }
