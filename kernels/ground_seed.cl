@@ -14,11 +14,11 @@
 //
 // The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier) and `real`.
 
-// First index in sorted[first, last) whose value is not below `value`.
-inline int seed_lower_bound(RELIEF_GLOBAL const real* sorted, int first, int last, real value) {
+// First index in sorted[first, last) whose value is above `value` (`or_equal`: not below it).
+inline int seed_bound(RELIEF_GLOBAL const real* sorted, int first, int last, real value, int or_equal) {
   while (first < last) {
     const int mid = first + (last - first) / 2;
-    if (sorted[mid] < value)
+    if (or_equal ? sorted[mid] < value : sorted[mid] <= value)
       first = mid + 1;
     else
       last = mid;
@@ -27,20 +27,20 @@ inline int seed_lower_bound(RELIEF_GLOBAL const real* sorted, int first, int las
 }
 
 // The residual (height minus predicted ground) of the tile's ground level; `sorted` holds the
-// m > 0 candidates' residuals in increasing order.
+// m > 0 candidates' residuals in increasing order (min_support is at least 3, validated).
 inline real seed_level(RELIEF_GLOBAL const real* sorted, int m, real th_seeds, int min_support) {
-  const int lo = seed_lower_bound(sorted, 0, m, -th_seeds);
-  const int hi = seed_lower_bound(sorted, lo, m, th_seeds);
-  if (hi - lo >= (min_support > 1 ? min_support : 1)) return (real)0;
+  const int lo = seed_bound(sorted, 0, m, -th_seeds, 1);
+  const int hi = seed_bound(sorted, lo, m, th_seeds, 0);
+  if (hi - lo >= min_support) return (real)0;
   return sorted[m / 2];
 }
 
 // The lowest point representative, as a residual: the mean of the n_lpr lowest candidates within
-// th_seeds of the tile's ground level.
+// th_seeds of the tile's ground level (at least the level's own cell).
 inline real seed_lpr(RELIEF_GLOBAL const real* sorted, int m, real th_seeds, int n_lpr, int min_support) {
   const real level = seed_level(sorted, m, th_seeds, min_support);
-  const int first = seed_lower_bound(sorted, 0, m, level - th_seeds);
-  const int last = seed_lower_bound(sorted, first, m, level + th_seeds);
+  const int first = seed_bound(sorted, 0, m, level - th_seeds, 1);
+  const int last = seed_bound(sorted, first, m, level + th_seeds, 0);
   const int k = last - first < n_lpr ? last - first : n_lpr;
   real sum = 0;
   for (int j = 0; j < k; ++j) sum += sorted[first + j];
