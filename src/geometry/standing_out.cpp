@@ -40,7 +40,10 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
     }
   std::vector<bool> drop(roots.size(), false);
   // The cells within `reach` of cluster k's members, each once (visit order: members, then dy, dx).
-  std::vector<std::int32_t> near(positives.empty() ? 0 : std::size_t(n) * n, -1);
+  // Scratch kept across frames (one per thread): a fresh n x n layer per frame grew the
+  // sanitizer build's memory past the soak test's bound.
+  thread_local std::vector<std::int32_t> near;
+  near.assign(positives.empty() ? 0 : std::size_t(n) * n, -1);
   const auto around = [&](std::size_t k, int reach, auto&& visit) {
     for (const int i : members[k]) {
       const int ix = i % n, iy = i / n;
