@@ -118,6 +118,9 @@ TrenchSpec random_trench(SceneRng& rng, double min_span, double max_span) {
   return trench;
 }
 
+// A trench 0.3-1.5 m across the path.
+void trench_on_path(SceneSpec& s, SceneRng& rng) { s.trenches.push_back(random_trench(rng, 0.3, 1.5)); }
+
 // The slope for holes: 0.1 rad, up (grade > 0) or down the robot's heading.
 const double kSlopeGrade = std::tan(0.1);
 
@@ -203,16 +206,12 @@ const std::map<std::string, Builder>& builders() {
          drop.step = rng.uniform(0.3, 0.8);
          s.dropoffs.push_back(drop);
        }},
-      {"trench", [](SceneSpec& s, SceneRng& rng) { s.trenches.push_back(random_trench(rng, 0.3, 1.5)); }},
+      {"trench", trench_on_path},
       {"trench-narrow", [](SceneSpec& s, SceneRng& rng) { s.trenches.push_back(random_trench(rng, 0.4, 0.6)); }},
       {"pit-uphill", on_slope(kSlopeGrade, pit_on_path)},
       {"pit-downhill", on_slope(-kSlopeGrade, pit_on_path)},
-      {"trench-uphill", on_slope(kSlopeGrade, [](SceneSpec& s, SceneRng& rng) {
-         s.trenches.push_back(random_trench(rng, 0.3, 1.5));
-       })},
-      {"trench-downhill", on_slope(-kSlopeGrade, [](SceneSpec& s, SceneRng& rng) {
-         s.trenches.push_back(random_trench(rng, 0.3, 1.5));
-       })},
+      {"trench-uphill", on_slope(kSlopeGrade, trench_on_path)},
+      {"trench-downhill", on_slope(-kSlopeGrade, trench_on_path)},
       {"tall",
        [](SceneSpec& s, SceneRng& rng) {
          BoxSpec wall;  // a wall across the path, taller than the 0.8 m sensor

@@ -54,67 +54,65 @@ void cut_hole(FrameLayers& f, double x0, double x1, double half_width, double de
 
 }  // namespace
 
-TEST(GroundSegmentation, RecoversAKnownSlopedPlaneAndClassifiesABox) {
+// A 10 m map at 0.1 m around the origin for the ground segmentation: heights from a function of
+// the cell centre (NaN: never seen), then the ground and the classes.
+struct GroundMap {
   Grid grid{100, 0.1, {-50, -50}};
-  std::vector<float> height(100 * 100), ground(100 * 100);
-  std::vector<CellClass> cls(100 * 100);
+  std::vector<float> height = std::vector<float>(100 * 100), ground = std::vector<float>(100 * 100);
+  std::vector<CellClass> cls = std::vector<CellClass>(100 * 100);
+  template <typename F>
+  explicit GroundMap(F height_at) {
+    for (int iy = 0; iy < 100; ++iy)
+      for (int ix = 0; ix < 100; ++ix) height[grid.index(ix, iy)] = float(height_at(grid.center(ix, iy)));
+  }
+  void segment(const GroundPrior& prior) {
+    segment_ground(GroundConfig{}, grid, height.data(), prior, ground.data(), cls.data());
+  }
+  int at(double x, double y) const {
+    const Eigen::Vector2i c = grid.cell_of({x, y});
+    return grid.index(c.x(), c.y());
+  }
+};
+
+TEST(GroundSegmentation, RecoversAKnownSlopedPlaneAndClassifiesABox) {
   const double grade = 0.12;  // rising along +x
-  for (int iy = 0; iy < 100; ++iy)
-    for (int ix = 0; ix < 100; ++ix) {
-      const Eigen::Vector2d c = grid.center(ix, iy);
-      const bool blind = c.norm() < 2.0;  // the lidar's blind zone
-      const bool box = c.x() > 2.5 && c.x() < 3.2 && std::abs(c.y()) < 0.4;
-      height[grid.index(ix, iy)] = blind ? NAN : float(grade * c.x() + (box ? 0.5 : 0.0));
-    }
+  GroundMap map([&](const Eigen::Vector2d& c) {
+    const bool blind = c.norm() < 2.0;  // the lidar's blind zone
+    const bool box = c.x() > 2.5 && c.x() < 3.2 && std::abs(c.y()) < 0.4;
+    return blind ? NAN : grade * c.x() + (box ? 0.5 : 0.0);
+  });
   // The robot stands on the slope, tilted with it.
-  const Eigen::Vector3d up = Eigen::Vector3d(-grade, 0, 1).normalized();
-  segment_ground(GroundConfig{}, grid, height.data(), {{0, 0}, 0.0, up}, ground.data(), cls.data());
+  map.segment({{0, 0}, 0.0, Eigen::Vector3d(-grade, 0, 1).normalized()});
   double worst = 0;
   for (int iy = 0; iy < 100; ++iy)
     for (int ix = 0; ix < 100; ++ix) {
-      const Eigen::Vector2d c = grid.center(ix, iy);
-      worst = std::max(worst, std::abs(ground[grid.index(ix, iy)] - grade * c.x()));
+      const Eigen::Vector2d c = map.grid.center(ix, iy);
+      worst = std::max(worst, std::abs(map.ground[map.grid.index(ix, iy)] - grade * c.x()));
     }
   EXPECT_LT(worst, 0.02);
-  const auto at = [&](double x, double y) { return cls[grid.index(grid.cell_of({x, y}).x(), grid.cell_of({x, y}).y())]; };
-  EXPECT_EQ(at(2.85, 0.05), CellClass::above);
-  EXPECT_EQ(at(4.05, 1.05), CellClass::ground);
-  EXPECT_EQ(at(0.05, 0.05), CellClass::unknown);
+  EXPECT_EQ(map.cls[map.at(2.85, 0.05)], CellClass::above);
+  EXPECT_EQ(map.cls[map.at(4.05, 1.05)], CellClass::ground);
+  EXPECT_EQ(map.cls[map.at(0.05, 0.05)], CellClass::unknown);
 }
 
 TEST(GroundSegmentation, DoesNotFollowTheGroundDownADropOff) {
-  Grid grid{100, 0.1, {-50, -50}};
-  std::vector<float> height(100 * 100), ground(100 * 100);
-  std::vector<CellClass> cls(100 * 100);
-  for (int iy = 0; iy < 100; ++iy)
-    for (int ix = 0; ix < 100; ++ix) {
-      const double x = grid.center(ix, iy).x();
-      height[grid.index(ix, iy)] = x < 2.0 ? 0.f : (x < 3.5 ? NAN : -0.6f);
-    }
-  segment_ground(GroundConfig{}, grid, height.data(), {{-4, 0}, 0.0, Eigen::Vector3d::UnitZ()}, ground.data(),
-                 cls.data());
-  EXPECT_EQ(cls[grid.index(grid.cell_of({4.05, 0.05}).x(), grid.cell_of({4.05, 0.05}).y())], CellClass::below);
+  GroundMap map([](const Eigen::Vector2d& c) { return c.x() < 2.0 ? 0.0 : (c.x() < 3.5 ? NAN : -0.6); });
+  map.segment({{-4, 0}, 0.0, Eigen::Vector3d::UnitZ()});
+  EXPECT_EQ(map.cls[map.at(4.05, 0.05)], CellClass::below);
 }
 
 TEST(GroundSegmentation, ALowBoxThatCoversMostOfATileIsAboveTheGroundAroundIt) {
   // A box 0.12 m tall (1.2 times above_threshold) on 64 of the 100 cells of the tile x in [3, 4),
   // y in [0, 1): within the seed band, and the tile's median. The ground is where the tiles
   // nearer the robot say it continues.
-  Grid grid{100, 0.1, {-50, -50}};
-  std::vector<float> height(100 * 100), ground(100 * 100);
-  std::vector<CellClass> cls(100 * 100);
-  for (int iy = 0; iy < 100; ++iy)
-    for (int ix = 0; ix < 100; ++ix) {
-      const Eigen::Vector2d c = grid.center(ix, iy);
-      const bool box = c.x() > 3.0 && c.x() < 3.8 && c.y() > 0.1 && c.y() < 0.9;
-      height[grid.index(ix, iy)] = c.norm() < 2.0 ? NAN : float(box ? 0.12 : 0.0);
-    }
-  segment_ground(GroundConfig{}, grid, height.data(), {{0, 0}, 0.0, Eigen::Vector3d::UnitZ()}, ground.data(),
-                 cls.data());
-  const auto at = [&](double x, double y) { return grid.index(grid.cell_of({x, y}).x(), grid.cell_of({x, y}).y()); };
-  EXPECT_NEAR(ground[at(3.45, 0.45)], 0.0, 0.005);
-  EXPECT_EQ(cls[at(3.45, 0.45)], CellClass::above);
-  EXPECT_EQ(cls[at(3.95, 0.95)], CellClass::ground);
+  GroundMap map([](const Eigen::Vector2d& c) {
+    const bool box = c.x() > 3.0 && c.x() < 3.8 && c.y() > 0.1 && c.y() < 0.9;
+    return c.norm() < 2.0 ? NAN : (box ? 0.12 : 0.0);
+  });
+  map.segment({{0, 0}, 0.0, Eigen::Vector3d::UnitZ()});
+  EXPECT_NEAR(map.ground[map.at(3.45, 0.45)], 0.0, 0.005);
+  EXPECT_EQ(map.cls[map.at(3.45, 0.45)], CellClass::above);
+  EXPECT_EQ(map.cls[map.at(3.95, 0.95)], CellClass::ground);
 }
 
 // A parked car hides the road but for a strip of it between the car and a kerb, behind which the
@@ -123,24 +121,14 @@ TEST(GroundSegmentation, ALowBoxThatCoversMostOfATileIsAboveTheGroundAroundIt) {
 // ground (not a hole under the kerb's level), the kerb stands above it, and one tile farther,
 // where only pavement is seen, the ground steps up onto it.
 TEST(GroundSegmentation, TheRoadBesideAKerbIsGroundWhereACarHidesTheRest) {
-  Grid grid{100, 0.1, {-50, -50}};
-  std::vector<float> height(100 * 100), ground(100 * 100);
-  std::vector<CellClass> cls(100 * 100);
-  for (int iy = 0; iy < 100; ++iy)
-    for (int ix = 0; ix < 100; ++ix) {
-      const Eigen::Vector2d c = grid.center(ix, iy);
-      const bool car = c.x() > 1.5 && c.x() < 4.5 && c.y() > 1.2 && c.y() < 3.1;
-      height[grid.index(ix, iy)] = car ? 1.5f : (c.y() > 3.3 ? 0.14f : 0.f);
-    }
-  segment_ground(GroundConfig{}, grid, height.data(), {{0, 0}, 0.0, Eigen::Vector3d::UnitZ()}, ground.data(),
-                 cls.data());
-  const auto at = [&](double x, double y) {
-    const Eigen::Vector2i c = grid.cell_of({x, y});
-    return cls[grid.index(c.x(), c.y())];
-  };
-  EXPECT_EQ(at(2.55, 3.15), CellClass::ground) << "the road between the car and the kerb";
-  EXPECT_EQ(at(2.55, 3.45), CellClass::above) << "the kerb";
-  EXPECT_EQ(at(2.55, 4.55), CellClass::ground) << "the pavement a tile on";
+  GroundMap map([](const Eigen::Vector2d& c) {
+    const bool car = c.x() > 1.5 && c.x() < 4.5 && c.y() > 1.2 && c.y() < 3.1;
+    return car ? 1.5 : (c.y() > 3.3 ? 0.14 : 0.0);
+  });
+  map.segment({{0, 0}, 0.0, Eigen::Vector3d::UnitZ()});
+  EXPECT_EQ(map.cls[map.at(2.55, 3.15)], CellClass::ground) << "the road between the car and the kerb";
+  EXPECT_EQ(map.cls[map.at(2.55, 3.45)], CellClass::above) << "the kerb";
+  EXPECT_EQ(map.cls[map.at(2.55, 4.55)], CellClass::ground) << "the pavement a tile on";
 }
 
 TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
