@@ -106,10 +106,7 @@ std::unique_ptr<Backend> try_backend(benchmark::State& state, const Config& conf
 
 void load_frame(Backend& backend, const Config& config, const Pose& pose, FrameLayers& frame) {
   backend.load_frame(frame);
-  const Eigen::Vector3d sensor = pose.T_world_sensor.translation();
-  frame.robot_xy = sensor.head<2>();
-  frame.base_height = sensor.z() - config.robot.sensor_height;
-  frame.sensor_height = config.robot.sensor_height;
+  frame.place_robot(pose, config.robot.sensor_height);
 }
 
 GroundPrior ground_prior(const FrameLayers& frame, const Pose& pose) {

@@ -1,6 +1,7 @@
 #pragma once
 // Robot-centric elevation map (paper eqs. 1-2): a square grid aligned with the world, centred
-// under the robot, heights measured from world z = 0. Unknown cells hold NaN.
+// under the robot, heights measured from world z = height_origin() (0 within 1024 m of the world
+// origin). Unknown cells hold NaN.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -21,6 +22,14 @@ enum class Layer : int {
   count
 };
 inline constexpr int kLayerCount = static_cast<int>(Layer::count);
+
+// Far from the world origin a float loses its millimetres (its step is 6 cm at 1e6 m), so float
+// coordinates are kept relative to an origin that moves in whole steps of this many metres: within
+// a step of it, a float step is at most 2^-13 m (0.12 mm). A power of two, so that every origin is
+// exact in double.
+inline constexpr double kOriginStep = 1024.0;
+// The multiple of kOriginStep nearest `v` (0 for |v| < 512).
+double nearest_origin_step(double v);
 
 // Cells are addressed by a local index (ix along world x, iy along world y, both in [0, size))
 // relative to the map's minimum corner; callers never see the circular buffer's wrapped slots.
@@ -44,6 +53,18 @@ class ElevationMap {
   // cleared, cells that stay keep their values in place: the cost is proportional to the cells
   // that leave, never a copy of the map. Returns the number of cells cleared.
   std::int64_t move_to(const Eigen::Vector2d& xy);
+
+  // World z that the height and free_height layers are measured from: a multiple of
+  // kOriginStep, 0 until the robot goes more than kOriginStep away from it.
+  double height_origin() const { return height_origin_; }
+  // The height origin for a robot at world z: the current one while z is within kOriginStep of
+  // it (so that a robot near a step boundary does not move it back and forth), else the multiple
+  // of kOriginStep nearest z.
+  double height_origin_near(double z) const;
+  // Moves the height origin to `origin` (a finite multiple of kOriginStep): the known heights
+  // and free heights are re-expressed from it, the variances and offsets stay. O(cells), once per
+  // kOriginStep of vertical travel at most. Throws relief::Error for a non-finite origin.
+  void set_height_origin(double origin);
 
   // Local index of the cell holding world xy, or nullopt outside the map.
   std::optional<Eigen::Vector2i> index_of(const Eigen::Vector2d& xy) const;
@@ -80,6 +101,7 @@ class ElevationMap {
   double resolution_;
   int size_;
   Eigen::Vector2i origin_{0, 0};
+  double height_origin_ = 0;
   std::array<std::vector<float>, kLayerCount> layers_;
 };
 

@@ -26,7 +26,8 @@ struct IntegrateStats {
   std::int64_t cells_cleared = 0;       // left the map when it recentred
 };
 
-// The height and variance of one point in the map frame: eq. 3 and eq. 4 with its Jacobians.
+// The height (world z; the map keeps it from its height_origin()) and variance of one point: eq. 3
+// and eq. 4 with its Jacobians.
 struct PointMeasurement {
   double height;
   double variance;

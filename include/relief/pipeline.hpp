@@ -20,6 +20,7 @@ enum class CellClass : std::uint8_t { unknown = 0, ground = 1, above = 2, below 
 struct DetectionLayers {
   int size = 0;
   Eigen::Vector2i origin_index{0, 0};
+  double height_origin = 0;           // m, world z that `ground` is measured from (the map's)
   std::vector<float> ground;          // m, ground height (model) under every cell
   std::vector<CellClass> cls;
   std::vector<std::int32_t> label;    // cluster label of obstacle cells (-1: none)
@@ -104,7 +105,7 @@ class Pipeline {
   // seen from the last accepted pose, and the result carries a warning and poses_refused = 1.
   // After pose.relocalize_after refusals in a row the map is cleared and the pose accepted
   // (map_resets = 1). Throws relief::Error for an invalid pose, a stamp that goes back, a pose
-  // more than 1e5 m above or below the world origin, or a cloud over config.input.max_points.
+  // more than 1e9 m above or below the world origin, or a cloud over config.input.max_points.
   FrameResult process(const PointCloudView& cloud, const Pose& pose);
   // Runs only the detection stages on the current map, as seen from `pose`.
   FrameResult detect(const Pose& pose);

@@ -22,7 +22,8 @@ class Backend {
   virtual IntegrateStats integrate(const PointCloudView& cloud, const Pose& pose) = 0;
   // The map as the host sees it (an OpenCL backend reads it back on this call).
   virtual const ElevationMap& map() = 0;
-  // Fills frame.grid and the map layers of `frame` (height, free_height, offset_x, offset_y).
+  // Fills frame.grid, frame.height_origin and the map layers of `frame` (height, free_height,
+  // offset_x, offset_y).
   virtual void load_frame(FrameLayers& frame) = 0;
   // segment_ground on the loaded frame: fills frame.ground and frame.cls.
   virtual void segment_ground(const GroundConfig& config, const GroundPrior& prior, FrameLayers& frame) = 0;

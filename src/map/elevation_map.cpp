@@ -31,6 +31,22 @@ ElevationMap::ElevationMap(double resolution, double length, std::int64_t max_ce
   origin_ = Eigen::Vector2i(-size_ / 2, -size_ / 2);
 }
 
+double nearest_origin_step(double v) { return kOriginStep * std::round(v / kOriginStep); }
+
+double ElevationMap::height_origin_near(double z) const {
+  return std::abs(z - height_origin_) <= kOriginStep ? height_origin_ : nearest_origin_step(z);
+}
+
+void ElevationMap::set_height_origin(double origin) {
+  if (!std::isfinite(origin)) throw Error("ElevationMap::set_height_origin: origin is not finite");
+  if (origin == height_origin_) return;
+  // In double, then rounded once: NaN (unknown, no free height) stays NaN.
+  const double shift = height_origin_ - origin;
+  for (Layer layer : {Layer::height, Layer::free_height})
+    for (float& h : layers_[int(layer)]) h = float(double(h) + shift);
+  height_origin_ = origin;
+}
+
 Eigen::Vector2d ElevationMap::center() const { return position_of(size_ / 2, size_ / 2); }
 
 std::int64_t ElevationMap::move_to(const Eigen::Vector2d& xy) {

@@ -124,18 +124,19 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   // addressable range), and it must refuse it before eq. 5 touches a variance. The order does
   // not change the result: the cells that leave are cleared, and eq. 5 skips unknown cells.
   stats.cells_cleared = map_.move_to(pose.T_world_sensor.translation().head<2>());
+  map_.set_height_origin(map_.height_origin_near(pose.T_world_sensor.translation().z()));
   movement_update(pose);
 
   Scratch& s = *scratch_;
   const int n = map_.size();
   const std::size_t cells = std::size_t(n) * n;
   s.reserve(cloud.size(), cells);
-  const PoseTerms terms(pose);
+  const PoseTerms terms(pose, map_.height_origin());  // every z below is from the height origin
   const SensorModel& sensor = config_.sensor;
   const double res = map_.resolution();
   const double min_r2 = sensor.min_range * sensor.min_range;
   const double max_r2 = sensor.max_range * sensor.max_range;
-  const double base_z = pose.T_world_sensor.translation().z() - config_.robot.sensor_height;
+  const double base_z = terms.translation.z() - config_.robot.sensor_height;
   const double trace_below = base_z - config_.mapper.free_margin;
   const Eigen::Vector2i origin = map_.origin_index();
 

@@ -14,13 +14,16 @@ namespace relief {
 // d z / d(roll, pitch) rows, Σ_R and Σ_r(z, z).
 struct PoseTerms {
   Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation;
+  Eigen::Vector3d translation;  // z measured from the height origin
   Eigen::Vector3d dz_droll, dz_dpitch;
   Eigen::Matrix2d sigma_roll_pitch;
   double sigma_z2;
 
-  explicit PoseTerms(const Pose& pose)
-      : rotation(pose.T_world_sensor.linear()), translation(pose.T_world_sensor.translation()) {
+  // Heights from measure() are measured from world z = `height_origin` (the map's), subtracted
+  // here in double: a float height at world z = 1e6 m has 6 cm steps.
+  explicit PoseTerms(const Pose& pose, double height_origin = 0)
+      : rotation(pose.T_world_sensor.linear()),
+        translation(pose.T_world_sensor.translation() - Eigen::Vector3d(0, 0, height_origin)) {
     // R = Rz(yaw) Ry(pitch) Rx(roll); its z row is [-sθ, cθ sφ, cθ cφ] and does not depend on yaw.
     const double pitch = std::asin(std::clamp(-rotation(2, 0), -1.0, 1.0));
     const double roll = std::atan2(rotation(2, 1), rotation(2, 2));

@@ -57,19 +57,29 @@ FrameCounters frame_counters(const IntegrateStats& stats, std::int64_t refused, 
   return counters;
 }
 
-// The map stores heights as float: beyond this height above or below the world origin a float
-// step exceeds 8 mm (2^-7 m from 2^16 m on) and eq. 3's squares leave float range long before
-// FLT_MAX, so such a pose is refused rather than mapped into ±Inf.
-constexpr double kMaxAbsHeight = 1e5;  // m
+// The map's float heights are measured from its height origin, so a pose's z is used in double
+// only, where its step at this height is still 0.12 µm. A pose farther up or down (2.6 times the
+// Moon's distance) is an error, not a place, and is refused rather than mapped.
+constexpr double kMaxAbsHeight = 1e9;  // m
 
 void check_height(const Pose& pose) {
   const double z = pose.T_world_sensor.translation().z();
   if (std::abs(z) > kMaxAbsHeight) {
     char text[160];
-    std::snprintf(text, sizeof(text), "pose: z = %.6g m is beyond ±%.6g m, where the map's float heights lose their centimetres",
-                  z, kMaxAbsHeight);
+    std::snprintf(text, sizeof(text), "pose: z = %.6g m is beyond ±%.6g m, which no robot reaches", z, kMaxAbsHeight);
     throw Error(text);
   }
+}
+
+// The stages measure heights from the map's height origin; the obstacles report world z. Depths,
+// spans and box heights are differences and stay as they are.
+void to_world_heights(double height_origin, FrameResult& result) {
+  for (PositiveObstacle& box : result.positives) {
+    box.center.z() += height_origin;
+    box.ground_height += height_origin;
+  }
+  for (NegativeObstacle& hole : result.negatives) hole.edge.base_height += height_origin;
+  for (Trench& trench : result.trenches) trench.edge.base_height += height_origin;
 }
 
 // What one frame needs in memory, for the message of an allocation that failed.
@@ -113,10 +123,7 @@ struct Pipeline::Impl {
   FrameResult detect(const Pose& pose, FrameResult result, Clock::time_point start) {
     auto t = Clock::now();
     backend->load_frame(frame);
-    const Eigen::Vector3d sensor = pose.T_world_sensor.translation();
-    frame.robot_xy = sensor.head<2>();
-    frame.base_height = sensor.z() - config.robot.sensor_height;
-    frame.sensor_height = config.robot.sensor_height;
+    frame.place_robot(pose, config.robot.sensor_height);
     result.timing_ms.load = ms_since(t);
 
     t = Clock::now();
@@ -147,10 +154,12 @@ struct Pipeline::Impl {
     t = Clock::now();
     assess_crossing(config.robot, result);
     result.timing_ms.crossing = ms_since(t);
+    to_world_heights(frame.height_origin, result);
     result.timing_ms.total = ms_since(start);
     result.counters.clusters = clusters;  // before the non-convex ones were split
     layers.size = frame.grid.size;
     layers.origin_index = frame.grid.origin;
+    layers.height_origin = frame.height_origin;
     layers.ground = frame.ground;
     layers.cls = frame.cls;
     return result;

@@ -13,17 +13,29 @@ namespace relief {
 
 struct FrameLayers {
   Grid grid;
+  // Every height of the frame (layers, base_height, and the obstacles' heights until the pipeline
+  // adds this back) is measured from world z = height_origin, the map's.
+  double height_origin = 0;
   std::vector<float> height, variance, free_height, offset_x, offset_y;  // from the map
   std::vector<float> ground;                                    // from ground segmentation
   std::vector<CellClass> cls;
   Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
-  double base_height = 0;  // world z of the ground under the robot
+  double base_height = 0;  // z of the ground under the robot
   double sensor_height = 0;
 
   // Where the surface of a known cell ends towards its neighbour in direction `u` (a unit grid
   // axis): its hits are spread over the part it covers, so the covered part reaches twice the
   // centroid's offset past the far side. Returns the point on that boundary.
   Eigen::Vector2d surface_end(int index, const Eigen::Vector2d& u) const;
+
+  // Puts the robot of `pose` on the loaded frame: robot_xy, base_height (from height_origin) and
+  // sensor_height.
+  void place_robot(const Pose& pose, double robot_sensor_height) {
+    const Eigen::Vector3d sensor = pose.T_world_sensor.translation();
+    robot_xy = sensor.head<2>();
+    base_height = (sensor.z() - height_origin) - robot_sensor_height;
+    sensor_height = robot_sensor_height;
+  }
 };
 
 // Paper section 3.4 (positive): per cluster, hull -> minimum-area rectangle -> box.

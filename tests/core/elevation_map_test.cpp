@@ -116,3 +116,42 @@ TEST(ElevationMap, CopyLayerUnwraps) {
     for (int ix = 0; ix < map.size(); ++ix)
       EXPECT_EQ(out[std::size_t(iy) * map.size() + ix], map.at(Layer::height, ix, iy));
 }
+
+// Issue 15, item 11: float heights 1e6 m up had 6 cm steps; they are kept from a height origin.
+TEST(ElevationMap, TheHeightOriginMovesInWholeStepsOnlyWhenTheRobotIsAStepAway) {
+  ElevationMap map;
+  EXPECT_EQ(map.height_origin(), 0.0);
+  EXPECT_EQ(map.height_origin_near(1024.0), 0.0);   // within a step: stays
+  EXPECT_EQ(map.height_origin_near(-1024.0), 0.0);
+  EXPECT_EQ(map.height_origin_near(1024.5), 1024.0);  // beyond: the nearest multiple
+  EXPECT_EQ(map.height_origin_near(1e6 + 0.8), 1000448.0);
+  EXPECT_EQ(map.height_origin_near(-1e6), -1000448.0);
+  map.set_height_origin(2048);
+  EXPECT_EQ(map.height_origin_near(2048 + 1000.0), 2048.0);  // no back and forth near 2560
+  EXPECT_EQ(map.height_origin_near(2048 - 1000.0), 2048.0);
+  EXPECT_EQ(relief::nearest_origin_step(511.9), 0.0);
+  EXPECT_EQ(relief::nearest_origin_step(-511.9), 0.0);
+  EXPECT_EQ(relief::nearest_origin_step(1e8), 99999744.0);
+}
+
+TEST(ElevationMap, MovingTheHeightOriginReexpressesHeightsAndFreeHeightsOnly) {
+  ElevationMap map(0.1, 2.0);
+  map.at(Layer::height, 3, 4) = 0.25f;
+  map.at(Layer::free_height, 3, 4) = -0.5f;
+  map.at(Layer::variance, 3, 4) = 0.01f;
+  map.at(Layer::offset_x, 3, 4) = 0.02f;
+  map.at(Layer::free_height, 5, 5) = 1.5f;  // a free height without a surface
+  map.set_height_origin(1e6 - 576);         // a multiple of 1024
+  EXPECT_EQ(map.height_origin(), 1e6 - 576);
+  EXPECT_NEAR(map.height_origin() + map.at(Layer::height, 3, 4), 0.25, 1e-9);
+  EXPECT_NEAR(map.height_origin() + map.at(Layer::free_height, 3, 4), -0.5, 1e-9);
+  EXPECT_NEAR(map.height_origin() + map.at(Layer::free_height, 5, 5), 1.5, 1e-9);
+  EXPECT_EQ(map.at(Layer::variance, 3, 4), 0.01f);
+  EXPECT_EQ(map.at(Layer::offset_x, 3, 4), 0.02f);
+  EXPECT_TRUE(std::isnan(map.at(Layer::height, 5, 5)));
+  EXPECT_EQ(map.known_cells(), 1);
+  map.set_height_origin(0);  // and back, exactly: the heights were multiples of their float step
+  EXPECT_EQ(map.at(Layer::height, 3, 4), 0.25f);
+  EXPECT_EQ(map.at(Layer::free_height, 3, 4), -0.5f);
+  EXPECT_THROW(map.set_height_origin(NAN), relief::Error);
+}

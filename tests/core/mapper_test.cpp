@@ -149,6 +149,47 @@ TEST(Mapper, VarianceIsCappedButTheCellIsKept) {
   EXPECT_FALSE(std::isnan(mapper.map().at(Layer::height, cell->x(), cell->y())));
 }
 
+// Issue 15, item 11: heights are floats from the map's height origin, which moves by whole
+// 1024 m steps when the robot goes a step away; the heights already mapped keep their world value.
+TEST(Mapper, HeightsKeepTheirWorldValueWhenTheHeightOriginMoves) {
+  Mapper mapper(small_config());
+  const Pose low = Pose::from_xyz_rpy(0, 0, 1000.8, 0, 0, 0, 0.0);
+  mapper.integrate(view(flat_scan(low, 1000.0, 0.02, 7)), low);
+  EXPECT_EQ(mapper.map().height_origin(), 0.0);  // 1000.8 m is within a step of 0
+  const std::vector<float> before = mapper.map().layer(Layer::height);
+  const std::vector<float> free_before = mapper.map().layer(Layer::free_height);
+  mapper.integrate(PointCloudView(), Pose::from_xyz_rpy(0, 0, 1030.8, 0, 0, 0, 1.0));
+  ASSERT_EQ(mapper.map().height_origin(), 1024.0);
+  const std::vector<float> after = mapper.map().layer(Layer::height);
+  const std::vector<float> free_after = mapper.map().layer(Layer::free_height);
+  int known = 0;
+  for (std::size_t c = 0; c < before.size(); ++c) {
+    ASSERT_EQ(std::isnan(before[c]), std::isnan(after[c])) << c;
+    if (!std::isnan(before[c])) {
+      EXPECT_NEAR(1024.0 + after[c], before[c], 1e-4) << c;
+      ++known;
+    }
+    if (!std::isnan(free_before[c])) {
+      EXPECT_NEAR(1024.0 + free_after[c], free_before[c], 1e-4) << c;
+    }
+  }
+  ASSERT_GT(known, 1000);
+  // Back at 1000.8 m (a step from 1024: the origin stays), the same ground fuses with what is
+  // there instead of replacing it.
+  const Pose again = Pose::from_xyz_rpy(0, 0, 1000.8, 0, 0, 0, 2.0);
+  const IntegrateStats stats = mapper.integrate(view(flat_scan(again, 1000.0, 0.02, 8)), again);
+  EXPECT_EQ(mapper.map().height_origin(), 1024.0);
+  EXPECT_GT(stats.cells_fused, 1000);
+  double error = 0;
+  known = 0;
+  for (const float h : mapper.map().layer(Layer::height))
+    if (!std::isnan(h)) {
+      error += std::abs(1024.0 + h - 1000.0);
+      ++known;
+    }
+  EXPECT_LT(error / known, 0.005);
+}
+
 TEST(Mapper, FlatGroundIsMappedWithinFiveMillimetresAndVariancesShrink) {
   Config config = small_config();
   Mapper mapper(config);

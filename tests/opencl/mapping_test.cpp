@@ -118,6 +118,26 @@ TEST(OpenClMapping, RandomScansGiveTheCpuMapAndCounters) {
   }
 }
 
+// Issue 15, item 11: heights are kept from the map's height origin, which follows the robot up
+// in 1024 m steps; the device's map moves with it as the CPU's does, up to a million metres.
+TEST(OpenClMapping, TheHeightOriginFollowsTheRobotUpAsOnTheCpu) {
+  const Config config = mapping_config();
+  Mapper cpu(config);
+  auto device = make_device_backend(config);
+  std::mt19937 rng(17);
+  const std::vector<double> heights = {0.0, 900.0, 1500.0, 1500.02, 1e6, 1e6 + 0.03, 1e6 - 0.02};
+  for (std::size_t k = 0; k < heights.size(); ++k) {
+    SCOPED_TRACE("scan " + std::to_string(k));
+    Pose pose = random_pose(rng, {0.1 * double(k), -0.05 * double(k)}, 0.1 * double(k));
+    pose.T_world_sensor.translation().z() += heights[k];
+    const std::vector<Eigen::Vector4f> scan = random_scan(rng, 30000);
+    expect_same_stats(cpu.integrate(view(scan), pose), device->integrate(view(scan), pose));
+    EXPECT_EQ(cpu.map().height_origin(), device->map().height_origin());
+    expect_same_maps(cpu.map(), device->map());
+  }
+  EXPECT_EQ(cpu.map().height_origin(), 1000448.0);
+}
+
 // A box that stands for three scans and is gone in the next ones: the rays to the ground behind
 // it see through its cells on both backends alike; returns inside robot.body are dropped alike.
 TEST(OpenClMapping, SeeingThroughAndTheBodyBoxAsOnTheCpu) {

@@ -1,5 +1,5 @@
 // Issue 15 ("Hostile inputs, second round"), the pipeline's side: misuse from two threads, a
-// moved-from pipeline, a pose that leaves the float range of the map, clouds over
+// moved-from pipeline, a pose beyond 1e9 m up or down, clouds over
 // input.max_points and an allocation that fails. Each test failed (most of them crashed) before
 // its guard.
 #include <gtest/gtest.h>
@@ -83,13 +83,14 @@ TEST(PipelineGuards, AMovedFromPipelineThrowsFromEveryMember) {
   EXPECT_GT(from.process(view(drive.clouds[0]), drive.poses[0]).counters.points_used, 0);
 }
 
-// Item 2: z = 1e39 (past FLT_MAX) was accepted; the map held ±Inf and the JSON null.
+// Item 2: z = 1e39 (past FLT_MAX) was accepted; the map held ±Inf and the JSON null. Since item
+// 11 the map's heights are kept from a height origin, and only poses beyond 1e9 m are refused.
 TEST(PipelineGuards, APoseBeyondTheHeightRangeIsRefusedAndLeavesNoTrace) {
   const Drive& drive = short_drive();
   Pipeline pipeline(drive.config);
   pipeline.process(view(drive.clouds[0]), drive.poses[0]);
   const MapRecord before = record_map(pipeline.map());
-  for (const double z : {1e39, -1e39, 1e30, 1.0000001e5}) {
+  for (const double z : {1e39, -1e39, 1e30, 1.0000001e9}) {
     Pose high = drive.poses[1];
     high.T_world_sensor.translation().z() = z;
     try {
@@ -97,7 +98,7 @@ TEST(PipelineGuards, APoseBeyondTheHeightRangeIsRefusedAndLeavesNoTrace) {
       ADD_FAILURE() << "z = " << z << " was accepted";
     } catch (const Error& e) {
       EXPECT_TRUE(contains(e.what(), "pose: z = ")) << e.what();
-      EXPECT_TRUE(contains(e.what(), "100000 m")) << e.what();
+      EXPECT_TRUE(contains(e.what(), "1e+09 m")) << e.what();
     }
     EXPECT_THROW(pipeline.detect(high), Error);
   }

@@ -18,6 +18,7 @@ class CpuBackend final : public Backend {
     const ElevationMap& map = mapper_.map();
     const std::size_t cells = std::size_t(map.size()) * map.size();
     frame.grid = {map.size(), map.resolution(), map.origin_index()};
+    frame.height_origin = map.height_origin();
     for (auto [layer, out] : {std::pair{Layer::height, &frame.height}, std::pair{Layer::variance, &frame.variance},
                               std::pair{Layer::free_height, &frame.free_height},
                               std::pair{Layer::offset_x, &frame.offset_x}, std::pair{Layer::offset_y, &frame.offset_y}}) {

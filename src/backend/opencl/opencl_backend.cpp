@@ -347,6 +347,8 @@ struct OpenClBackend::Impl {
     const Eigen::Vector2i origin = mirror.origin_index();
     fill(counters, std::int32_t(0), kCounterCount);
     recentre(old_origin, origin);
+    const double height_origin = mirror.height_origin_near(pose.T_world_sensor.translation().z());
+    if (height_origin != mirror.height_origin()) move_height_origin(height_origin);
     movement_update(pose);
 
     const std::size_t count = cloud.size();
@@ -355,9 +357,9 @@ struct OpenClBackend::Impl {
     if (count > 0) {
       ensure_points(count);
       upload_points(cloud);
-      const PoseTerms terms(pose);
+      const PoseTerms terms(pose, mirror.height_origin());  // every z below is from the height origin
       const SensorModel& sensor = config.sensor;
-      const double base_z = pose.T_world_sensor.translation().z() - config.robot.sensor_height;
+      const double base_z = terms.translation.z() - config.robot.sensor_height;
       std::array<double, kMappingParams> p{};
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) p[3 * r + c] = terms.rotation(r, c);
@@ -427,6 +429,15 @@ struct OpenClBackend::Impl {
     return stats;
   }
 
+  // The mirror re-expresses the heights with the CPU's own code (ElevationMap::set_height_origin)
+  // and sends them back; at most once per kOriginStep of vertical travel, so the round trip is rare.
+  void move_height_origin(double origin) {
+    map();
+    mirror.set_height_origin(origin);
+    write(height, mirror.raw(Layer::height), cells * sizeof(float));
+    write(free_height, mirror.raw(Layer::free_height), cells * sizeof(float));
+  }
+
   // out = exclusive prefix sum of in (count ints).
   void prefix_sum(const Buffer& in, const Buffer& out, int count) {
     const int blocks = int((std::size_t(count) + scan_wg - 1) / scan_wg);
@@ -451,6 +462,7 @@ struct OpenClBackend::Impl {
 
   void load_frame(FrameLayers& frame) {
     frame.grid = {n, mirror.resolution(), mirror.origin_index()};
+    frame.height_origin = mirror.height_origin();
     frame_origin = mirror.origin_index();
     const int ox = frame_origin.x(), oy = frame_origin.y();
     set_args(k_unwrap.get(), height.get(), variance.get(), free_height.get(), offset_x.get(), offset_y.get(), ox, oy,
