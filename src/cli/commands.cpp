@@ -81,13 +81,18 @@ void set_covariance(Pose& pose, const PoseConfig& noise) {
   pose.covariance.diagonal() << p2, p2, p2, a2, a2, a2;
 }
 
+// Float32 x y z relative to the VIEWPOINT: at 1e8 m a float's step is 8 m, so the origin is the
+// multiple of kOriginStep nearest the map's centre (x, y) and the map's height origin (z). Near
+// the world origin the VIEWPOINT is 0 and the coordinates are world coordinates.
 void write_map_pcd(const std::string& path, const ElevationMap& map) {
   io::Cloud cloud;
   cloud.fields = {"x", "y", "z", "variance"};
+  const Eigen::Vector2d origin(nearest_origin_step(map.center().x()), nearest_origin_step(map.center().y()));
+  cloud.viewpoint = {origin.x(), origin.y(), map.height_origin(), 1, 0, 0, 0};
   for (int iy = 0; iy < map.size(); ++iy)
     for (int ix = 0; ix < map.size(); ++ix) {
       if (!map.is_known(ix, iy)) continue;
-      const Eigen::Vector2d xy = map.position_of(ix, iy);
+      const Eigen::Vector2d xy = map.position_of(ix, iy) - origin;
       cloud.data.insert(cloud.data.end(), {float(xy.x()), float(xy.y()), map.at(Layer::height, ix, iy),
                                            map.at(Layer::variance, ix, iy)});
     }
@@ -171,6 +176,7 @@ int run_detect(const DetectOptions& o) {
     const ElevationMap& map = pipeline.map();
     input.grid = {map.size(), map.resolution(), map.origin_index()};
     input.height = map.layer(Layer::height);
+    input.height_origin = map.height_origin();
     input.obstacles = last;
     input.robot_xy = poses.back().T_world_sensor.translation().head<2>();
     render_png(o.png_out, input);

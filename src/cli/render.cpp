@@ -198,9 +198,9 @@ std::string encode_png(const RenderInput& input, int max_ppc) {
   canvas.fill(10, y0 + 5, 10 + metre, y0 + 10, white);
   canvas.text(10, y0 + 16, "1 m", white);
   for (int x = 0; x < 160; ++x) canvas.fill(80 + x, y0, 81 + x, y0 + 14, ramp(x / 159.0));
-  std::snprintf(label, sizeof(label), "%.2f m", lo);
+  std::snprintf(label, sizeof(label), "%.2f m", input.height_origin + lo);
   canvas.text(80, y0 + 18, label, white);
-  std::snprintf(label, sizeof(label), "%.2f m", hi);
+  std::snprintf(label, sizeof(label), "%.2f m", input.height_origin + hi);
   canvas.text(200, y0 + 18, label, white);
   canvas.text(270, y0, "box (LxWxH)", red);
   canvas.text(270, y0 + 18, "negative: edge, depth", cyan);
@@ -217,7 +217,12 @@ RenderInput map_from_cloud(const io::Cloud& map, double resolution, const std::s
   if (map.size() == 0) throw Error("render: '" + name + "' has no cells");
   if (!(resolution > 0) || !std::isfinite(resolution)) throw Error("render: --resolution must be positive");
   if (map.channels() < 3) throw Error("render: '" + name + "' needs x y z");
+  const std::array<double, 7>& view = map.viewpoint;
+  if (view[3] != 1 || view[4] != 0 || view[5] != 0 || view[6] != 0)
+    throw Error("render: '" + name + "': its VIEWPOINT rotates the points; a relief map is aligned with the world");
   const std::size_t ch = map.channels();
+  // World xy of cell i's value k (0: x, 1: y), in double: the float is relative to the viewpoint.
+  const auto world = [&](std::size_t i, int k) { return view[k] + double(map.data[i * ch + k]); };
   // In double, and checked, before any cell index becomes an int (floor(NaN) as int is undefined).
   double lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
   for (std::size_t i = 0; i < map.size(); ++i) {
@@ -225,10 +230,12 @@ RenderInput map_from_cloud(const io::Cloud& map, double resolution, const std::s
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
       throw Error("render: '" + name + "': cell " + std::to_string(i) + " has a non-finite x, y or height");
     for (int k = 0; k < 2; ++k) {
-      const double g = std::floor(p[k] / resolution);
-      if (std::abs(g) > 1e9)
+      // The mapper takes a robot up to 1e9 cells out, and its map reaches half a side beyond
+      // that; 2e9 keeps every index, and lo + span, within int.
+      const double g = std::floor(world(i, k) / resolution);
+      if (std::abs(g) > 2e9)
         throw Error("render: '" + name + "': cell " + std::to_string(i) +
-                    " lies beyond the 1e9 cells a side that --resolution " + std::to_string(resolution) +
+                    " lies beyond the 2e9 cells a side that --resolution " + std::to_string(resolution) +
                     " m addresses");
       lo[k] = std::min(lo[k], g);
       hi[k] = std::max(hi[k], g);
@@ -243,9 +250,10 @@ RenderInput map_from_cloud(const io::Cloud& map, double resolution, const std::s
   const int size = int(span);
   input.grid = {size, resolution, Eigen::Vector2i(int(lo[0]), int(lo[1]))};
   input.height.assign(std::size_t(size) * size, NAN);
+  input.height_origin = view[2];
   for (std::size_t i = 0; i < map.size(); ++i) {
-    const int ix = int(std::floor(map.data[i * ch] / resolution) - lo[0]);
-    const int iy = int(std::floor(map.data[i * ch + 1] / resolution) - lo[1]);
+    const int ix = int(std::floor(world(i, 0) / resolution) - lo[0]);
+    const int iy = int(std::floor(world(i, 1) / resolution) - lo[1]);
     input.height[input.grid.index(ix, iy)] = map.data[i * ch + 2];
   }
   return input;

@@ -15,7 +15,8 @@ namespace relief::cli {
 
 struct RenderInput {
   Grid grid;
-  std::vector<float> height;  // unwrapped, NaN unknown
+  std::vector<float> height;  // unwrapped, NaN unknown, measured from world z = height_origin
+  double height_origin = 0;   // m; the legend shows world heights
   FrameResult obstacles;
   std::optional<Eigen::Vector2d> robot_xy;
 };
@@ -24,9 +25,11 @@ struct RenderInput {
 // 8192² RGB pixels are 192 MiB. Larger maps are refused before anything is allocated.
 inline constexpr int kMaxRenderPixels = 8192;
 
-// The cells of a `relief detect --map` PCD (x y z variance) on a grid of `resolution` m. Throws
-// relief::Error naming `name` for a non-finite coordinate or height, for coordinates beyond the
-// int range at this resolution, and for a span over kMaxRenderPixels cells.
+// The cells of a `relief detect --map` PCD (x y z variance, relative to the translation of its
+// VIEWPOINT; files without one are in world coordinates) on a grid of `resolution` m. Throws
+// relief::Error naming `name` for a VIEWPOINT that rotates, for a non-finite coordinate or height,
+// for coordinates beyond the int range at this resolution, and for a span over kMaxRenderPixels
+// cells.
 RenderInput map_from_cloud(const io::Cloud& map, double resolution, const std::string& name);
 // The obstacles of frame `frame` (-1: the last) of a `relief detect` JSON, or those of a
 // truth.json's "obstacles". Throws relief::Error naming `name` for a missing or non-finite value.

@@ -2,6 +2,8 @@
 // binary_compressed bodies, as PCL writes them (https://pointclouds.org/documentation/
 // tutorials/pcd_file_format.html). Every field becomes a float channel.
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -33,6 +35,7 @@ struct Slot {
 };
 
 struct Header {
+  std::array<double, 7> viewpoint{0, 0, 0, 1, 0, 0, 0};
   std::vector<Slot> slots;
   std::vector<std::string> fields;
   std::size_t point_size = 0;
@@ -49,11 +52,21 @@ std::size_t to_size(std::string_view token, const std::string& where, const char
   return static_cast<std::size_t>(v);
 }
 
+// VIEWPOINT tx ty tz qw qx qy qz: the frame the points are in (Cloud::viewpoint).
+std::array<double, 7> read_viewpoint(const std::vector<std::string_view>& values, const std::string& where) {
+  std::array<double, 7> v{};
+  bool ok = values.size() == v.size();
+  for (std::size_t k = 0; ok && k < v.size(); ++k) ok = parse_double(values[k], v[k]) && std::isfinite(v[k]);
+  if (!ok) fail(where, "VIEWPOINT needs 7 finite numbers: tx ty tz qw qx qy qz");
+  return v;
+}
+
 // The header's entries as written, before any checks across entries.
 struct Entries {
   using Tokens = std::vector<std::string_view>;
   std::optional<Tokens> names, sizes, types, counts;
   std::optional<std::size_t> width, height, points;
+  std::array<double, 7> viewpoint{0, 0, 0, 1, 0, 0, 0};
   std::size_t fields_line = 0;
   Body body = Body::ascii;
   std::size_t data_line = 0;    // line of the DATA entry, the header's last
@@ -77,8 +90,10 @@ Entries read_entries(std::string_view bytes, const std::string& name) {
       if (values.size() != 1) fail(where, std::string(key) + " needs one value");
       out = to_size(values[0], where, std::string(key).c_str());
     };
-    if (key == "VERSION" || key == "VIEWPOINT") {
-      continue;  // the viewpoint does not move points; relief takes poses from poses.txt
+    if (key == "VERSION") {
+      continue;
+    } else if (key == "VIEWPOINT") {
+      e.viewpoint = read_viewpoint(values, where);
     } else if (key == "FIELDS" || key == "COLUMNS") {  // COLUMNS: the v0.5 spelling
       e.names = values;
       e.fields_line = lines.line_number();
@@ -120,6 +135,7 @@ Entries read_entries(std::string_view bytes, const std::string& name) {
 Header parse_header(std::string_view bytes, const std::string& name) {
   const Entries e = read_entries(bytes, name);
   Header h;
+  h.viewpoint = e.viewpoint;
   h.body = e.body;
   h.data_line = e.data_line;
   h.body_offset = e.body_offset;
@@ -301,10 +317,15 @@ std::string header_text(const Cloud& cloud, const char* data) {
     types += " F";
     counts += " 1";
   }
+  std::string viewpoint;
+  for (const double v : cloud.viewpoint) {
+    viewpoint += ' ';
+    viewpoint += format_number(v);
+  }
   const std::string points = std::to_string(n == 0 ? 0 : cloud.data.size() / n);
   return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + fields + "\nSIZE" +
          sizes + "\nTYPE" + types + "\nCOUNT" + counts + "\nWIDTH " + points +
-         "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + points + "\nDATA " + data + "\n";
+         "\nHEIGHT 1\nVIEWPOINT" + viewpoint + "\nPOINTS " + points + "\nDATA " + data + "\n";
 }
 
 }  // namespace
@@ -314,6 +335,7 @@ Cloud parse_pcd(const std::string& bytes, const std::string& name, const ReadLim
   check_point_count(h.points, limits, name + ":" + std::to_string(h.data_line));
   Cloud cloud;
   cloud.fields = h.fields;
+  cloud.viewpoint = h.viewpoint;
   switch (h.body) {
     case Body::ascii:
       read_ascii(bytes, name, h, cloud);
@@ -334,6 +356,8 @@ Cloud read_pcd(const std::filesystem::path& path, const ReadLimits& limits) {
 
 void write_pcd(const std::filesystem::path& path, const Cloud& cloud, PcdEncoding encoding) {
   check_writable(cloud, path.string());
+  if (!std::all_of(cloud.viewpoint.begin(), cloud.viewpoint.end(), [](double v) { return std::isfinite(v); }))
+    fail(path.string(), "cannot write a VIEWPOINT that is not finite");
   const std::size_t channels = cloud.channels();
   const std::size_t points = cloud.size();
   std::string out;

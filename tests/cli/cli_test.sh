@@ -44,6 +44,28 @@ check "detect writes a PNG" bash -c "head -c 8 '$work/det.png' | od -An -c | gre
 check "detect writes the map as PCD" grep -aq "FIELDS x y z variance" "$work/map.pcd"
 "$relief" render --map "$work/map.pcd" --json "$work/det.json" --out "$work/render.png"
 check "render writes a PNG" test -s "$work/render.png"
+# Issue 15, item 11: the map PCD's float32 x has 8 m steps at 1e8 m (a 20 m map had 3 distinct x).
+"$relief" detect --cloud "$work/seq/velodyne/000000.bin" --pose 0,0,0.8,0,0,0 --map "$work/near_map.pcd" > /dev/null
+"$relief" detect --cloud "$work/seq/velodyne/000000.bin" --pose 1e8,-1e8,0.8,0,0,0 --map "$work/far_map.pcd" > /dev/null
+check "a map at 1e8 m keeps its cells 0.1 m apart (VIEWPOINT + float32)" python3 - "$work/near_map.pcd" "$work/far_map.pcd" <<'PY'
+import struct, sys
+def world_xy(path):
+    data = open(path, "rb").read()
+    end = data.index(b"DATA binary\n") + len(b"DATA binary\n")
+    view = [l for l in data[:end].decode().split("\n") if l.startswith("VIEWPOINT")][0].split()[1:]
+    v = struct.unpack("<%df" % ((len(data) - end) // 4), data[end:])
+    return sorted({round(float(view[0]) + x, 3) for x in v[0::4]}), sorted({round(float(view[1]) + y, 3) for y in v[1::4]})
+near, far = world_xy(sys.argv[1]), world_xy(sys.argv[2])
+for k, shift in ((0, 1e8), (1, -1e8)):
+    assert len(far[k]) == len(near[k]) > 100, (len(far[k]), len(near[k]))
+    assert max(abs(f - shift - n) for f, n in zip(far[k], near[k])) < 2e-3
+    assert all(abs((b - a) / 0.1 - round((b - a) / 0.1)) < 0.02 for a, b in zip(far[k], far[k][1:]))
+PY
+"$relief" render --map "$work/near_map.pcd" --out "$work/near_map.png" && "$relief" render --map "$work/far_map.pcd" --out "$work/far_map.png"
+# Not byte for byte: at 1e8 m a double's step (15 nm) moves a few returns across a cell border.
+check "render reads the map at 1e8 m back on the grid of the map at the origin" python3 -c "
+import sys; size = lambda p: open(p, 'rb').read(24)[16:24]
+sys.exit(size('$work/near_map.png') != size('$work/far_map.png'))"
 "$relief" detect --cloud "$work/seq/velodyne/000000.bin" --pose 0,0,0.8,0,0,0 > "$work/single.json"
 check "single cloud to stdout" python3 -c "import json,sys; assert len(json.load(open('$work/single.json'))['frames']) == 1"
 "$relief" config --dump > "$work/config.yaml"

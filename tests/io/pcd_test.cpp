@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -46,6 +47,18 @@ TEST_P(PcdRoundTrip, KeepsNanAndInfinity) {
   cloud.data = {NAN, 1.0f, INFINITY, -INFINITY, 2.0f, 3.0f};
   write_pcd(dir / "special.pcd", cloud, GetParam());
   expect_same_cloud(cloud, read_pcd(dir / "special.pcd"));
+}
+
+// Issue 15, item 11: the map PCD keeps float32 coordinates relative to its VIEWPOINT, so the
+// viewpoint must come back with every digit (it was written as 0 0 0 1 0 0 0 and never read).
+TEST_P(PcdRoundTrip, KeepsTheViewpointWithEveryDigit) {
+  ScratchDir dir;
+  Cloud cloud = sample_cloud(5);
+  cloud.viewpoint = {99999744.0, -1e8 - 0.1, 1000448.0, 1, 0, 0, 0};
+  write_pcd(dir / "far.pcd", cloud, GetParam());
+  const Cloud back = read_pcd(dir / "far.pcd");
+  expect_same_cloud(cloud, back);
+  EXPECT_EQ(back.viewpoint, cloud.viewpoint);
 }
 
 std::string encoding_name(const ::testing::TestParamInfo<PcdEncoding>& info) {
@@ -223,6 +236,27 @@ TEST(PcdErrors, MissingX) {
   EXPECT_TRUE(throws_error(
       [] { parse_pcd("FIELDS y z i\nSIZE 4 4 4\nTYPE F F F\nWIDTH 0\nDATA ascii\n", "nox.pcd"); },
       {"nox.pcd:1:", "no x field"}));
+}
+
+TEST(Pcd, AHeaderWithoutViewpointIsAtTheOrigin) {
+  const Cloud c = parse_pcd("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n",
+                            "old.pcd");
+  EXPECT_EQ(c.viewpoint, (std::array<double, 7>{0, 0, 0, 1, 0, 0, 0}));
+}
+
+TEST(PcdErrors, AViewpointNeedsSevenFiniteNumbers) {
+  for (const std::string viewpoint : {"VIEWPOINT 0 0 0 1 0 0", "VIEWPOINT 0 0 x 1 0 0 0", "VIEWPOINT nan 0 0 1 0 0 0",
+                                      "VIEWPOINT 0 0 0 1 0 0 0 0"}) {
+    const std::string text = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n" + viewpoint +
+                             "\nWIDTH 1\nPOINTS 1\nDATA ascii\n1 2 3\n";
+    EXPECT_TRUE(throws_error([&] { parse_pcd(text, "vp.pcd"); }, {"vp.pcd:5", "VIEWPOINT needs 7 finite numbers"}))
+        << viewpoint;
+  }
+  ScratchDir dir;
+  Cloud cloud;
+  cloud.data = {1, 2, 3};
+  cloud.viewpoint[0] = INFINITY;
+  EXPECT_TRUE(throws_error([&] { write_pcd(dir / "inf.pcd", cloud); }, {"inf.pcd", "VIEWPOINT that is not finite"}));
 }
 
 TEST(PcdErrors, NonNumberGivesTheLine) {

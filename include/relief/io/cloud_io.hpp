@@ -1,6 +1,7 @@
 #pragma once
 // Point-cloud files: PCD (ascii, binary, binary_compressed), PLY (ascii, binary little/big
 // endian, any extra properties) and KITTI .bin. Part of relief::io, not of the core library.
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -23,6 +24,12 @@ inline constexpr std::size_t kMaxValuesPerPoint = 4096;
 struct Cloud {
   std::vector<std::string> fields{"x", "y", "z"};
   std::vector<float> data;  // size() * fields.size() floats
+  // PCD's VIEWPOINT, tx ty tz qw qx qy qz: where the frame of the points lies. `relief detect
+  // --map` writes the map's coordinates relative to its translation, so that float32 keeps its
+  // millimetres far from the world origin (docs/json.md, "The map PCD"). `relief detect` ignores
+  // it in the clouds it reads: poses come from poses.txt or --pose. PLY and KITTI files have
+  // none; their writers drop it.
+  std::array<double, 7> viewpoint{0, 0, 0, 1, 0, 0, 0};
 
   std::size_t channels() const { return fields.size(); }
   std::size_t size() const { return fields.empty() ? 0 : data.size() / fields.size(); }
