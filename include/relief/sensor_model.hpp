@@ -11,8 +11,13 @@ struct SensorModel {
   double beam_divergence = 0.003;   // rad, 1-σ angular spread across the beam
   double min_range = 0.3;           // m; closer returns are skipped (self hits)
   double max_range = 100.0;         // m; farther returns are skipped
+  // rad, the largest angle between two adjacent rings (beams) of the sensor: unknown cells between
+  // two returns of one surface that span no more than this, seen from the sensor, are the gap
+  // between two rings, which clustering bridges (docs/algorithms.md, "Clustering"). 0: never.
+  // The default is a dense sensor's (an OS1-64: 64 beams over 33.2 deg).
+  double vertical_resolution = 0.0092;
 
-  // Presets for common sensors (datasheet figures): "vlp16", "hdl32", "os1-64", "os1-128".
+  // Presets for common sensors (datasheet figures): "vlp16", "hdl32", "hdl64", "os1-64", "os1-128".
   // Throws relief::Error listing the known names for an unknown one.
   static SensorModel preset(const std::string& name);
   static std::vector<std::string> preset_names();

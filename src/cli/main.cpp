@@ -14,7 +14,7 @@ void add_config_options(CLI::App* app, ConfigOptions& o) {
   app->add_option("--set", o.sets, "key=value parameter override (repeatable)");
   app->add_option("--sensor-height", o.sensor_height,
                   "height of the sensor origin above the ground under the robot, m (robot.sensor_height)");
-  app->add_option("--sensor", o.sensor, "sensor noise preset: vlp16, hdl32, hdl64, os1-64, os1-128");
+  app->add_option("--sensor", o.sensor, "sensor preset (noise, ring spacing): vlp16, hdl32, hdl64, os1-64, os1-128");
   app->add_option("--backend", o.backend, "cpu | opencl | auto")->check(CLI::IsMember({"cpu", "opencl", "auto"}));
   app->add_option("--max-points", o.max_points,
                   "largest cloud accepted, in points; larger files are refused before they are decoded (input.max_points)");

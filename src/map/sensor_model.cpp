@@ -1,5 +1,7 @@
 #include "relief/sensor_model.hpp"
 
+#include <numbers>
+
 #include "relief/error.hpp"
 
 namespace relief {
@@ -7,21 +9,23 @@ namespace relief {
 namespace {
 struct Preset {
   const char* name;
-  double range_sigma, beam_divergence, min_range, max_range;
+  double range_sigma, beam_divergence, min_range, max_range, vertical_resolution;
 };
-// Datasheet figures: range accuracy (1-σ) and beam divergence (full angle / 2 as 1-σ spread).
+constexpr double kDeg = std::numbers::pi / 180;
+// Datasheet figures: range accuracy (1-σ), beam divergence (full angle / 2 as 1-σ spread), and
+// the largest angle between adjacent beams (the beam tables of src/sim/lidar_model.cpp).
 constexpr Preset kPresets[] = {
-    {"vlp16", 0.03, 0.0015, 0.5, 100.0},    // Velodyne VLP-16: ±3 cm, 3 mrad divergence
-    {"hdl32", 0.02, 0.0015, 0.5, 100.0},    // Velodyne HDL-32E: ±2 cm
-    {"hdl64", 0.02, 0.001, 0.9, 120.0},     // Velodyne HDL-64E S2 (KITTI): <2 cm, 2 mrad divergence
-    {"os1-64", 0.02, 0.0009, 0.3, 120.0},   // Ouster OS1 rev6: ±1.5-5 cm, 0.18° divergence
-    {"os1-128", 0.02, 0.0009, 0.3, 120.0},
+    {"vlp16", 0.03, 0.0015, 0.5, 100.0, 2.0 * kDeg},                      // Velodyne VLP-16: ±3 cm, 3 mrad divergence, 16 beams over 30°
+    {"hdl32", 0.02, 0.0015, 0.5, 100.0, (41.34 / 31) * kDeg},             // Velodyne HDL-32E: ±2 cm, 32 beams over 41.34°
+    {"hdl64", 0.02, 0.001, 0.9, 120.0, ((24.8 - 8.83) / 31) * kDeg},      // Velodyne HDL-64E S2 (KITTI): <2 cm, 2 mrad divergence; lower block 1/2°
+    {"os1-64", 0.02, 0.0009, 0.3, 120.0, (33.2 / 63) * kDeg},             // Ouster OS1 rev6: ±1.5-5 cm, 0.18° divergence, 64 beams over 33.2°
+    {"os1-128", 0.02, 0.0009, 0.3, 120.0, (45.0 / 127) * kDeg},           // 128 beams over 45°
 };
 }  // namespace
 
 SensorModel SensorModel::preset(const std::string& name) {
   for (const Preset& p : kPresets)
-    if (name == p.name) return {p.name, p.range_sigma, p.beam_divergence, p.min_range, p.max_range};
+    if (name == p.name) return {p.name, p.range_sigma, p.beam_divergence, p.min_range, p.max_range, p.vertical_resolution};
   std::string known;
   for (const Preset& p : kPresets) known += std::string(known.empty() ? "" : ", ") + p.name;
   throw Error("unknown sensor model '" + name + "' (known: " + known + ")");

@@ -1,7 +1,9 @@
 // Beam tables of common spinning lidars (datasheet figures).
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
+#include <numbers>
 
 #include "relief/error.hpp"
 #include "relief/sim/lidar.hpp"
@@ -58,6 +60,15 @@ const std::map<std::string, std::function<LidarModel()>>& presets() {
   return table;
 }
 
+// rad, the largest angle between adjacent beams of an ascending table; 0 for a single beam (no
+// ring gap to bridge).
+double largest_beam_gap(const std::vector<double>& elevations_deg) {
+  double gap = 0;
+  for (std::size_t i = 1; i < elevations_deg.size(); ++i)
+    gap = std::max(gap, std::abs(elevations_deg[i] - elevations_deg[i - 1]));
+  return gap * std::numbers::pi / 180;
+}
+
 void require(bool ok, const LidarModel& model, const std::string& what) {
   if (!ok) throw Error("LidarModel '" + model.name + "': " + what);
 }
@@ -85,6 +96,7 @@ SensorModel LidarModel::sensor_model() const {
   sensor.beam_divergence = beam_divergence;
   sensor.min_range = min_range;
   sensor.max_range = max_range;
+  sensor.vertical_resolution = largest_beam_gap(elevations_deg);
   return sensor;
 }
 

@@ -273,6 +273,20 @@ TEST(Lidar, PresetBeamTables) {
   EXPECT_THROW(LidarModel::preset("hdl128"), Error);
 }
 
+// The ring spacing that clustering bridges (sensor.vertical_resolution): the largest step of the
+// beam table, and what `--sensor NAME` sets for a real sensor of that name.
+TEST(Lidar, TheDetectorKnowsTheLargestAngleBetweenRings) {
+  const double deg = std::numbers::pi / 180;
+  EXPECT_NEAR(LidarModel::preset("vlp16").sensor_model().vertical_resolution, 2.0 * deg, 1e-12);
+  EXPECT_NEAR(LidarModel::preset("hdl32").sensor_model().vertical_resolution, 41.34 / 31 * deg, 1e-12);
+  EXPECT_NEAR(LidarModel::preset("hdl64").sensor_model().vertical_resolution, (24.8 - 8.83) / 31 * deg, 1e-12);
+  for (const std::string& name : SensorModel::preset_names())
+    EXPECT_NEAR(SensorModel::preset(name).vertical_resolution, LidarModel::preset(name).sensor_model().vertical_resolution,
+                1e-9)
+        << name;
+  EXPECT_EQ(ideal_model({-10}, 16).sensor_model().vertical_resolution, 0.0);  // one ring: no gap between rings
+}
+
 TEST(Lidar, InvalidModelsAndPosesAreRefused) {
   const Scene scene = Scene::preset("flat");
   EXPECT_THROW(Scanner(scene, ideal_model({}, 16)), Error);

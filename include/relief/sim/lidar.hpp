@@ -50,7 +50,8 @@ struct LidarModel {
   static std::vector<std::string> preset_names();
 
   int beams() const { return int(elevations_deg.size()); }
-  // The detector's view of this sensor: name, range_sigma, beam_divergence, min and max range.
+  // The detector's view of this sensor: name, range_sigma, beam_divergence, min and max range,
+  // and the largest angle between adjacent beams (vertical_resolution).
   SensorModel sensor_model() const;
   // Throws relief::Error naming the field when the model cannot be scanned with (no beams,
   // columns < 1, an elevation outside [-90, 90], a negative sigma, dropout outside [0, 1], a
