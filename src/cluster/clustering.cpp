@@ -5,7 +5,6 @@
 
 namespace relief {
 
-namespace {
 std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
   while (parent[i] != i) {
     parent[i] = parent[parent[i]];  // path halving
@@ -13,7 +12,27 @@ std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
   }
   return i;
 }
-}  // namespace
+
+void link_cells(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t j) {
+  const std::int32_t a = find_root(parent, i), b = find_root(parent, j);
+  if (a < b) parent[b] = a;
+  else if (b < a) parent[a] = b;
+}
+
+std::vector<std::int32_t> label_components(std::vector<std::int32_t>& parent, const std::vector<std::uint8_t>& member,
+                                           int min_cells, std::vector<std::int32_t>& label) {
+  const std::size_t cells = member.size();
+  std::vector<std::int32_t> root(cells, -1), size(cells, 0);
+  for (std::size_t i = 0; i < cells; ++i)
+    if (member[i]) ++size[root[i] = find_root(parent, std::int32_t(i))];
+  label.resize(cells);
+  std::vector<std::int32_t> kept;
+  for (std::size_t i = 0; i < cells; ++i) {
+    label[i] = member[i] && size[root[i]] >= min_cells ? root[i] : -1;
+    if (label[i] == std::int32_t(i)) kept.push_back(std::int32_t(i));
+  }
+  return kept;
+}
 
 std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std::uint8_t>& member,
                                         double radius, int min_cells, std::vector<std::int32_t>& label) {
@@ -37,21 +56,10 @@ std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std:
       if (!member[i]) continue;
       for (const Eigen::Vector2i& o : offsets) {
         const int jx = ix + o.x(), jy = iy + o.y();
-        if (!grid.contains(jx, jy) || !member[grid.index(jx, jy)]) continue;
-        const std::int32_t a = find_root(parent, i), b = find_root(parent, grid.index(jx, jy));
-        if (a < b) parent[b] = a;
-        else if (b < a) parent[a] = b;
+        if (grid.contains(jx, jy) && member[grid.index(jx, jy)]) link_cells(parent, i, grid.index(jx, jy));
       }
     }
-  std::vector<std::int32_t> root(cells, -1), size(cells, 0);
-  for (std::size_t i = 0; i < cells; ++i)
-    if (member[i]) ++size[root[i] = find_root(parent, std::int32_t(i))];
-  std::vector<std::int32_t> kept;
-  for (std::size_t i = 0; i < cells; ++i) {
-    label[i] = member[i] && size[root[i]] >= min_cells ? root[i] : -1;
-    if (label[i] == std::int32_t(i)) kept.push_back(std::int32_t(i));
-  }
-  return kept;
+  return label_components(parent, member, min_cells, label);
 }
 
 }  // namespace relief

@@ -14,4 +14,15 @@ namespace relief {
 std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std::uint8_t>& member,
                                         double radius, int min_cells, std::vector<std::int32_t>& label);
 
+// Union-find whose root is always the smallest index of its component, so that the labels it
+// gives are canonical whatever the order of the links: the root of i (halving the path), and the
+// link of i's component with j's.
+std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i);
+void link_cells(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t j);
+// The labels of the components of `parent` over the cells where `member` is true: a member's
+// root where its component has at least `min_cells` cells, else -1 (and -1 for non-members).
+// Returns the kept roots in increasing order. `label` may be `parent` itself.
+std::vector<std::int32_t> label_components(std::vector<std::int32_t>& parent, const std::vector<std::uint8_t>& member,
+                                           int min_cells, std::vector<std::int32_t>& label);
+
 }  // namespace relief
