@@ -125,7 +125,12 @@ struct Pipeline::Impl {
     result.timing_ms.ground = ms_since(t);
 
     t = Clock::now();
-    std::vector<std::int32_t> roots = backend->cluster_above(frame, config.cluster, layers.label);
+    // Every cluster, however small, then the joins across ring gaps, then the size filter.
+    ClusterConfig every = config.cluster;
+    every.min_cells = 1;
+    backend->cluster_above(frame, every, layers.label);
+    std::vector<std::int32_t> roots = join_ring_gaps(frame, config.sensor.vertical_resolution,
+                                                     config.mapper.mahalanobis_gate, config.cluster.min_cells, layers.label);
     const std::int64_t clusters = std::int64_t(roots.size());
     result.timing_ms.cluster = ms_since(t);
 

@@ -20,11 +20,23 @@ struct FrameLayers {
   double base_height = 0;  // world z of the ground under the robot
   double sensor_height = 0;
 
+  // The sensor in the world: straight above the robot's ground by sensor_height.
+  Eigen::Vector3d sensor() const { return {robot_xy.x(), robot_xy.y(), base_height + sensor_height}; }
+
   // Where the surface of a known cell ends towards its neighbour in direction `u` (a unit grid
   // axis): its hits are spread over the part it covers, so the covered part reaches twice the
   // centroid's offset past the far side. Returns the point on that boundary.
   Eigen::Vector2d surface_end(int index, const Eigen::Vector2d& u) const;
 };
+
+// Joins the clusters of `label` (every obstacle cell labelled with its cluster, as cluster_cells
+// labels with min_cells 1) whose cells lie on one surface with unknown cells between them that no
+// lidar ring fell on, `spacing` rad being the largest angle between adjacent rings (0: none) and
+// `gate` the σ of two heights by which the far one may lie below the near one
+// (src/cluster/ring_gaps.cpp says when). Then drops the clusters under `min_cells` cells, as
+// cluster_cells does, and returns the kept labels in increasing order; labels stay canonical.
+std::vector<std::int32_t> join_ring_gaps(const FrameLayers& frame, double spacing, double gate, int min_cells,
+                                         std::vector<std::int32_t>& label);
 
 // Paper section 3.4 (positive): per cluster, hull -> minimum-area rectangle -> box.
 std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,

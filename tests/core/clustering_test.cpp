@@ -1,9 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
+#include <numbers>
 #include <random>
 
 #include "cluster/clustering.hpp"
+#include "pipeline/stages.hpp"
 
 using namespace relief;
 
@@ -56,4 +59,108 @@ TEST(Clustering, SmallClustersAreDropped) {
   EXPECT_EQ(roots[0], 55);
   EXPECT_EQ(label[11], -1);
   EXPECT_EQ(label[65], 55);
+}
+
+namespace {
+
+// A VLP-16 (rings 2° apart) 0.8 m above flat ground at the world origin, looking along +x at a
+// box 0.78 m wide whose near face is 6 m ahead: the ring 5° down hits the face 0.275 m up, the
+// next one, 3° down, passes over the face's top edge and hits the 0.45 m top at 6.68 m. Between
+// the two no ring falls, and the cells there are unknown.
+struct RingScene {
+  FrameLayers frame;
+  std::vector<std::uint8_t> member;
+
+  RingScene() {
+    frame.grid = {100, 0.1, {-10, -50}};  // x from -1 to 9 m, y from -5 to 5 m
+    const std::size_t cells = 100 * 100;
+    frame.height.assign(cells, NAN);
+    frame.variance.assign(cells, 1e-4f);
+    frame.free_height.assign(cells, NAN);
+    frame.offset_x.assign(cells, 0.f);
+    frame.offset_y.assign(cells, 0.f);
+    frame.sensor_height = 0.8;  // the sensor at (0, 0, 0.8)
+    member.assign(cells, 0);
+  }
+  // Cells of the row at world x, from y_min to y_max, with their returns at `x_return`.
+  void row(double x, double x_return, float h, bool is_member, double y_min = -0.35, double y_max = 0.35) {
+    for (double y = y_min; y < y_max + 0.05; y += 0.1) {
+      const Eigen::Vector2i c = frame.grid.cell_of({x, y});
+      const int i = frame.grid.index(c.x(), c.y());
+      frame.height[i] = h;
+      frame.offset_x[i] = float(x_return - frame.grid.center(i).x());
+      member[i] = is_member;
+    }
+  }
+  std::size_t clusters(double spacing_deg) const {
+    std::vector<std::int32_t> label;
+    cluster_cells(frame.grid, member, 0.25, 1, label);
+    return join_ring_gaps(frame, spacing_deg * std::numbers::pi / 180, 3.0, 1, label).size();
+  }
+};
+
+RingScene box_face_and_top() {
+  RingScene s;
+  s.row(6.05, 6.0, 0.275f, true);  // the face, hit at 0.8 - 6 tan 5°
+  s.row(6.65, 6.68, 0.45f, true);  // the top, hit at 0.35 / tan 3°
+  return s;
+}
+
+}  // namespace
+
+TEST(ClusteringRingGaps, TheFaceAndTheTopOfABoxBetweenTwoRingsAreOneCluster) {
+  const RingScene s = box_face_and_top();
+  EXPECT_EQ(s.clusters(2.0), 1u);
+  // A sensor whose rings are 1° apart would have put a ring between them: not one surface.
+  EXPECT_EQ(s.clusters(1.0), 2u);
+  EXPECT_EQ(s.clusters(0.0), 2u);
+}
+
+TEST(ClusteringRingGaps, AGapThatARingCrossedIsNoRingGap) {
+  RingScene s;
+  s.row(6.05, 6.0, 0.275f, true);   // 5° down
+  s.row(6.65, 6.63, 0.685f, true);  // 1° down: the ring 3° down passed between them
+  EXPECT_EQ(s.clusters(2.0), 2u);
+}
+
+TEST(ClusteringRingGaps, WhatHidesInTheShadowOfTheNearCellIsNotJoined) {
+  RingScene s;
+  s.row(6.05, 6.0, 0.45f, true);  // the line of sight over it falls to 0.31 m at 7 m
+  s.row(7.05, 7.0, 0.3f, true);   // below that line: seen from elsewhere, or not at all
+  EXPECT_EQ(s.clusters(2.0), 2u);
+}
+
+TEST(ClusteringRingGaps, AFarReturnLowerThanTheNearOneIsAnotherObstacle) {
+  RingScene s;
+  s.row(6.05, 6.05, 0.45f, true);   // a top 3.3° down
+  s.row(7.55, 7.5, 0.381f, true);   // 3.2° down, above that line of sight, but 7 cm lower
+  EXPECT_EQ(s.clusters(2.0), 2u);
+}
+
+TEST(ClusteringRingGaps, AnObstacleThatShowsBesideTheNearOneIsNotJoined) {
+  RingScene s = box_face_and_top();
+  s.row(6.65, 6.68, 0.45f, true, -0.95, 0.95);  // the far row reaches 0.6 m past either end
+  EXPECT_EQ(s.clusters(2.0), 2u);
+}
+
+TEST(ClusteringRingGaps, KnownGroundOrFreeSpaceBetweenEndsTheGap) {
+  RingScene ground = box_face_and_top();
+  ground.row(6.35, 6.35, 0.0f, false);  // ground seen between them: two obstacles
+  EXPECT_EQ(ground.clusters(2.0), 2u);
+
+  RingScene free = box_face_and_top();
+  for (double y = -0.35; y < 0.4; y += 0.1) {  // a ray crossed below the ground between them
+    const Eigen::Vector2i c = free.frame.grid.cell_of({6.35, y});
+    free.frame.free_height[std::size_t(free.frame.grid.index(c.x(), c.y()))] = -0.3f;
+  }
+  EXPECT_EQ(free.clusters(2.0), 2u);
+}
+
+TEST(ClusteringRingGaps, SmallClustersAreDroppedAfterTheJoins) {
+  const RingScene s = box_face_and_top();  // 8 cells each
+  std::vector<std::int32_t> label;
+  cluster_cells(s.frame.grid, s.member, 0.25, 1, label);
+  std::vector<std::int32_t> joined = label;
+  EXPECT_EQ(join_ring_gaps(s.frame, 2.0 * std::numbers::pi / 180, 3.0, 10, joined).size(), 1u);
+  EXPECT_EQ(join_ring_gaps(s.frame, 0.0, 3.0, 10, label).size(), 0u);
 }

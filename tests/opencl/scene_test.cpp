@@ -24,9 +24,9 @@ struct Drive {
   Config config;
 };
 
-Drive make_drive(const std::string& preset, std::uint64_t seed, int frames, double position_sigma = 0.01,
-                 double angle_sigma = 0.002) {
-  Drive d{sim::Scene::preset(preset, seed), sim::LidarModel::preset("os1-64"), {}, {}};
+Drive make_drive(const std::string& preset, std::uint64_t seed, int frames, const std::string& lidar = "os1-64",
+                 double position_sigma = 0.01, double angle_sigma = 0.002) {
+  Drive d{sim::Scene::preset(preset, seed), sim::LidarModel::preset(lidar), {}, {}};
   d.config.sensor = d.lidar.sensor_model();
   sim::TrajectoryOptions options;
   options.frames = frames;
@@ -84,9 +84,10 @@ void expect_same_results(const FrameResult& a, const FrameResult& b) {
 
 }  // namespace
 
+namespace {
+
 // Stage by stage: each backend works on its own map, and every stage's output is compared.
-TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveThroughTheComplexScene) {
-  const Drive d = make_drive("complex", 3, 10);
+void expect_every_stage_matches(const Drive& d) {
   const sim::Scanner scanner(d.scene, d.lidar);
   auto cpu = make_cpu_backend(d.config);
   auto dev = make_device_backend(d.config);
@@ -107,13 +108,18 @@ TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveThroughTheComplexScene) {
     FrameLayers fa, fb;
     cpu->load_frame(fa);
     dev->load_frame(fb);
+    const Eigen::Vector3d sensor = pose.T_world_sensor.translation();
+    for (FrameLayers* f : {&fa, &fb}) {
+      f->robot_xy = sensor.head<2>();
+      f->sensor_height = d.config.robot.sensor_height;
+      f->base_height = sensor.z() - f->sensor_height;
+    }
     EXPECT_EQ(fa.grid.origin, fb.grid.origin);
     EXPECT_LAYERS_NEAR(fa.height, fb.height, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.free_height, fb.free_height, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.offset_x, fb.offset_x, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.offset_y, fb.offset_y, kHeightTolerance);
 
-    const Eigen::Vector3d sensor = pose.T_world_sensor.translation();
     const GroundPrior prior{sensor.head<2>(), sensor.z() - d.config.robot.sensor_height,
                             pose.T_world_sensor.linear().col(2)};
     cpu->segment_ground(d.config.ground, prior, fa);
@@ -121,9 +127,17 @@ TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveThroughTheComplexScene) {
     EXPECT_LAYERS_NEAR(fa.ground, fb.ground, kHeightTolerance);
     EXPECT_EQ(fa.cls, fb.cls);
 
+    // As the pipeline clusters: every cluster on the backend, then the joins across ring gaps and
+    // the size filter on the host.
     std::vector<std::int32_t> la, lb;
-    const std::vector<std::int32_t> ra = cpu->cluster_above(fa, d.config.cluster, la);
-    const std::vector<std::int32_t> rb = dev->cluster_above(fb, d.config.cluster, lb);
+    ClusterConfig every = d.config.cluster;
+    every.min_cells = 1;
+    EXPECT_EQ(cpu->cluster_above(fa, every, la), dev->cluster_above(fb, every, lb));
+    EXPECT_EQ(la, lb);
+    const double spacing = d.config.sensor.vertical_resolution, gate = d.config.mapper.mahalanobis_gate;
+    const int min_cells = d.config.cluster.min_cells;
+    const std::vector<std::int32_t> ra = join_ring_gaps(fa, spacing, gate, min_cells, la);
+    const std::vector<std::int32_t> rb = join_ring_gaps(fb, spacing, gate, min_cells, lb);
     EXPECT_EQ(la, lb);
     EXPECT_EQ(ra, rb);
 
@@ -135,6 +149,18 @@ TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveThroughTheComplexScene) {
     boxes += pa.size();
   }
   EXPECT_GT(boxes, 10u) << "the drive sees the scene's obstacles";
+}
+
+}  // namespace
+
+TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveThroughTheComplexScene) {
+  expect_every_stage_matches(make_drive("complex", 3, 10));
+}
+
+// A VLP-16's rings leave unknown cells between the returns of one box: both backends' maps and
+// clusters give the same joins across them (src/cluster/ring_gaps.cpp).
+TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveWithASixteenBeamLidar) {
+  expect_every_stage_matches(make_drive("boxes", 4, 10, "vlp16"));
 }
 
 class OpenClSequence : public ::testing::TestWithParam<std::string> {};
@@ -168,5 +194,31 @@ TEST_P(OpenClSequence, GivesTheSameDetectionsAsTheCpu) {
 INSTANTIATE_TEST_SUITE_P(Scenes, OpenClSequence,
                          ::testing::Values("complex", "trench", "irregular", "inclined", "slope", "tall",
                                            "moving", "cars"));
+
+class OpenClSparseSequence : public ::testing::TestWithParam<std::string> {};
+
+// Boxes scanned by the 16- and 32-beam lidars, whose ring gaps clustering joins: the same
+// detections and labels on both backends.
+TEST_P(OpenClSparseSequence, GivesTheSameDetectionsAsTheCpu) {
+  const Drive d = make_drive("boxes", 2, 10, GetParam());
+  const sim::Scanner scanner(d.scene, d.lidar);
+  Config cpu_config = d.config, dev_config = d.config;
+  cpu_config.backend = "cpu";
+  dev_config.backend = "opencl";
+  Pipeline cpu(cpu_config), dev(dev_config);
+  std::size_t boxes = 0;
+  for (std::size_t f = 0; f < d.trajectory.poses.size(); ++f) {
+    SCOPED_TRACE("frame " + std::to_string(f));
+    const sim::Scan scan = scanner.scan(d.trajectory.true_poses[f], 2, f);
+    const FrameResult a = cpu.process(scan.view(), d.trajectory.poses[f]);
+    const FrameResult b = dev.process(scan.view(), d.trajectory.poses[f]);
+    expect_same_results(a, b);
+    EXPECT_EQ(cpu.layers().label, dev.layers().label);
+    boxes += a.positives.size();
+  }
+  EXPECT_GT(boxes, 0u) << "the drive sees the scene's boxes";
+}
+
+INSTANTIATE_TEST_SUITE_P(Lidars, OpenClSparseSequence, ::testing::Values("vlp16", "hdl32"));
 
 #endif  // RELIEF_TEST_WITH_SIM

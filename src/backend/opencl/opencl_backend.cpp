@@ -655,8 +655,10 @@ std::vector<std::int32_t> OpenClBackend::cluster_above(const FrameLayers& frame,
   return impl_->cluster_above(frame, config, label);
 }
 std::vector<PositiveObstacle> OpenClBackend::fit_positive(const FrameLayers& frame,
-                                                          const std::vector<std::int32_t>&,
+                                                          const std::vector<std::int32_t>& label,
                                                           const std::vector<std::int32_t>& roots) {
+  // The labels the host made of cluster_above's (the joins across ring gaps, the size filter).
+  upload_labels(label);
   return impl_->fit_positive(frame, roots);
 }
 const std::string& OpenClBackend::device_description() const { return impl_->choice.description; }
