@@ -60,9 +60,10 @@ struct EvalType {
   bool glitch = false;         // one frame half-way whose reported pose is 5 m too high
 };
 
-// The paper's scenes, then the field conditions: road scans from a KITTI-like car (HDL-64E
-// 1.73 m up) with parked cars and kerbs, walls, hedges and poles; the robot's own body in the
-// scan; people and cars crossing; 2 cm / 0.2 deg pose noise; a pose glitch.
+// The paper's scenes, then the field conditions: the boxes seen by a 16- and a 32-beam lidar;
+// road scans from a KITTI-like car (HDL-64E 1.73 m up) with parked cars and kerbs, walls, hedges
+// and poles; the robot's own body in the scan; people and cars crossing; 2 cm / 0.2 deg pose
+// noise; a pose glitch.
 const std::vector<EvalType> kTypes = {
     // name, preset, sensor, sensor height, ego body, position σ, angle σ, glitch
     {"boxes", "boxes", "", 0, false, -1, 0, false},
@@ -75,6 +76,10 @@ const std::vector<EvalType> kTypes = {
     {"slope", "slope", "", 0, false, -1, 0, false},
     {"rough", "rough", "", 0, false, -1, 0, false},
     {"tall", "tall", "", 0, false, -1, 0, false},
+    // The boxes scanned by sparse lidars, whose rings leave unknown cells on a box's top and
+    // faces (docs/algorithms.md, "Clustering").
+    {"boxes-vlp16", "boxes", "vlp16", 0, false, -1, 0, false},
+    {"boxes-hdl32", "boxes", "hdl32", 0, false, -1, 0, false},
     {"cars", "cars", "hdl64", 1.73, false, -1, 0, false},
     {"street", "street", "hdl64", 1.73, false, -1, 0, false},
     {"body", "body", "", 0, true, -1, 0, false},
