@@ -63,9 +63,9 @@ struct EvalType {
 
 // The paper's scenes; the limits of accuracy: holes on 0.1 rad slopes, narrow trenches, boxes
 // just over the obstacle threshold beside bumps under it, sensors 0.5 and 1.2 m up, 3 cm range
-// noise; then the field conditions: road scans from a KITTI-like car (HDL-64E 1.73 m up) with
-// parked cars and kerbs, walls, hedges and poles; the robot's own body in the scan; people and
-// cars crossing; 2 cm / 0.2 deg pose noise; a pose glitch.
+// noise, the boxes seen by a 16- and a 32-beam lidar; then the field conditions: road scans from
+// a KITTI-like car (HDL-64E 1.73 m up) with parked cars and kerbs, walls, hedges and poles; the
+// robot's own body in the scan; people and cars crossing; 2 cm / 0.2 deg pose noise; a pose glitch.
 const std::vector<EvalType> kTypes = {
     // name, preset, sensor, sensor height, ego body, position σ, angle σ, glitch, range σ
     {"boxes", "boxes", "", 0, false, -1, 0, false},
@@ -88,6 +88,10 @@ const std::vector<EvalType> kTypes = {
     {"slope", "slope", "", 0, false, -1, 0, false},
     {"rough", "rough", "", 0, false, -1, 0, false},
     {"tall", "tall", "", 0, false, -1, 0, false},
+    // The boxes scanned by sparse lidars, whose rings leave unknown cells on a box's top and
+    // faces (docs/algorithms.md, "Clustering").
+    {"boxes-vlp16", "boxes", "vlp16", 0, false, -1, 0, false},
+    {"boxes-hdl32", "boxes", "hdl32", 0, false, -1, 0, false},
     {"cars", "cars", "hdl64", 1.73, false, -1, 0, false},
     {"street", "street", "hdl64", 1.73, false, -1, 0, false},
     {"body", "body", "", 0, true, -1, 0, false},
