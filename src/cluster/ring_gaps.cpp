@@ -22,8 +22,11 @@
 //  - b's cluster lies within the bearings of the cluster the walk started from, to a cell: every
 //    point of a convex object's top lies behind one of its faces seen from the sensor, while an
 //    obstacle behind another shows beside it.
-// A gap cell that a ray crossed below the ground (free_height) holds no surface and ends the
-// search; so does a known cell that is no obstacle (ground seen between two obstacles).
+// A ray that crossed a gap cell below the lower of a's and b's surfaces (its free_height, beyond
+// `gate` σ of them) proves the straight surface is not there: no join. Rays that passed above it
+// prove nothing against it (they do cross such gaps: free space is traced up to
+// mapper.free_grade over the ground). A known cell that is no obstacle (ground seen between two
+// obstacles) ends the search.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -82,6 +85,7 @@ class RingGapWalk {
     const double da = (a - sensor_local_).norm();
     int near = i;
     double gap_start = -1;
+    double gap_free = std::numeric_limits<double>::infinity();  // lowest ray over the gap's cells
     for (int steps = 0; steps < 2 * grid.size; ++steps) {
       double t;
       if (tx < ty) {
@@ -92,16 +96,17 @@ class RingGapWalk {
       if (!grid.contains(cx, cy)) return;
       const int j = grid.index(cx, cy);
       if (std::isnan(frame_.height[j])) {
-        if (!std::isnan(frame_.free_height[j])) return;  // a ray crossed it below the ground
         if (gap_start < 0) gap_start = t;
+        if (!std::isnan(frame_.free_height[j])) gap_free = std::min(gap_free, double(frame_.free_height[j]));
         continue;
       }
       if (label_[j] < 0) return;  // ground, or a hole, seen between them
       if (gap_start >= 0) {
         const double r = grid.resolution;
-        if (!spans(near, j, (da + gap_start) * r, (da + t) * r)) return;
+        if (!spans(near, j, (da + gap_start) * r, (da + t) * r, gap_free)) return;
         out.push_back(j);
         gap_start = -1;
+        gap_free = std::numeric_limits<double>::infinity();
       }
       near = j;
     }
@@ -109,14 +114,16 @@ class RingGapWalk {
 
  private:
   // Whether the unknown cells between a and b, from horizontal distance g0 to g1 (m from the
-  // sensor, along the bearing), are a ring gap of one surface from a's returns to b's.
-  bool spans(int a, int b, double g0, double g1) const {
+  // sensor, along the bearing), are a ring gap of one surface from a's returns to b's; `free`
+  // is the lowest height at which a ray crossed one of them.
+  bool spans(int a, int b, double g0, double g1, double free) const {
     const double da = distance(a), db = distance(b);
     const double ha = frame_.height[a], hb = frame_.height[b];
     if (!(depression(db, hb) < depression(da, ha)) || !(da < db))
       return false;  // b hidden by a, or not beyond
-    if (hb < ha - gate_ * std::sqrt(double(frame_.variance[a]) + frame_.variance[b]))
-      return false;  // b lower
+    const double noise = gate_ * std::sqrt(double(frame_.variance[a]) + frame_.variance[b]);
+    if (hb < ha - noise) return false;  // b lower
+    if (free < std::min(ha, hb) - noise) return false;  // a ray passed under the surface
     g0 = std::max(g0, da);
     g1 = std::min(g1, db);
     if (!(g0 < g1)) return true;  // nothing unknown left between the two returns
