@@ -1,7 +1,9 @@
 #include "cli/eval.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 namespace relief::cli {
 
@@ -43,23 +45,36 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
       used_trench(result.trenches.size());
   const auto in_range = [&](const Eigen::Vector2d& xy) { return (xy - robot_xy).norm() <= radius; };
 
-  for (const PositiveObstacle& t : truth.positives) {
-    if (!in_range(t.center.head<2>()) || t.height < min_height) continue;
-    ++s.truths;
-    const double tolerance = std::max(0.5, 0.5 * t.length);
-    int best = -1;
-    double best_d = tolerance;
+  // Every (truth, detection) pair within the truth's tolerance, nearest first: a detection
+  // between two truths goes to the nearer one, and the other truth is missed, not found twice.
+  std::vector<std::tuple<double, std::size_t, std::size_t>> pairs;
+  for (std::size_t t = 0; t < truth.positives.size(); ++t) {
+    const PositiveObstacle& box = truth.positives[t];
+    if (box.height < min_height) continue;
+    const double tolerance = std::max(0.5, 0.5 * box.length);
     for (std::size_t k = 0; k < result.positives.size(); ++k) {
-      const double d = (result.positives[k].center.head<2>() - t.center.head<2>()).norm();
-      if (d < best_d) best_d = d, best = int(k);
+      const double d = (result.positives[k].center.head<2>() - box.center.head<2>()).norm();
+      if (d < tolerance) pairs.emplace_back(d, t, k);
     }
-    if (best < 0) continue;
-    used_pos[best] = true;
-    ++s.found;
-    const PositiveObstacle& d = result.positives[best];
-    add(s.length_err, s.length_rel, d.length, t.length);
-    add(s.width_err, s.width_rel, d.width, t.width);
-    add(s.height_err, s.height_rel, d.height, t.height);
+  }
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<int> match(truth.positives.size(), -1);
+  for (const auto& [d, t, k] : pairs)
+    if (match[t] < 0 && !used_pos[k]) match[t] = int(k), used_pos[k] = true;
+  for (std::size_t t = 0; t < truth.positives.size(); ++t) {
+    const PositiveObstacle& box = truth.positives[t];
+    if (!in_range(box.center.head<2>()) || box.height < min_height) continue;
+    KindScore& kind = s.by_kind[t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""];
+    ++s.truths, ++kind.truths;
+    if (match[t] < 0) continue;
+    ++s.found, ++kind.found;
+    const PositiveObstacle& d = result.positives[std::size_t(match[t])];
+    add(s.length_err, s.length_rel, d.length, box.length);
+    add(s.width_err, s.width_rel, d.width, box.width);
+    add(s.height_err, s.height_rel, d.height, box.height);
+    kind.length_err.push_back(s.length_err.back());
+    kind.width_err.push_back(s.width_err.back());
+    kind.height_err.push_back(s.height_err.back());
   }
   const auto match_edge = [&](const HoleEdge& edge, auto& list, std::vector<bool>& used) {
     for (std::size_t k = 0; k < list.size(); ++k)
@@ -70,13 +85,11 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
     return -1;
   };
   for (const NegativeObstacle& t : truth.negatives) {
+    const int k = match_edge(t.edge, result.negatives, used_neg);
+    if (k < 0) match_edge(t.edge, result.trenches, used_trench);  // the wrong type: not found, not false
     if (!in_range(t.edge.center)) continue;
     ++s.truths;
-    const int k = match_edge(t.edge, result.negatives, used_neg);
-    if (k < 0) {
-      match_edge(t.edge, result.trenches, used_trench);  // the wrong type: not found, not false
-      continue;
-    }
+    if (k < 0) continue;
     ++s.found;
     const NegativeObstacle& found = result.negatives[std::size_t(k)];
     s.edge_err.push_back(edge_error(t.edge, found.edge));
@@ -86,13 +99,11 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
       add(s.depth_err, s.depth_rel, found.depth, t.depth);
   }
   for (const Trench& t : truth.trenches) {
+    const int k = match_edge(t.edge, result.trenches, used_trench);
+    if (k < 0) match_edge(t.edge, result.negatives, used_neg);
     if (!in_range(t.edge.center)) continue;
     ++s.truths;
-    const int k = match_edge(t.edge, result.trenches, used_trench);
-    if (k < 0) {
-      match_edge(t.edge, result.negatives, used_neg);
-      continue;
-    }
+    if (k < 0) continue;
     ++s.found;
     add(s.span_err, s.span_rel, result.trenches[k].span, t.span);
     s.edge_err.push_back(edge_error(t.edge, result.trenches[k].edge));

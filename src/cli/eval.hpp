@@ -1,6 +1,7 @@
 #pragma once
 // Scoring detections against a scene's ground truth (paper Tables 1-3): matching, size errors,
 // type success and false obstacles.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,12 @@
 #include "relief/sim/scene.hpp"
 
 namespace relief::cli {
+
+// The boxes of one kind of truth obstacle (GroundTruth::positive_kinds).
+struct KindScore {
+  int truths = 0, found = 0;
+  std::vector<double> length_err, width_err, height_err;  // |detected - truth|
+};
 
 struct SceneScore {
   std::string type;
@@ -20,18 +27,21 @@ struct SceneScore {
   // Holes and trenches found: how far the detected near edge's centre lies from the true edge
   // line (m, along the true normal, either way).
   std::vector<double> edge_err;
+  std::map<std::string, KindScore> by_kind;  // the positives again, by kind ("" for none given)
   double frame_ms = 0;
   // In a scene without holes or trenches: the holes and trenches reported over all its frames,
   // every one of them false (the score above sees the last frame only). -1 in a scene with any.
   int holes_all_frames = -1;
 };
 
-// Matches every truth obstacle within `radius` of the robot to the nearest detection of any type
-// (positives by footprint centre within max(0.5 m, half the truth length); holes and trenches by
-// edge: the detected edge centre within 0.5 m of the truth edge segment and normals within 45°),
-// scores the right type as found, and counts detections that match no truth as false. A truth
-// box lower than `min_height` (the detector's obstacle threshold) is ground the robot drives over:
-// it is no truth to find, and a detection on it is false.
+// Matches truth obstacles to detections, each truth and each detection at most once: positives by
+// footprint centre within max(0.5 m, half the truth length), the nearest pairs first; holes and
+// trenches by edge (the detected edge centre within 0.5 m of the truth edge segment, normals
+// within 45°), a hole's wrong type taken too so that it is not also false. A truth within
+// `radius` of the robot is scored, found when matched with the right type; one farther out is
+// not scored, but its match is not false either. A detection that matches no truth is false,
+// wherever it lies. A truth box lower than `min_height` (the detector's obstacle threshold) is
+// ground the robot drives over: it is no truth to find, and a detection on it is false.
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
                  const Eigen::Vector2d& robot_xy, double radius, double min_height = 0);
 

@@ -111,6 +111,7 @@ struct TypeSummary {
   int truths = 0, found = 0, false_obstacles = 0, scenes = 0;
   int holes_all_frames = 0, hole_free_scenes = 0;  // over the scenes without holes or trenches
   std::vector<double> frame_ms;
+  std::map<std::string, KindScore> by_kind;  // errors appended over the scenes
   void add(const SceneScore& s) {
     const auto append = [](std::vector<double>& to, const std::vector<double>& from) {
       to.insert(to.end(), from.begin(), from.end());
@@ -123,6 +124,11 @@ struct TypeSummary {
     truths += s.truths, found += s.found, false_obstacles += s.false_obstacles, ++scenes;
     if (s.holes_all_frames >= 0) holes_all_frames += s.holes_all_frames, ++hole_free_scenes;
     frame_ms.push_back(s.frame_ms);
+    for (const auto& [name, k] : s.by_kind) {
+      KindScore& to = by_kind[name];
+      to.truths += k.truths, to.found += k.found;
+      append(to.length_err, k.length_err), append(to.width_err, k.width_err), append(to.height_err, k.height_err);
+    }
   }
 };
 
@@ -222,12 +228,17 @@ int run_eval(const EvalOptions& o) {
       s.frame_ms = total_ms / double(trajectory.poses.size());
       if (hole_free) s.holes_all_frames = holes_all_frames;
       summary[type.name].add(s);
+      nlohmann::json by_kind = nlohmann::json::object();
+      for (const auto& [name, k] : s.by_kind)
+        by_kind[name.empty() ? "unnamed" : name] = {{"truths", k.truths}, {"found", k.found},
+                                                   {"length_err", k.length_err}, {"width_err", k.width_err},
+                                                   {"height_err", k.height_err}};
       per_scene.push_back({{"type", type.name}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
                            {"false", s.false_obstacles}, {"holes_all_frames", s.holes_all_frames},
                            {"frame_ms", s.frame_ms}, {"length_err", s.length_err}, {"width_err", s.width_err},
                            {"height_err", s.height_err}, {"depth_err", s.depth_err}, {"span_err", s.span_err},
                            {"edge_err", s.edge_err},
-                           {"depth_lower_bound_excess", s.depth_bound_excess}});
+                           {"depth_lower_bound_excess", s.depth_bound_excess}, {"by_kind", by_kind}});
     }
   }
   std::printf("| Type | Mean error (m) | Error (%%) | Success | False obstacles / scene | "
@@ -251,6 +262,25 @@ int run_eval(const EvalOptions& o) {
     found += t.found;
   }
   std::printf("| Average | - | - | %.1f %% | - | - | - |\n", truths ? 100.0 * found / truths : 100.0);
+  // Types whose scenes hold more than one kind of obstacle, by kind: a car's sizes apart from a
+  // kerb's or a wall's, which run past the map and are scored against their whole length.
+  bool header = false;
+  for (const EvalType& type_info : types) {
+    const TypeSummary& t = summary[type_info.name];
+    if (t.by_kind.size() < 2) continue;
+    if (!header) {
+      std::printf("\n| Type | Kind | Found | Mean error (m) |\n|---|---|---|---|\n");
+      header = true;
+    }
+    for (const auto& [name, k] : t.by_kind) {
+      const std::string err = k.length_err.empty() ? "-"
+                                                   : "L " + format_fixed(mean(k.length_err), 3) + " W " +
+                                                         format_fixed(mean(k.width_err), 3) + " H " +
+                                                         format_fixed(mean(k.height_err), 3);
+      std::printf("| %s | %s | %d/%d | %s |\n", type_info.name.c_str(), name.empty() ? "unnamed" : name.c_str(),
+                  k.found, k.truths, err.c_str());
+    }
+  }
   if (!o.json_out.empty()) {
     io::write_file_bytes(o.json_out, json_text({{"scenes", per_scene}}));
   }

@@ -40,7 +40,8 @@ void Scene::check_movers() const {
 GroundTruth Scene::truth_at(double t) const {
   scene_require(std::isfinite(t), "truth_at: t must be finite");
   GroundTruth truth = truth_;
-  for (const MoverSpec& mover : spec_.movers) truth.positives.push_back(mover_truth(*this, mover, t));
+  for (const MoverSpec& mover : spec_.movers)
+    truth.add_positive(mover_truth(*this, mover, t), mover.kind == MoverKind::car ? "car" : "pedestrian");
   return truth;
 }
 

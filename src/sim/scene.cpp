@@ -385,7 +385,7 @@ void Scene::build_obstacles() {
     check_placement(footprint, name);
     const double ground = ground_height(box.center);
     add_prism(obstacles_, footprint, lowest_ground(footprint) - 0.3, ground + box.height);
-    truth_.positives.push_back(box_truth(rectangle, box.height, ground));
+    truth_.add_positive(box_truth(rectangle, box.height, ground), "box");
   }
 
   for (std::size_t i = 0; i < spec_.rocks.size(); ++i) {
@@ -446,7 +446,7 @@ void Scene::build_obstacles() {
     }
     const Rectangle footprint = min_area_rectangle(outline);
     const double ground_at_center = ground_height(footprint.center);
-    truth_.positives.push_back(box_truth(footprint, top - ground_at_center, ground_at_center));
+    truth_.add_positive(box_truth(footprint, top - ground_at_center, ground_at_center), "rock");
   }
 }
 

@@ -55,17 +55,17 @@ void Scene::build_street_objects() {
                     regular_polygon(center - 0.5 * car.wheel_width * shape.left, shape.forward,
                                     Eigen::Vector3d::UnitZ(), circumradius, kRoundSides),
                     car.wheel_width * shape.left);
-    truth_.positives.push_back(box_truth(rectangle, car.height, ground_height(car.center)));
+    truth_.add_positive(box_truth(rectangle, car.height, ground_height(car.center)), "car");
   }
 
   // Walls and kerbs: long boxes, sunk below the ground like BoxSpec boxes.
-  const auto add_long_box = [&](const Rectangle& rectangle, double height,
-                                const std::string& name) {
+  const auto add_long_box = [&](const Rectangle& rectangle, double height, const std::string& name,
+                                const std::string& kind) {
     const Polygon footprint = corners(rectangle);
     check_placement(*this, footprint, name);
     const double ground = ground_height(rectangle.center);
     add_prism(obstacles_, footprint, lowest_ground(*this, footprint) - 0.3, ground + height);
-    truth_.positives.push_back(box_truth(rectangle, height, ground));
+    truth_.add_positive(box_truth(rectangle, height, ground), kind);
   };
   for (std::size_t i = 0; i < spec_.walls.size(); ++i) {
     const WallSpec& wall = spec_.walls[i];
@@ -73,7 +73,7 @@ void Scene::build_street_objects() {
     const Rectangle rectangle = checked_segment(wall.start, wall.end, wall.thickness, name,
                                                 "thickness");
     require_positive(wall.height, name + ".height");
-    add_long_box(rectangle, wall.height, name);
+    add_long_box(rectangle, wall.height, name, "wall");
   }
 
   for (std::size_t i = 0; i < spec_.poles.size(); ++i) {
@@ -92,7 +92,7 @@ void Scene::build_street_objects() {
     const double ground = ground_height(pole.center);
     add_prism(obstacles_, outline, lowest_ground(*this, outline) - 0.3, ground + pole.height);
     // As for rocks, the smallest rectangle around the outline.
-    truth_.positives.push_back(box_truth(min_area_rectangle(outline), pole.height, ground));
+    truth_.add_positive(box_truth(min_area_rectangle(outline), pole.height, ground), "pole");
   }
 
   for (std::size_t i = 0; i < spec_.curbs.size(); ++i) {
@@ -103,7 +103,7 @@ void Scene::build_street_objects() {
                                        std::to_string(curb.width));
     scene_require(std::isfinite(curb.height) && curb.height > 0 && curb.height <= 0.3,
                   name + ".height must be in (0, 0.3], got " + std::to_string(curb.height));
-    add_long_box(rectangle, curb.height, name);
+    add_long_box(rectangle, curb.height, name, "kerb");
   }
 
   for (std::size_t i = 0; i < spec_.hedges.size(); ++i) {
@@ -116,8 +116,7 @@ void Scene::build_street_objects() {
     require_in(hedge.surface_noise, 0, 0.5 * std::min(hedge.thickness, hedge.height),
                name + ".surface_noise");
     check_placement(*this, corners(rectangle), name);
-    truth_.positives.push_back(
-        box_truth(rectangle, hedge.height, ground_height(rectangle.center)));
+    truth_.add_positive(box_truth(rectangle, hedge.height, ground_height(rectangle.center)), "hedge");
   }
 }
 

@@ -41,6 +41,7 @@ class Reader {
     if (!j.is_number_unsigned()) fail(key, "expected a non-negative integer");
     return j.get<std::uint64_t>();
   }
+  bool has(const std::string& key) const { return json_.is_object() && json_.contains(key); }
   std::string text(const std::string& key) const {
     const Json& j = at(key);
     if (!j.is_string()) fail(key, "expected a string");
@@ -90,9 +91,12 @@ class Reader {
 
 std::string truth_to_json(const TruthRecord& record) {
   Json obstacles = Json::array();
-  for (const PositiveObstacle& box : record.truth.positives) {
+  for (std::size_t k = 0; k < record.truth.positives.size(); ++k) {
+    const PositiveObstacle& box = record.truth.positives[k];
     Json j;
     j["type"] = "positive";
+    if (k < record.truth.positive_kinds.size() && !record.truth.positive_kinds[k].empty())
+      j["kind"] = record.truth.positive_kinds[k];
     j["center"] = Json::array({box.center.x(), box.center.y(), box.center.z()});
     j["length"] = box.length;
     j["width"] = box.width;
@@ -163,7 +167,8 @@ TruthRecord parse_truth_json(const std::string& text, const std::string& name) {
       const auto footprint = o.points("footprint", 4);
       std::copy(footprint.begin(), footprint.end(), box.footprint.begin());
       box.ground_height = o.number("ground_height");
-      record.truth.positives.push_back(box);
+      // "kind" is optional: truth files from other tools may not say what an obstacle is.
+      record.truth.add_positive(box, o.has("kind") ? o.text("kind") : std::string());
     } else if (type == "negative") {
       NegativeObstacle hole;
       hole.edge = o.edge();

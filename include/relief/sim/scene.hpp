@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "relief/obstacles.hpp"
@@ -167,8 +168,17 @@ struct SceneSpec {
 // - trenches: the near long edge as above, span across, depth.
 struct GroundTruth {
   std::vector<PositiveObstacle> positives;
+  // What each of `positives` is, in the same order: "box", "rock", "car", "wall", "pole",
+  // "kerb", "hedge" or "pedestrian". Scoring reports sizes per kind, so that a car's height is
+  // not averaged with a kerb's length that the map cannot hold; "" where a truth file named none.
+  std::vector<std::string> positive_kinds;
   std::vector<NegativeObstacle> negatives;
   std::vector<Trench> trenches;
+
+  void add_positive(const PositiveObstacle& box, std::string kind) {
+    positives.push_back(box);
+    positive_kinds.push_back(std::move(kind));
+  }
 };
 
 // The outline of one pit, trench or drop-off (CCW, convex; a drop-off's covers the lower side
