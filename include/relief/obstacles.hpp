@@ -35,7 +35,7 @@ struct HoleEdge {
 
 struct NegativeObstacle {
   HoleEdge edge;
-  double depth = 0;                  // m below the base height
+  double depth = 0;                  // m below the ground over the hole (on level ground: the base height)
   bool depth_is_lower_bound = false; // the floor was not seen; depth is what the rays prove
   int cells = 0;
   Crossing crossing;
@@ -44,7 +44,7 @@ struct NegativeObstacle {
 struct Trench {
   HoleEdge edge;
   double span = 0;                   // m across, near edge to far edge
-  std::optional<double> depth;       // m, when the bottom was seen or proven
+  std::optional<double> depth;       // m below the ground over it, when the bottom was seen
   int cells = 0;
   Crossing crossing;
 };

@@ -8,6 +8,7 @@
 // ground by `hole_depth` (the map's free_height layer).
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <optional>
 
 #include <Eigen/Eigenvalues>
@@ -32,6 +33,9 @@ constexpr double kFacingCos = 0.70710678118654752;
 // surface end moves a point by up to one more cell. Two rounds of removal settle it.
 constexpr double kEdgeBandCells = 1.5;
 constexpr int kEdgeFitRounds = 2;
+// A candidate line for the near edge is fitted to this many consecutive front points (in bearing
+// order): the fewest that give a line its direction across cell quantisation.
+constexpr int kCandidatePoints = 5;
 // A grazing ray's crossing is moved back along the line of sight by at most two cells: beyond
 // that the near cell would have been crossed deeply enough to count itself.
 constexpr double kGrazeBackCells = 2;
@@ -78,9 +82,23 @@ EdgeFit fit_line(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector
   return fit;
 }
 
+// The points within the band of a line.
+std::vector<Eigen::Vector2d> near_line(const std::vector<Eigen::Vector2d>& points, const EdgeFit& line,
+                                       double resolution) {
+  std::vector<Eigen::Vector2d> kept;
+  for (const auto& p : points)
+    if (std::abs((p - line.centroid).dot(line.normal)) <= kEdgeBandCells * resolution) kept.push_back(p);
+  return kept;
+}
+
 // The near edge is what the robot sees first: of the boundary points, keep the nearest in each
-// bearing (bins one cell wide at the nearest point's range), then fit a line and drop points off
-// it (hole sides that face the robot further back).
+// bearing (bins one cell wide at the nearest point's range). A hole seen at its corner shows two
+// sides in that front, and one least-squares line through both would lie along neither (the
+// longer side, though fewer of its points face the robot, would win). So the line starts from
+// the side that most front points lie on: each run of kCandidatePoints consecutive front points
+// proposes its line, and the one with the most points within the band is kept (the first in
+// bearing order on a tie). Then the line is refitted and points off it dropped (hole sides that
+// face the robot further back).
 EdgeFit fit_edge(std::vector<Eigen::Vector2d> points, const Eigen::Vector2d& robot, double resolution) {
   double nearest = 1e300;
   for (const auto& p : points) nearest = std::min(nearest, (p - robot).norm());
@@ -97,11 +115,20 @@ EdgeFit fit_edge(std::vector<Eigen::Vector2d> points, const Eigen::Vector2d& rob
   std::vector<Eigen::Vector2d> front;
   for (std::size_t k = 0; k < by_bearing.size(); ++k)
     if (k == 0 || by_bearing[k].first != by_bearing[k - 1].first) front.push_back(points[by_bearing[k].second]);
+  if (front.size() > std::size_t(kCandidatePoints)) {
+    std::size_t best_count = 0;
+    std::vector<Eigen::Vector2d> best;
+    for (std::size_t k = 0; k + kCandidatePoints <= front.size(); ++k) {
+      const std::vector<Eigen::Vector2d> run(front.begin() + std::ptrdiff_t(k),
+                                             front.begin() + std::ptrdiff_t(k + kCandidatePoints));
+      std::vector<Eigen::Vector2d> on = near_line(front, fit_line(run, robot), resolution);
+      if (on.size() > best_count) best_count = on.size(), best.swap(on);
+    }
+    if (best.size() >= 2) front.swap(best);
+  }
   EdgeFit fit = fit_line(front, robot);
   for (int round = 0; round < kEdgeFitRounds && front.size() > 2; ++round) {
-    std::vector<Eigen::Vector2d> kept;
-    for (const auto& p : front)
-      if (std::abs((p - fit.centroid).dot(fit.normal)) <= kEdgeBandCells * resolution) kept.push_back(p);
+    std::vector<Eigen::Vector2d> kept = near_line(front, fit, resolution);
     if (kept.size() < 2 || kept.size() == front.size()) break;
     front.swap(kept);
     fit = fit_line(front, robot);
@@ -220,33 +247,37 @@ std::optional<std::pair<HoleEdge, EdgeFit>> near_edge(const FrameLayers& frame, 
 }
 
 struct Depth {
-  std::optional<double> floor;  // the floor's height, when it was seen
-  double bound = 1e300;         // the lowest height the hole is proven to reach
+  std::optional<double> floor;  // how far the floor lies below the ground, when it was seen
+  double bound = -1e300;        // how far below the ground the hole is proven to reach
 };
 
-// 3. Depth. What was seen below (P_N) and the deepest ray proof. The floor counts as seen only if
-// no ray proved free space under it; otherwise what was seen is wall, and the depth is the lower
-// bound the rays prove.
+// 3. Depth. What was seen below (P_N) and the deepest ray proof, each measured down from the
+// ground model at its own cell: a hole in a slope is as deep at its far side as at its edge, and
+// measured from the edge's base height a floor that falls with a downhill slope would come out
+// deeper by the fall across the hole (on level ground both are the same). The floor counts as
+// seen only if no ray proved free space under it; otherwise what was seen is wall, and the depth
+// is the lower bound the rays prove.
 Depth depth_of(const FrameLayers& frame, const std::vector<int>& members, const NegativeConfig& config) {
-  std::vector<double> below;
-  double deepest_free = 1e300;
+  std::vector<double> below;  // depths below the ground, deepest first
+  double deepest_free = -1e300;
   for (int i : members) {
-    if (frame.cls[i] == CellClass::below) below.push_back(frame.height[i]);
-    else if (known(frame.free_height[i])) deepest_free = std::min(deepest_free, double(frame.free_height[i]));
+    if (frame.cls[i] == CellClass::below) below.push_back(double(frame.ground[i]) - frame.height[i]);
+    else if (known(frame.free_height[i]))
+      deepest_free = std::max(deepest_free, double(frame.ground[i]) - frame.free_height[i]);
   }
   Depth depth;
   if (below.empty()) {
     depth.bound = deepest_free;
     return depth;
   }
-  std::sort(below.begin(), below.end());
-  const double reference = below[std::size_t(double(below.size()) * kFloorPercentile)] + kFloorBand;
+  std::sort(below.begin(), below.end(), std::greater<>());
+  const double reference = below[std::size_t(double(below.size()) * kFloorPercentile)] - kFloorBand;
   double sum = 0;
   int count = 0;
-  for (double h : below)
-    if (h <= reference) sum += h, ++count;
-  if (count >= config.min_cells && sum / count <= deepest_free + config.edge_margin) depth.floor = sum / count;
-  depth.bound = std::min(deepest_free, below.front());
+  for (double d : below)
+    if (d >= reference) sum += d, ++count;
+  if (count >= config.min_cells && sum / count >= deepest_free - config.edge_margin) depth.floor = sum / count;
+  depth.bound = std::max(deepest_free, below.front());
   return depth;
 }
 
@@ -322,13 +353,13 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
       Trench trench;
       trench.edge = hole_edge;
       trench.span = *span;
-      if (depth.floor) trench.depth = hole_edge.base_height - *depth.floor;
+      if (depth.floor) trench.depth = *depth.floor;
       trench.cells = int(group.members.size());
       trenches.push_back(trench);
     } else {
       NegativeObstacle negative;
       negative.edge = hole_edge;
-      negative.depth = hole_edge.base_height - depth.floor.value_or(depth.bound);
+      negative.depth = depth.floor.value_or(depth.bound);
       negative.depth_is_lower_bound = !depth.floor;
       negative.cells = int(group.members.size());
       negatives.push_back(negative);

@@ -132,3 +132,17 @@ TEST(SyntheticScenes, PitsOnSlopesAreFoundAtTheirEdges) {
     EXPECT_LT(*std::max_element(t.all.edge_err.begin(), t.all.edge_err.end()), 0.1) << preset;
   }
 }
+
+// A pit in a slope that falls away ahead: its floor falls with the slope, and its depth is
+// measured from the ground over each of its cells, not from the edge's base height (which made
+// the depth 0.10-0.13 m too deep). Seed 4's pit is seen at its corner, both near sides facing the
+// robot: the near edge is the side most of the front lies on, not a line between the two.
+TEST(SyntheticScenes, PitsInADownhillSlopeKeepTheirDepthAndTheirNearSide) {
+  Totals t;
+  for (std::uint64_t seed : {1, 4}) t.add(run_scene("pit-downhill", seed));
+  EXPECT_EQ(t.all.found, 2);
+  EXPECT_EQ(t.all.false_obstacles, 0);
+  for (double e : t.all.depth_err) EXPECT_LT(e, 0.03);
+  for (double excess : t.all.depth_bound_excess) EXPECT_LT(excess, 0.01);
+  EXPECT_EQ(t.all.depth_err.size() + t.all.depth_bound_excess.size(), 2u);
+}
