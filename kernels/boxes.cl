@@ -20,6 +20,8 @@
 // side_offset()'s midpoint rule and bisection, as positive_obstacles.cpp has them.
 #define SIDE_SAMPLES 16
 #define SIDE_ITERATIONS 16
+#define SIDE_INNER 12
+#define SIDE_OUTER 10
 
 // Output: per cluster, center xyz, length, width, height, yaw, footprint (4 corners, xy),
 // ground_height, cells.
@@ -203,33 +205,82 @@ inline bool min_area_rectangle_axis(__global real* p, int h, real* best_ex, real
   return found;
 }
 
-// Where a straight side with outward normal (mx, my) cuts a cell, from the centroid of the part
-// of the cell it leaves covered (projection `target` on the normal, from the cell centre); as
-// side_offset() in positive_obstacles.cpp.
-inline real covered_centroid(real t, real a, real b, real reach) {
-  real mass = 0, moment = 0;
-  for (int k = 0; k < SIDE_SAMPLES; ++k) {
-    const real s = -reach + ((real)k + (real)0.5) * (t + reach) / (real)SIDE_SAMPLES;
-    const real density = fmax((real)0, fmin(a, s + b) - fmax(-a, s - b));
-    mass += density;
-    moment += density * s;
+// Where a straight side with outward normal (mx, my) cuts a cell, from the mean `target` and the
+// variance `spread` of the cell's points along the normal (from the cell centre; spread NaN:
+// the mean alone): the cover t and noise spread sigma whose points have those two moments. As
+// SideModel and side_offset() in positive_obstacles.cpp, which say why.
+inline void side_moments(real t, real sigma, real a, real b, real reach, real* mean, real* var) {
+  real mass = 0, m1 = 0, m2 = 0;
+  for (int piece = 0; piece < 2; ++piece) {
+    real lo, hi;
+    bool noisy;
+    if (sigma > 0) {
+      lo = piece == 0 ? -reach : fmax(-reach, t - 4 * sigma);
+      hi = piece == 0 ? fmin(reach, t - 4 * sigma) : fmin(reach, t + 4 * sigma);
+      noisy = piece == 1;
+    } else {
+      if (piece == 1) break;
+      lo = -reach;
+      hi = fmin(reach, t);
+      noisy = false;
+    }
+    if (hi <= lo) continue;
+    for (int k = 0; k < SIDE_SAMPLES; ++k) {
+      const real s = lo + ((real)k + (real)0.5) * (hi - lo) / (real)SIDE_SAMPLES;
+      real density = fmax((real)0, fmin(a, s + b) - fmax(-a, s - b));
+      if (noisy) density *= (real)0.5 * erfc((s - t) / (sigma * (real)1.41421356237309504880));
+      density *= hi - lo;
+      mass += density;
+      m1 += density * s;
+      m2 += density * (s * s);
+    }
   }
-  return mass > 0 ? moment / mass : -reach;
+  if (!(mass > 0)) {
+    *mean = -reach;
+    *var = 0;
+    return;
+  }
+  *mean = m1 / mass;
+  *var = fmax((real)0, m2 / mass - *mean * *mean);
 }
 
-inline real side_offset(real target, real mx, real my) {
+inline real side_cover(real target, real sigma, int iterations, real a, real b, real reach, real* var) {
+  real mean, v;
+  side_moments(reach, sigma, a, b, reach, &mean, &v);
+  real t = reach;
+  if (target < mean) {
+    real lo = -reach - 4 * sigma, hi = reach;
+    for (int it = 0; it < iterations; ++it) {
+      const real mid = (real)0.5 * (lo + hi);
+      side_moments(mid, sigma, a, b, reach, &mean, &v);
+      if (mean < target)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    t = (real)0.5 * (lo + hi);
+  }
+  side_moments(t, sigma, a, b, reach, &mean, var);
+  return t;
+}
+
+inline real side_offset(real target, real spread, real mx, real my) {
   const real a = (real)0.5 * RES * fabs(mx), b = fmax((real)0.5 * RES * fabs(my), (real)1e-9);
   const real reach = a + b;
-  if (target >= covered_centroid(reach, a, b, reach)) return reach;
-  real lo = -reach, hi = reach;
-  for (int it = 0; it < SIDE_ITERATIONS; ++it) {
+  real uniform_var = 0;
+  const real t0 = side_cover(target, 0, SIDE_ITERATIONS, a, b, reach, &uniform_var);
+  if (!(spread > uniform_var)) return t0;
+  real lo = 0, hi = reach, var = 0;
+  for (int it = 0; it < SIDE_OUTER; ++it) {
     const real mid = (real)0.5 * (lo + hi);
-    if (covered_centroid(mid, a, b, reach) < target)
+    const real t = side_cover(target, mid, SIDE_INNER, a, b, reach, &var);
+    if (t >= -reach - mid && var < spread)
       lo = mid;
     else
       hi = mid;
   }
-  return (real)0.5 * (lo + hi);
+  const real sigma = (real)0.5 * (lo + hi);
+  return fmax(side_cover(target, sigma, SIDE_ITERATIONS, a, b, reach, &var), -reach - sigma);
 }
 
 inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
@@ -275,8 +326,9 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
 // side of the rectangle placed where the cells it cuts say their surface ends, then the box.
 __kernel void box_sides(int clusters, __global const int* roots, __global const int* member_count,
                         __global const int* member_start, __global const int* members, __global const int* label,
-                        __global const float* height, __global const float* ground, int ox, int oy,
-                        __global real* scratch, __global const real* trig, __global real* out) {
+                        __global const float* height, __global const float* ground,
+                        __global const float* moment_xx, __global const float* moment_xy,
+                        __global const float* moment_yy, int ox, int oy, __global real* scratch, __global const real* trig, __global real* out) {
   const int k = get_global_id(0);
   if (k >= clusters) return;
   const int root = roots[k], count = member_count[k], start = member_start[k];
@@ -313,7 +365,9 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
                         (my < (real)-0.3 && !in_cluster(label, root, ix, iy - 1));
       if (!open) continue;
       const real target = (centroid[2 * c] - cx) * mx + (centroid[2 * c + 1] - cy) * my;
-      estimate[estimates++] = along + side_offset(target, mx, my);
+      const real spread = ((mx * mx) * (real)moment_xx[i] + 2 * (mx * my) * (real)moment_xy[i] +
+                           (my * my) * (real)moment_yy[i]) - target * target;
+      estimate[estimates++] = along + side_offset(target, spread, mx, my);
     }
     if (estimates == 0) {
       position[side] = outermost + (real)0.5 * band;

@@ -53,7 +53,8 @@ __kernel void movement_update(__global float* variance, float growth, float cap,
 // Clears the world cells gx in [gx0, gx0 + width), gy in [gy0, gy0 + rows) except those with gx in
 // [skip_lo, skip_hi) (cleared by the previous launch), counting the known ones.
 __kernel void clear_cells(__global float* height, __global float* variance, __global float* free_height,
-                          __global float* offset_x, __global float* offset_y, int gx0, int gy0, int width,
+                          __global float* offset_x, __global float* offset_y, __global float* moment_xx,
+                          __global float* moment_xy, __global float* moment_yy, int gx0, int gy0, int width,
                           int rows, int skip_lo, int skip_hi, __global int* counters) {
   const int k = get_global_id(0);
   if (k >= width * rows) return;
@@ -67,6 +68,9 @@ __kernel void clear_cells(__global float* height, __global float* variance, __gl
   free_height[s] = nan_value;
   offset_x[s] = nan_value;
   offset_y[s] = nan_value;
+  moment_xx[s] = nan_value;
+  moment_xy[s] = nan_value;
+  moment_yy[s] = nan_value;
 }
 
 // Pass 1, per point: eq. 3 and 4 and the cell it falls in. `rank` is the point's place in its
@@ -183,6 +187,7 @@ inline void sort_bucket(__global float4* p, int n) {
 __kernel void fuse_cells(__global const int* bucket_count, __global const int* bucket_start,
                          __global float4* bucketed, __constant real* P, __global float* height,
                          __global float* variance, __global float* offset_x, __global float* offset_y,
+                         __global float* moment_xx, __global float* moment_xy, __global float* moment_yy,
                          __global const int* seen_through, __global int* counters, int cells) {
   const int c = get_global_id(0);
   if (c >= cells) return;
@@ -192,6 +197,7 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
     if (seen_through[c]) {
       const float nan_value = as_float(0x7fc00000);
       height[c] = variance[c] = offset_x[c] = offset_y[c] = nan_value;
+      moment_xx[c] = moment_xy[c] = moment_yy[c] = nan_value;
       atomic_inc(&counters[C_SEEN_THROUGH]);
     }
     return;
@@ -201,22 +207,27 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
   // The top surface wins within a scan: points far below the highest one are box sides or
   // ground beside an edge, not this cell's surface.
   const real z_top = p[n - 1].x;
-  real w_sum = 0, z_sum = 0, dx_sum = 0, dy_sum = 0;
+  real w_sum = 0, z_sum = 0, dx_sum = 0, dy_sum = 0, xx_sum = 0, xy_sum = 0, yy_sum = 0;
   for (int k = 0; k < n; ++k) {
     const float4 q = p[k];
     const real var = q.y;
     if ((real)q.x < z_top - P_BAND * sqrt(var)) continue;
     const real w = (real)1 / fmax(var, (real)1e-12);
+    const real dx = q.z, dy = q.w;
     w_sum += w;
     z_sum += w * q.x;
-    dx_sum += w * q.z;
-    dy_sum += w * q.w;
+    dx_sum += w * dx;
+    dy_sum += w * dy;
+    xx_sum += w * (dx * dx);
+    xy_sum += w * (dx * dy);
+    yy_sum += w * (dy * dy);
   }
   // Fusing N Gaussian measurements at once: inverse-variance weighted mean, variance 1/sum(w).
   const real h_m = z_sum / w_sum, var_m = fmax((real)1 / w_sum, P_MIN_VAR);
   const real dx_m = dx_sum / w_sum, dy_m = dy_sum / w_sum;
+  const real xx_m = xx_sum / w_sum, xy_m = xy_sum / w_sum, yy_m = yy_sum / w_sum;
   const real h = height[c], var = variance[c];
-  real new_h, new_var, new_dx, new_dy;
+  real new_h, new_var, new_dx, new_dy, new_xx = xx_m, new_xy = xy_m, new_yy = yy_m;
   if (h != h) {
     new_h = h_m;
     new_var = var_m;
@@ -232,6 +243,10 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
       new_var = var * var_m / (var + var_m);
       new_dx = ox + gain * (dx_m - ox);
       new_dy = oy + gain * (dy_m - oy);
+      const real mxx = moment_xx[c], mxy = moment_xy[c], myy = moment_yy[c];
+      new_xx = mxx + gain * (xx_m - mxx);
+      new_xy = mxy + gain * (xy_m - mxy);
+      new_yy = myy + gain * (yy_m - myy);
       atomic_inc(&counters[C_FUSED]);
     } else if (h_m > h) {
       // A surface above the estimate (an obstacle appeared) replaces it at once.
@@ -257,6 +272,9 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
   variance[c] = (float)clamp(new_var, P_MIN_VAR, P_MAX_VAR);
   offset_x[c] = (float)new_dx;
   offset_y[c] = (float)new_dy;
+  moment_xx[c] = (float)new_xx;
+  moment_xy[c] = (float)new_xy;
+  moment_yy[c] = (float)new_yy;
 }
 
 // The highest known surface of each walk tile, then (tile_top_all, one work-item) of the map.
@@ -309,9 +327,11 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
 // The layers the detection stages read, unwrapped: out[iy * N + ix] = layer[slot(ix, iy)].
 __kernel void unwrap_layers(__global const float* height, __global const float* variance,
                             __global const float* free_height, __global const float* offset_x,
-                            __global const float* offset_y, int ox, int oy, __global float* out_height,
-                            __global float* out_variance, __global float* out_free, __global float* out_offset_x,
-                            __global float* out_offset_y) {
+                            __global const float* offset_y, __global const float* moment_xx,
+                            __global const float* moment_xy, __global const float* moment_yy, int ox, int oy,
+                            __global float* out_height, __global float* out_variance, __global float* out_free,
+                            __global float* out_offset_x, __global float* out_offset_y, __global float* out_moment_xx,
+                            __global float* out_moment_xy, __global float* out_moment_yy) {
   const int i = get_global_id(0);
   if (i >= N * N) return;
   const int s = map_slot(ox, oy, i % N, i / N);
@@ -320,4 +340,7 @@ __kernel void unwrap_layers(__global const float* height, __global const float* 
   out_free[i] = free_height[s];
   out_offset_x[i] = offset_x[s];
   out_offset_y[i] = offset_y[s];
+  out_moment_xx[i] = moment_xx[s];
+  out_moment_xy[i] = moment_xy[s];
+  out_moment_yy[i] = moment_yy[s];
 }

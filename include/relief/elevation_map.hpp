@@ -19,6 +19,9 @@ enum class Layer : int {
   free_height,   // m, lowest height a lidar ray crossed this cell at without a return (NaN: none)
   offset_x,      // m, mean x of the top-surface points inside the cell, from the cell centre
   offset_y,      // m, same along y
+  moment_xx,     // m², mean dx² of those points (dx, dy: offsets from the cell centre), fused as offset_x
+  moment_xy,     // m², mean dx·dy
+  moment_yy,     // m², mean dy²
   count
 };
 inline constexpr int kLayerCount = static_cast<int>(Layer::count);

@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <numbers>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <unordered_map>
 
@@ -9,45 +10,124 @@
 
 namespace relief {
 
+namespace {
+
+// Where a straight side with outward normal m cuts a cell, from the mean and the variance of the
+// cell's points along m. The cell's projection on m is a trapezoid, the sum of two uniforms of
+// half-widths a, b: the density rho(s) of a uniformly covered cell, s from the cell centre. The
+// surface covers {s <= t}, and each point is seen displaced along m by range noise of some
+// spread sigma (unknown: it depends on the beam's angle to m), so the points fall with density
+//   rho(s) * P(s is covered) = rho(s) * Phi((t - s) / sigma)      (1[s <= t] for sigma = 0),
+// truncated to the cell: a point that the noise puts past the cell's edge is the next cell's.
+// For sigma = 0 this is the uniformly covered part {s <= t} that the centroid alone can place
+// (its mean rises monotonically with t). A cell just outside a face holds only the noise tail
+// spilled past it (docs/evaluation.md): its points crowd towards the face, narrower than a
+// uniform cover of the same mean, and read as a cover they would place the face about 1.25
+// sigma out. The variance tells the two apart: the model's two parameters (t, sigma) are solved
+// from the two moments (mean and variance along m), so the tail cell places the face where the
+// tail starts, t <= -reach, inside its neighbour. Nothing is fitted to a scene: sigma comes from
+// each cell's own points, and is bounded by the cell's reach (a wider spread cannot be told from
+// the cell's own extent).
+struct SideModel {
+  double a, b, reach;
+  // Mean and variance along m of the model's points for cover t and spread sigma; mass 0 (no
+  // point can fall in the cell) reads as mean -reach, variance 0.
+  void moments(double t, double sigma, double& mean, double& var) const {
+    constexpr int kSamples = 16;  // midpoint rule on each piece: sub-mm at these cell sizes
+    double mass = 0, m1 = 0, m2 = 0;
+    const auto piece = [&](double lo, double hi, bool noisy) {
+      if (hi <= lo) return;
+      for (int k = 0; k < kSamples; ++k) {
+        const double s = lo + (k + 0.5) * (hi - lo) / kSamples;
+        double density = std::max(0.0, std::min(a, s + b) - std::max(-a, s - b));
+        if (noisy) density *= 0.5 * std::erfc((s - t) / (sigma * std::numbers::sqrt2));
+        density *= (hi - lo);
+        mass += density;
+        m1 += density * s;
+        m2 += density * (s * s);
+      }
+    };
+    if (sigma > 0) {
+      // Fully covered below t - 4 sigma (Phi > 1 - 4e-5), the noisy transition within 4 sigma of t.
+      piece(-reach, std::min(reach, t - 4 * sigma), false);
+      piece(std::max(-reach, t - 4 * sigma), std::min(reach, t + 4 * sigma), true);
+    } else {
+      piece(-reach, std::min(reach, t), false);
+    }
+    if (!(mass > 0)) {
+      mean = -reach;
+      var = 0;
+      return;
+    }
+    mean = m1 / mass;
+    var = std::max(0.0, m2 / mass - mean * mean);
+  }
+  // The cover t whose model mean is `target`, for spread sigma (bisection: the mean rises with t).
+  double cover(double target, double sigma, int iterations, double* var = nullptr) const {
+    double mean, v;
+    moments(reach, sigma, mean, v);
+    double t = reach;
+    if (target < mean) {
+      double lo = -reach - 4 * sigma, hi = reach;
+      for (int it = 0; it < iterations; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        moments(mid, sigma, mean, v);
+        (mean < target ? lo : hi) = mid;
+      }
+      t = 0.5 * (lo + hi);
+    }
+    if (var) moments(t, sigma, mean, *var);
+    return t;
+  }
+};
+
+// `target` and `spread` are the mean and the variance of the cell's points along m, from the
+// cell centre (spread NaN: unknown, the centroid alone). Returns t.
+double side_offset(double target, double spread, const Eigen::Vector2d& m, double resolution) {
+  SideModel model;
+  model.a = 0.5 * resolution * std::abs(m.x());
+  model.b = std::max(0.5 * resolution * std::abs(m.y()), 1e-9);
+  model.reach = model.a + model.b;
+  constexpr int kIterations = 16;  // 2^-16 of a cell
+  constexpr int kInner = 12, kOuter = 10;
+  double uniform_var = 0;
+  const double t0 = model.cover(target, 0, kIterations, &uniform_var);
+  // Points no wider than a uniform cover of their mean: no noise to undo.
+  if (!(spread > uniform_var)) return t0;
+  // Along the curve of covers t(sigma) that keep the mean, the variance rises with sigma while t
+  // stays within about one sigma of the cell's inner edge; past that the tail's shape flattens
+  // into an exponential, the variance falls again and the points no longer tell how far inside the
+  // face is. So sigma is sought where t >= -reach - sigma, and a cell whose points spread wider
+  // than that allows reports the face at -reach - sigma.
+  double lo = 0, hi = model.reach;
+  for (int it = 0; it < kOuter; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    double var = 0;
+    const double t = model.cover(target, mid, kInner, &var);
+    (t >= -model.reach - mid && var < spread ? lo : hi) = mid;
+  }
+  const double sigma = 0.5 * (lo + hi);
+  return std::max(model.cover(target, sigma, kIterations), -model.reach - sigma);
+}
+
+}  // namespace
+
 Eigen::Vector2d FrameLayers::surface_end(int index, const Eigen::Vector2d& u) const {
   const double half = 0.5 * grid.resolution;
   const Eigen::Vector2d centre = grid.center(index);
   const double o = Eigen::Vector2d(offset_x[index], offset_y[index]).dot(u);
-  const double reach = std::isfinite(o) ? std::clamp(2.0 * o + half, -half, half) : half;
-  return centre + reach * u;
+  if (!std::isfinite(o)) return centre + half * u;
+  // The cover and the noise spread from the points' mean and variance along u, as for a box side:
+  // a rim's last ground cell may hold only the noise tail spilled past the rim.
+  // Without the moments, the covered part's closed form (a uniform cover reaches twice its
+  // centroid's offset past the far side).
+  const double spread = moment_xx.size() == offset_x.size()
+                            ? (u.x() * u.x()) * moment_xx[index] + 2 * (u.x() * u.y()) * moment_xy[index] +
+                                  (u.y() * u.y()) * moment_yy[index] - o * o
+                            : std::numeric_limits<double>::quiet_NaN();
+  if (!std::isfinite(spread)) return centre + std::clamp(2.0 * o + half, -half, half) * u;
+  return centre + side_offset(o, spread, u, grid.resolution) * u;
 }
-
-namespace {
-
-// Where a straight side with outward normal m cuts a cell, from the centroid of the part of the
-// cell it leaves covered. The covered part is {p : (p - centre) . m <= t}; its centroid's
-// projection on m rises monotonically with t, so t is found by bisection. `target` is the
-// centroid's projection relative to the cell centre. Returns t.
-double side_offset(double target, const Eigen::Vector2d& m, double resolution) {
-  // Projection of the cell square on m: a trapezoid, the sum of two uniforms of half-widths a, b.
-  const double a = 0.5 * resolution * std::abs(m.x()), b = std::max(0.5 * resolution * std::abs(m.y()), 1e-9);
-  const double reach = a + b;
-  const auto covered_centroid = [&](double t) {
-    constexpr int kSamples = 16;  // midpoint rule on a piecewise-linear density: sub-mm here
-    double mass = 0, moment = 0;
-    for (int k = 0; k < kSamples; ++k) {
-      const double s = -reach + (k + 0.5) * (t + reach) / kSamples;
-      const double density = std::max(0.0, std::min(a, s + b) - std::max(-a, s - b));
-      mass += density;
-      moment += density * s;
-    }
-    return mass > 0 ? moment / mass : -reach;
-  };
-  if (target >= covered_centroid(reach)) return reach;
-  double lo = -reach, hi = reach;
-  for (int it = 0; it < 16; ++it) {  // 2^-16 of a cell
-    const double mid = 0.5 * (lo + hi);
-    (covered_centroid(mid) < target ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-}  // namespace
 
 PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,
                          const std::vector<int>& members, std::optional<double> yaw) {
@@ -87,7 +167,14 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
       const bool open = (m.x() > 0.3 && !in(ix + 1, iy)) || (m.x() < -0.3 && !in(ix - 1, iy)) ||
                         (m.y() > 0.3 && !in(ix, iy + 1)) || (m.y() < -0.3 && !in(ix, iy - 1));
       if (!open) continue;
-      estimates.push_back(centre.dot(m) + side_offset((centroids[c] - centre).dot(m), m, res));
+      // The variance of the cell's points along m, from the fused second moments.
+      double spread = std::numeric_limits<double>::quiet_NaN();
+      if (frame.moment_xx.size() == frame.offset_x.size()) {
+        const double target = (centroids[c] - centre).dot(m);
+        spread = (m.x() * m.x()) * frame.moment_xx[i] + 2 * (m.x() * m.y()) * frame.moment_xy[i] +
+                 (m.y() * m.y()) * frame.moment_yy[i] - target * target;
+      }
+      estimates.push_back(centre.dot(m) + side_offset((centroids[c] - centre).dot(m), spread, m, res));
     }
     if (estimates.empty()) {
       position[side] = outermost + 0.5 * band;

@@ -206,6 +206,9 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   float* variance = map_.raw(Layer::variance);
   float* offset_x = map_.raw(Layer::offset_x);
   float* offset_y = map_.raw(Layer::offset_y);
+  float* moment_xx = map_.raw(Layer::moment_xx);
+  float* moment_xy = map_.raw(Layer::moment_xy);
+  float* moment_yy = map_.raw(Layer::moment_yy);
   float* free_height = map_.raw(Layer::free_height);
   walk::WalkParams walk_params;
   walk_params.n = n;
@@ -259,27 +262,38 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     // The top surface wins within a scan: points far below the highest one are box sides or
     // ground beside an edge, not this cell's surface.
     const double z_top = (end - 1)->z;
-    double w_sum = 0, z_sum = 0, dx_sum = 0, dy_sum = 0;
+    double w_sum = 0, z_sum = 0, dx_sum = 0, dy_sum = 0, xx_sum = 0, xy_sum = 0, yy_sum = 0;
     for (const CellPoint* p = begin; p != end; ++p) {
       if (p->z < z_top - band * std::sqrt(double(p->variance))) continue;
       const double w = 1.0 / std::max(double(p->variance), 1e-12);
+      const double dx = p->dx, dy = p->dy;
       w_sum += w;
       z_sum += w * p->z;
-      dx_sum += w * p->dx;
-      dy_sum += w * p->dy;
+      dx_sum += w * dx;
+      dy_sum += w * dy;
+      xx_sum += w * (dx * dx);
+      xy_sum += w * (dx * dy);
+      yy_sum += w * (dy * dy);
     }
     // Fusing N Gaussian measurements at once: inverse-variance weighted mean, variance 1/Σw.
     const double h_m = z_sum / w_sum, var_m = std::max(1.0 / w_sum, min_var);
     const double dx_m = dx_sum / w_sum, dy_m = dy_sum / w_sum;
+    // The second moments of the offsets, weighted and fused as the offsets are: what the side
+    // placement needs to tell a covered part of the cell from a noise tail (positive_obstacles.cpp).
+    const double xx_m = xx_sum / w_sum, xy_m = xy_sum / w_sum, yy_m = yy_sum / w_sum;
     const double h = height[c], var = variance[c];
-    const auto assign = [&](double new_h, double new_var, double new_dx, double new_dy) {
+    const auto assign = [&](double new_h, double new_var, double new_dx, double new_dy, double new_xx, double new_xy,
+                            double new_yy) {
       height[c] = float(new_h);
       variance[c] = float(std::clamp(new_var, min_var, max_var));
       offset_x[c] = float(new_dx);
       offset_y[c] = float(new_dy);
+      moment_xx[c] = float(new_xx);
+      moment_xy[c] = float(new_xy);
+      moment_yy[c] = float(new_yy);
     };
     if (h != h) {
-      assign(h_m, var_m, dx_m, dy_m);
+      assign(h_m, var_m, dx_m, dy_m, xx_m, xy_m, yy_m);
       ++reset;
       continue;
     }
@@ -289,17 +303,18 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
       // say it is still there (a ray under a car's body while its side is hit).
       const double gain = var / (var + var_m);
       assign(h + gain * (h_m - h), var * var_m / (var + var_m), offset_x[c] + gain * (dx_m - offset_x[c]),
-             offset_y[c] + gain * (dy_m - offset_y[c]));
+             offset_y[c] + gain * (dy_m - offset_y[c]), moment_xx[c] + gain * (xx_m - moment_xx[c]),
+             moment_xy[c] + gain * (xy_m - moment_xy[c]), moment_yy[c] + gain * (yy_m - moment_yy[c]));
       ++fused;
     } else if (h_m > h) {
       // A surface above the estimate (an obstacle appeared, or the top of one came into view)
       // replaces it at once.
-      assign(h_m, var_m, dx_m, dy_m);
+      assign(h_m, var_m, dx_m, dy_m, xx_m, xy_m, yy_m);
       ++reset;
     } else if (s.seen_through[c]) {
       // A surface below the estimate, and a ray passed below the estimate too: what stood here
       // has gone, and the lower surface is what is there now.
-      assign(h_m, var_m, dx_m, dy_m);
+      assign(h_m, var_m, dx_m, dy_m, xx_m, xy_m, yy_m);
       ++seen_through;
     } else {
       // A surface below a confident estimate: the side of what stands here. Ignored, counted.
@@ -311,7 +326,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
 #pragma omp parallel for schedule(static) reduction(+ : seen_through)
   for (std::int64_t c = 0; c < all_cells; ++c) {
     if (!s.seen_through[c] || s.start[c] != (c == 0 ? 0 : s.start[c - 1])) continue;
-    height[c] = variance[c] = offset_x[c] = offset_y[c] = std::numeric_limits<float>::quiet_NaN();
+    height[c] = variance[c] = offset_x[c] = offset_y[c] = moment_xx[c] = moment_xy[c] = moment_yy[c] =
+        std::numeric_limits<float>::quiet_NaN();
     ++seen_through;
   }
   stats.cells_fused = fused;

@@ -17,6 +17,9 @@ struct FrameLayers {
   // adds this back) is measured from world z = height_origin, the map's.
   double height_origin = 0;
   std::vector<float> height, variance, free_height, offset_x, offset_y;  // from the map
+  // The map's second moments of the offsets (Layer::moment_*); a frame may leave them empty, and
+  // the box sides then read the centroids alone.
+  std::vector<float> moment_xx, moment_xy, moment_yy;
   std::vector<float> ground;                                    // from ground segmentation
   std::vector<CellClass> cls;
   Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
@@ -27,8 +30,10 @@ struct FrameLayers {
   Eigen::Vector3d sensor() const { return {robot_xy.x(), robot_xy.y(), base_height + sensor_height}; }
 
   // Where the surface of a known cell ends towards its neighbour in direction `u` (a unit grid
-  // axis): its hits are spread over the part it covers, so the covered part reaches twice the
-  // centroid's offset past the far side. Returns the point on that boundary.
+  // axis): from the mean and the variance of its hits along u, the cover whose points, seen with
+  // range noise, have them (the box sides' model, positive_obstacles.cpp); without the moment
+  // layers, the covered part reaches twice the centroid's offset past the far side. Returns the
+  // point on that boundary (within about one noise spread inside the cell's near side).
   Eigen::Vector2d surface_end(int index, const Eigen::Vector2d& u) const;
 
   // Puts the robot of `pose` on the loaded frame: robot_xy, base_height (from height_origin) and

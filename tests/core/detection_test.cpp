@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "cluster/clustering.hpp"
 #include "ground/ground_segmentation.hpp"
@@ -167,6 +168,70 @@ TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   EXPECT_NEAR(boxes[0].yaw, yaw, 0.05);
   EXPECT_NEAR((boxes[0].center.head<2>() - centre).norm(), 0.0, 0.03);
   EXPECT_NEAR(boxes[0].center.z(), top / 2, 1e-6);
+}
+
+// The box top seen with range noise, as a lidar at the origin sees it (issue 12): every point is
+// displaced along its beam by N(0, sigma). Points near a side spill past it, and the cells just
+// outside hold only that spill; the map keeps their mean and second moments, and the sides must
+// come out where the box is, not a noise tail further out. Without the moments (the centroid
+// alone) the faces towards and away from the sensor land about 1.25 sigma out each.
+TEST(PositiveObstacles, FacesSeenWithRangeNoiseArePlacedWhereTheBoxIs) {
+  for (const double sigma : {0.02, 0.03}) {
+    FrameLayers f = flat_frame();
+    const std::size_t cells = f.height.size();
+    const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;
+    const Eigen::Vector2d centre(3.02, -0.71), e(std::cos(yaw), std::sin(yaw)), n(-e.y(), e.x());
+    std::vector<double> w(cells, 0), sx(cells, 0), sy(cells, 0), sxx(cells, 0), sxy(cells, 0), syy(cells, 0);
+    std::mt19937 rng(12);
+    std::normal_distribution<double> noise(0.0, sigma);
+    constexpr int kLattice = 400;  // points per metre along each axis of the box
+    for (int a = 0; a < int(length * kLattice); ++a)
+      for (int b = 0; b < int(width * kLattice); ++b) {
+        const Eigen::Vector2d truth = centre + e * ((a + 0.5) / kLattice - length / 2) + n * ((b + 0.5) / kLattice - width / 2);
+        const Eigen::Vector2d p = truth + truth.normalized() * noise(rng);
+        const Eigen::Vector2i cell = f.grid.cell_of(p);
+        if (!f.grid.contains(cell.x(), cell.y())) continue;
+        const int i = f.grid.index(cell.x(), cell.y());
+        const Eigen::Vector2d d = p - f.grid.center(i);
+        w[i] += 1;
+        sx[i] += d.x();
+        sy[i] += d.y();
+        sxx[i] += d.x() * d.x();
+        sxy[i] += d.x() * d.y();
+        syy[i] += d.y() * d.y();
+      }
+    f.moment_xx.assign(cells, NAN);
+    f.moment_xy.assign(cells, NAN);
+    f.moment_yy.assign(cells, NAN);
+    std::vector<std::uint8_t> member(cells, 0);
+    for (std::size_t i = 0; i < cells; ++i) {
+      if (w[i] < 20) continue;  // a cell the map would know from a handful of returns at least
+      f.height[i] = float(top);
+      f.cls[i] = CellClass::above;
+      f.offset_x[i] = float(sx[i] / w[i]);
+      f.offset_y[i] = float(sy[i] / w[i]);
+      f.moment_xx[i] = float(sxx[i] / w[i]);
+      f.moment_xy[i] = float(sxy[i] / w[i]);
+      f.moment_yy[i] = float(syy[i] / w[i]);
+      member[i] = 1;
+    }
+    std::vector<std::int32_t> label;
+    const auto roots = cluster_cells(f.grid, member, 0.15, 3, label);
+    ASSERT_EQ(roots.size(), 1u);
+    const auto boxes = fit_positive_obstacles(f, label, roots);
+    ASSERT_EQ(boxes.size(), 1u);
+    EXPECT_NEAR(boxes[0].length, length, 0.02) << "sigma " << sigma;
+    EXPECT_NEAR(boxes[0].width, width, 0.02) << "sigma " << sigma;
+    EXPECT_NEAR((boxes[0].center.head<2>() - centre).norm(), 0.0, 0.015) << "sigma " << sigma;
+    // The same cells read by their centroids alone: the spill widens the box along the beams.
+    FrameLayers centroids_only = f;
+    centroids_only.moment_xx.clear();
+    centroids_only.moment_xy.clear();
+    centroids_only.moment_yy.clear();
+    const auto biased = fit_positive_obstacles(centroids_only, label, roots);
+    ASSERT_EQ(biased.size(), 1u);
+    EXPECT_GT(biased[0].width - width, 1.5 * sigma) << "sigma " << sigma;
+  }
 }
 
 // Axis-aligned blocks of obstacle cells on flat ground, clustered and boxed as the pipeline

@@ -226,7 +226,8 @@ TEST(Mapper, SameMapWhateverTheThreadCountAndPointOrder) {
       Mapper mapper(config);
       mapper.integrate(view(points), pose);
       std::vector<float> layers;
-      for (Layer l : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y}) {
+      for (Layer l : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y,
+                      Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
         const auto v = mapper.map().layer(l);
         layers.insert(layers.end(), v.begin(), v.end());
       }

@@ -72,6 +72,8 @@ void expect_same_maps(const ElevationMap& cpu, const ElevationMap& device) {
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::free_height), device.layer(Layer::free_height), kHeightTolerance);
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::offset_x), device.layer(Layer::offset_x), kHeightTolerance);
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::offset_y), device.layer(Layer::offset_y), kHeightTolerance);
+  for (Layer layer : {Layer::moment_xx, Layer::moment_xy, Layer::moment_yy})
+    EXPECT_LAYERS_NEAR(cpu.layer(layer), device.layer(layer), kHeightTolerance);
 }
 
 void expect_same_stats(const IntegrateStats& a, const IntegrateStats& b) {
@@ -184,7 +186,8 @@ TEST(OpenClMapping, HeightsAndVariancesAreBitIdenticalToTheCpu) {
     cpu.integrate(view(scan), pose);
     device->integrate(view(scan), pose);
   }
-  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y}) {
+  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y,
+                      Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
     const std::vector<float> a = cpu.map().layer(layer), b = device->map().layer(layer);
     std::size_t differ = 0;
     for (std::size_t i = 0; i < a.size(); ++i) differ += !(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])));
@@ -202,7 +205,8 @@ TEST(OpenClMapping, TheMapDoesNotDependOnThePointOrder) {
   first->integrate(view(scan), pose);
   std::shuffle(scan.begin(), scan.end(), rng);
   second->integrate(view(scan), pose);
-  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y}) {
+  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y,
+                      Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
     const std::vector<float> a = first->map().layer(layer), b = second->map().layer(layer);
     EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float))) << "layer " << int(layer);
   }

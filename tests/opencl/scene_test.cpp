@@ -119,6 +119,9 @@ void expect_every_stage_matches(const Drive& d) {
     EXPECT_LAYERS_NEAR(fa.free_height, fb.free_height, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.offset_x, fb.offset_x, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.offset_y, fb.offset_y, kHeightTolerance);
+    EXPECT_LAYERS_NEAR(fa.moment_xx, fb.moment_xx, kHeightTolerance);
+    EXPECT_LAYERS_NEAR(fa.moment_xy, fb.moment_xy, kHeightTolerance);
+    EXPECT_LAYERS_NEAR(fa.moment_yy, fb.moment_yy, kHeightTolerance);
 
     const GroundPrior prior{sensor.head<2>(), sensor.z() - d.config.robot.sensor_height,
                             pose.T_world_sensor.linear().col(2)};

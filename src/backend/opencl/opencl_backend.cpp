@@ -99,7 +99,7 @@ struct OpenClBackend::Impl {
 
   // The map (circular buffer, storage-slot order) and its host mirror, which keeps the origin
   // and receives the layers when map() is asked for.
-  Buffer height, variance, free_height, offset_x, offset_y;
+  Buffer height, variance, free_height, offset_x, offset_y, moment_xx, moment_xy, moment_yy;
   ElevationMap mirror;
   detail::PoseHistory history;
 
@@ -111,7 +111,7 @@ struct OpenClBackend::Impl {
   Buffer bucket_count, bucket_start, block_sums, counters, params;
 
   // The frame (unwrapped) and the detection layers.
-  Buffer f_height, f_variance, f_free, f_offset_x, f_offset_y, f_ground, f_cls;
+  Buffer f_height, f_variance, f_free, f_offset_x, f_offset_y, f_moment_xx, f_moment_xy, f_moment_yy, f_ground, f_cls;
   Eigen::Vector2i frame_origin{0, 0};
   Buffer ground_params, ground_ints, tile_plane, tile_flags, residual, lowest;
   Buffer parent, root, size, label, roots, roots_count, offsets;
@@ -208,8 +208,9 @@ struct OpenClBackend::Impl {
 
   void allocate_map() {
     const std::size_t bytes = cells * sizeof(float);
-    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &f_height, &f_variance, &f_free, &f_offset_x,
-                      &f_offset_y, &f_ground})
+    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &moment_xx, &moment_xy, &moment_yy,
+                      &f_height, &f_variance, &f_free, &f_offset_x, &f_offset_y, &f_moment_xx, &f_moment_xy,
+                      &f_moment_yy, &f_ground})
       b->ensure(ctx(), bytes);
     f_cls.ensure(ctx(), cells);
     for (Buffer* b : {&bucket_count, &bucket_start, &parent, &root, &size, &label, &roots, &slot_of, &member_rank,
@@ -226,7 +227,8 @@ struct OpenClBackend::Impl {
     ground_params.ensure(ctx(), 16 * sizeof(double));
     ground_ints.ensure(ctx(), 16 * sizeof(std::int32_t));
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y}) fill(*b, nan, cells);
+    for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &moment_xx, &moment_xy, &moment_yy})
+      fill(*b, nan, cells);
   }
 
   template <class T>
@@ -310,8 +312,8 @@ struct OpenClBackend::Impl {
 
   void clear(int gx0, int gy0, int width, int rows, int skip_lo, int skip_hi) {
     const std::size_t count = std::size_t(width) * std::size_t(rows);
-    set_args(k_clear.get(), height.get(), variance.get(), free_height.get(), offset_x.get(), offset_y.get(), gx0,
-             gy0, width, rows, skip_lo, skip_hi, counters.get());
+    set_args(k_clear.get(), height.get(), variance.get(), free_height.get(), offset_x.get(), offset_y.get(),
+             moment_xx.get(), moment_xy.get(), moment_yy.get(), gx0, gy0, width, rows, skip_lo, skip_hi, counters.get());
     launch(k_clear.get(), count, wg);
   }
 
@@ -411,7 +413,8 @@ struct OpenClBackend::Impl {
                icount);
       launch(k_scatter.get(), count, wg);
       set_args(k_fuse.get(), bucket_count.get(), bucket_start.get(), bucketed.get(), params.get(), height.get(),
-               variance.get(), offset_x.get(), offset_y.get(), seen_through.get(), counters.get(), icells);
+               variance.get(), offset_x.get(), offset_y.get(), moment_xx.get(), moment_xy.get(), moment_yy.get(),
+               seen_through.get(), counters.get(), icells);
       launch(k_fuse.get(), cells, wg);
     }
     std::array<std::int32_t, kCounterCount> c{};
@@ -453,7 +456,8 @@ struct OpenClBackend::Impl {
   const ElevationMap& map() {
     for (auto [layer, buffer] : {std::pair{Layer::height, &height}, std::pair{Layer::variance, &variance},
                                  std::pair{Layer::free_height, &free_height}, std::pair{Layer::offset_x, &offset_x},
-                                 std::pair{Layer::offset_y, &offset_y}})
+                                 std::pair{Layer::offset_y, &offset_y}, std::pair{Layer::moment_xx, &moment_xx},
+                                 std::pair{Layer::moment_xy, &moment_xy}, std::pair{Layer::moment_yy, &moment_yy}})
       read(*buffer, mirror.raw(layer), cells * sizeof(float), false);
     finish();
     return mirror;
@@ -466,13 +470,15 @@ struct OpenClBackend::Impl {
     frame.height_origin = mirror.height_origin();
     frame_origin = mirror.origin_index();
     const int ox = frame_origin.x(), oy = frame_origin.y();
-    set_args(k_unwrap.get(), height.get(), variance.get(), free_height.get(), offset_x.get(), offset_y.get(), ox, oy,
-             f_height.get(), f_variance.get(),
-             f_free.get(), f_offset_x.get(), f_offset_y.get());
+    set_args(k_unwrap.get(), height.get(), variance.get(), free_height.get(), offset_x.get(), offset_y.get(),
+             moment_xx.get(), moment_xy.get(), moment_yy.get(), ox, oy, f_height.get(), f_variance.get(), f_free.get(),
+             f_offset_x.get(), f_offset_y.get(), f_moment_xx.get(), f_moment_xy.get(), f_moment_yy.get());
     launch(k_unwrap.get(), cells, wg);
     for (auto [out, buffer] : {std::pair{&frame.height, &f_height}, std::pair{&frame.variance, &f_variance},
                                std::pair{&frame.free_height, &f_free},
-                               std::pair{&frame.offset_x, &f_offset_x}, std::pair{&frame.offset_y, &f_offset_y}}) {
+                               std::pair{&frame.offset_x, &f_offset_x}, std::pair{&frame.offset_y, &f_offset_y},
+                               std::pair{&frame.moment_xx, &f_moment_xx}, std::pair{&frame.moment_xy, &f_moment_xy},
+                               std::pair{&frame.moment_yy, &f_moment_yy}}) {
       out->resize(cells);
       read(*buffer, out->data(), cells * sizeof(float), false);
     }
@@ -493,6 +499,14 @@ struct OpenClBackend::Impl {
                               std::pair{&frame.offset_x, &f_offset_x}, std::pair{&frame.offset_y, &f_offset_y},
                               std::pair{&frame.ground, &f_ground}})
       if (in->size() == cells) write(*buffer, in->data(), cells * sizeof(float));
+    // A frame made without the moment layers: the box sides read them as unknown (NaN).
+    for (auto [in, buffer] : {std::pair{&frame.moment_xx, &f_moment_xx}, std::pair{&frame.moment_xy, &f_moment_xy},
+                              std::pair{&frame.moment_yy, &f_moment_yy}}) {
+      if (in->size() == cells)
+        write(*buffer, in->data(), cells * sizeof(float));
+      else
+        fill(*buffer, std::numeric_limits<float>::quiet_NaN(), cells);
+    }
     if (frame.cls.size() == cells) write(f_cls, frame.cls.data(), cells);
   }
 
@@ -631,7 +645,8 @@ struct OpenClBackend::Impl {
     }
     write_reals(box_trig, trig.data(), trig.size());
     set_args(k_box_sides.get(), k, box_roots.get(), member_count.get(), member_start.get(), members.get(),
-             label.get(), f_height.get(), f_ground.get(), ox, oy, box_scratch.get(), box_trig.get(), box_out.get());
+             label.get(), f_height.get(), f_ground.get(), f_moment_xx.get(), f_moment_xy.get(), f_moment_yy.get(), ox,
+             oy, box_scratch.get(), box_trig.get(), box_out.get());
     launch(k_box_sides.get(), clusters, 1);
     const std::vector<double> out = read_reals(box_out, kBoxReals * clusters);
     std::vector<PositiveObstacle> boxes(clusters);
