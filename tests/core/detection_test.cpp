@@ -235,6 +235,59 @@ TEST(PositiveObstacles, FacesSeenWithRangeNoiseArePlacedWhereTheBoxIs) {
   }
 }
 
+// A rim seen with range noise (issue 12): ground points cover x <= rim and are seen displaced
+// along x by N(0, sigma), so some land past the rim. With the rim just past a cell boundary the
+// last cell the map knows holds little more than that spill; its mean and second moments must
+// place the rim where it is, where its centroid alone puts it about 1.25 sigma too far.
+TEST(HoleRims, ARimSeenWithRangeNoiseEndsWhereTheGroundDoes) {
+  for (const double sigma : {0.02, 0.03})
+    for (const double rim : {2.003, 2.012, 2.05}) {
+      FrameLayers f = flat_frame();
+      const std::size_t cells = f.height.size();
+      std::vector<double> w(cells, 0), sx(cells, 0), sy(cells, 0), sxx(cells, 0), sxy(cells, 0), syy(cells, 0);
+      std::mt19937 rng(12);
+      std::normal_distribution<double> noise(0.0, sigma);
+      constexpr int kLattice = 400;  // points per metre along each axis
+      for (int a = 0; a < kLattice; ++a)
+        for (int b = 0; b < 40; ++b) {
+          const Eigen::Vector2d p(rim - (a + 0.5) / kLattice + noise(rng), 0.0025 * (b + 0.5));
+          const Eigen::Vector2i cell = f.grid.cell_of(p);
+          const int i = f.grid.index(cell.x(), cell.y());
+          const Eigen::Vector2d d = p - f.grid.center(i);
+          w[i] += 1;
+          sx[i] += d.x();
+          sy[i] += d.y();
+          sxx[i] += d.x() * d.x();
+          sxy[i] += d.x() * d.y();
+          syy[i] += d.y() * d.y();
+        }
+      f.moment_xx.assign(cells, NAN);
+      f.moment_xy.assign(cells, NAN);
+      f.moment_yy.assign(cells, NAN);
+      int last = -1;
+      for (std::size_t i = 0; i < cells; ++i) {
+        if (w[i] < 20) continue;  // a cell the map would know from a handful of returns at least
+        f.offset_x[i] = float(sx[i] / w[i]);
+        f.offset_y[i] = float(sy[i] / w[i]);
+        f.moment_xx[i] = float(sxx[i] / w[i]);
+        f.moment_xy[i] = float(sxy[i] / w[i]);
+        f.moment_yy[i] = float(syy[i] / w[i]);
+        if (last < 0 || f.grid.center(int(i)).x() > f.grid.center(last).x()) last = int(i);
+      }
+      ASSERT_GE(last, 0);
+      const Eigen::Vector2d u(1, 0);
+      const std::string where = "sigma " + std::to_string(sigma) + ", rim " + std::to_string(rim);
+      EXPECT_NEAR(f.surface_end(last, u).x(), rim, 0.01) << where;
+      if (rim < 2.02) {
+        FrameLayers centroids_only = f;
+        centroids_only.moment_xx.clear();
+        centroids_only.moment_xy.clear();
+        centroids_only.moment_yy.clear();
+        EXPECT_GT(centroids_only.surface_end(last, u).x() - rim, 0.75 * sigma) << where;
+      }
+    }
+}
+
 // Axis-aligned blocks of obstacle cells on flat ground, clustered and boxed as the pipeline
 // does, then split where a box would cover open ground.
 struct Blocks {
