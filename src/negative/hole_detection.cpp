@@ -202,8 +202,7 @@ std::optional<std::pair<HoleEdge, EdgeFit>> near_edge(const FrameLayers& frame, 
   const int n = grid.size;
   const double res = grid.resolution;
   std::vector<Eigen::Vector2d> edge_points;
-  double base_sum = 0;
-  int base_count = 0;
+  std::vector<double> near_height;  // per edge point: its near cell's height, NaN where unknown
   for (int i : group.members) {
     const Eigen::Vector2d c = grid.center(i);
     const Eigen::Vector2d ray = (c - frame.robot_xy).normalized();
@@ -224,10 +223,10 @@ std::optional<std::pair<HoleEdge, EdgeFit>> near_edge(const FrameLayers& frame, 
           side -= std::clamp(back, 0.0, kGrazeBackCells * res) * u;
         }
         edge_points.push_back(side);
+        near_height.push_back(NAN);
       } else {
         edge_points.push_back(frame.surface_end(j, u));
-        base_sum += frame.height[j];
-        ++base_count;
+        near_height.push_back(frame.height[j]);
       }
     }
   }
@@ -238,6 +237,20 @@ std::optional<std::pair<HoleEdge, EdgeFit>> near_edge(const FrameLayers& frame, 
   edge.center = 0.5 * (edge.ends[0] + edge.ends[1]);             // C of eq. 9
   edge.normal_yaw = std::atan2(fit.normal.y(), fit.normal.x());  // θ of eq. 9, world frame
   edge.width = fit.hi - fit.lo;
+  // The base height is measured on the near cells of the fitted edge only: those of the hole's
+  // other sides lie elsewhere, lower on a slope that falls away (a pit seen at its corner on a
+  // downhill slope had its base 5 cm low from them).
+  double base_sum = 0;
+  int base_count = 0;
+  for (std::size_t k = 0; k < edge_points.size(); ++k) {
+    const Eigen::Vector2d d = edge_points[k] - fit.centroid;
+    const double s = d.dot(fit.along);
+    if (std::isnan(near_height[k]) || std::abs(d.dot(fit.normal)) > kEdgeBandCells * res || s < fit.lo - res ||
+        s > fit.hi + res)
+      continue;
+    base_sum += near_height[k];
+    ++base_count;
+  }
   const Eigen::Vector2i base_cell = grid.cell_of(edge.center);
   edge.base_height = base_count ? base_sum / base_count
                                 : (grid.contains(base_cell.x(), base_cell.y())
@@ -252,18 +265,32 @@ struct Depth {
 };
 
 // 3. Depth. What was seen below (P_N) and the deepest ray proof, each measured down from the
-// ground model at its own cell: a hole in a slope is as deep at its far side as at its edge, and
-// measured from the edge's base height a floor that falls with a downhill slope would come out
-// deeper by the fall across the hole (on level ground both are the same). The floor counts as
-// seen only if no ray proved free space under it; otherwise what was seen is wall, and the depth
-// is the lower bound the rays prove.
-Depth depth_of(const FrameLayers& frame, const std::vector<int>& members, const NegativeConfig& config) {
+// ground level over its own cell: a hole in a slope is as deep at its far side as at its edge,
+// and measured from the edge's base height alone a floor that falls with a downhill slope would
+// come out deeper by the fall across the hole. Two levels say where the ground is: the ground
+// model's plane there, and the edge's measured base height carried along that plane's fall. The
+// plane's own level can be too high where an obstacle hides the road beside a hole (a car by
+// its kerb: the road in the slot would be a hole), the base height where the rim's cells on a
+// downhill slope lie above the plane (3-5 cm); the lower of the two is kept, so a depth is one
+// that both support. The floor counts as seen only if no ray proved free space under it;
+// otherwise what was seen is wall, and the depth is the lower bound the rays prove.
+Depth depth_of(const FrameLayers& frame, const std::vector<int>& members, const HoleEdge& edge,
+               const NegativeConfig& config) {
+  const Grid& grid = frame.grid;
+  const Eigen::Vector2i edge_cell = grid.cell_of(edge.center);
+  const double edge_ground = grid.contains(edge_cell.x(), edge_cell.y())
+                                 ? double(frame.ground[grid.index(edge_cell.x(), edge_cell.y())])
+                                 : NAN;
+  const auto level = [&](int i) {
+    const double plane = frame.ground[i], fall = plane - edge_ground;
+    if (!std::isfinite(fall)) return edge.base_height;
+    return std::min(plane, edge.base_height + fall);
+  };
   std::vector<double> below;  // depths below the ground, deepest first
   double deepest_free = -1e300;
   for (int i : members) {
-    if (frame.cls[i] == CellClass::below) below.push_back(double(frame.ground[i]) - frame.height[i]);
-    else if (known(frame.free_height[i]))
-      deepest_free = std::max(deepest_free, double(frame.ground[i]) - frame.free_height[i]);
+    if (frame.cls[i] == CellClass::below) below.push_back(level(i) - frame.height[i]);
+    else if (known(frame.free_height[i])) deepest_free = std::max(deepest_free, level(i) - frame.free_height[i]);
   }
   Depth depth;
   if (below.empty()) {
@@ -348,7 +375,7 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
     const auto edge = near_edge(frame, holes, group);
     if (!edge) continue;
     const auto& [hole_edge, fit] = *edge;
-    const Depth depth = depth_of(frame, group.members, config);
+    const Depth depth = depth_of(frame, group.members, hole_edge, config);
     if (const auto span = trench_span(frame, holes, group, hole_edge, fit, config, robot)) {
       Trench trench;
       trench.edge = hole_edge;
