@@ -30,8 +30,42 @@ bool covers(const PositiveObstacle& box, const Eigen::Vector2d& point) {
   return std::abs(d.dot(along)) <= 0.5 * box.length && std::abs(d.dot(across)) <= 0.5 * box.width;
 }
 
-// m² of the cells classed as ground whose centres lie inside the box's footprint.
-double ground_covered(const FrameLayers& frame, const PositiveObstacle& box) {
+// Whether the ground of cell (ix, iy) lies in the shadow of the cluster `root` from the sensor:
+// the line of sight from the sensor to its surface passes below the top of one of the cluster's
+// cells on the way. Such ground may be under the obstacle now (the road a car drove onto, seen
+// before it came and hidden behind its near side since), so it proves no gap in it. The line is
+// followed from the cell towards the sensor while it is within a cell of the rectangle [lo, hi]
+// (the box's), in steps of a quarter cell.
+bool in_own_shadow(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root, int ix,
+                   int iy, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  const Grid& grid = frame.grid;
+  const Eigen::Vector3d sensor = frame.sensor();
+  const Eigen::Vector2d from = grid.center(ix, iy), to = sensor.head<2>();
+  const float surface = frame.height[grid.index(ix, iy)];
+  const double z0 = std::isfinite(surface) ? surface : frame.ground[grid.index(ix, iy)];
+  const double length = (to - from).norm(), step = 0.25 * grid.resolution;
+  if (!(length > grid.resolution) || !std::isfinite(z0)) return false;
+  const Eigen::Vector2d u = (to - from) / length;
+  const Eigen::Vector2d margin = Eigen::Vector2d::Constant(grid.resolution);
+  const int own = grid.index(ix, iy);
+  for (double s = step; s < length; s += step) {
+    const Eigen::Vector2d p = from + s * u;
+    if ((p.array() < (lo - margin).array()).any() || (p.array() > (hi + margin).array()).any()) return false;
+    const Eigen::Vector2i c = grid.cell_of(p);
+    if (!grid.contains(c.x(), c.y())) return false;
+    const int i = grid.index(c.x(), c.y());
+    if (i == own || label[i] != root) continue;
+    const double ray = z0 + (sensor.z() - z0) * s / length;
+    if (frame.height[i] > ray) return true;
+  }
+  return false;
+}
+
+// m² of the cells classed as ground whose centres lie inside the box's footprint, except those in
+// the shadow of the cluster `root`'s own cells (in_own_shadow): only ground the sensor could see
+// now counts against a box.
+double ground_covered(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,
+                      const PositiveObstacle& box) {
   const Grid& grid = frame.grid;
   Eigen::Vector2d lo = box.footprint[0], hi = box.footprint[0];
   for (const Eigen::Vector2d& corner : box.footprint) {
@@ -42,7 +76,8 @@ double ground_covered(const FrameLayers& frame, const PositiveObstacle& box) {
   int count = 0;
   for (int iy = std::max(first.y(), 0); iy <= std::min(last.y(), grid.size - 1); ++iy)
     for (int ix = std::max(first.x(), 0); ix <= std::min(last.x(), grid.size - 1); ++ix)
-      count += frame.cls[grid.index(ix, iy)] == CellClass::ground && covers(box, grid.center(ix, iy));
+      count += frame.cls[grid.index(ix, iy)] == CellClass::ground && covers(box, grid.center(ix, iy)) &&
+               !in_own_shadow(frame, label, root, ix, iy, lo, hi);
   return count * grid.resolution * grid.resolution;
 }
 
@@ -97,7 +132,7 @@ std::pair<PositiveObstacle, double> refit_off_the_ground(const FrameLayers& fram
   for (const EdgeRectangle& c : candidates) {
     if (!(c.area <= least + grid.resolution * c.perimeter)) continue;
     const PositiveObstacle refit = fit_box(frame, label, members.front(), members, c.yaw);
-    const double covered = ground_covered(frame, refit);
+    const double covered = ground_covered(frame, label, label[members.front()], refit);
     if (covered < ground && held(refit) >= cells_held) {
       box = refit;
       ground = covered;
@@ -179,7 +214,7 @@ void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_
   std::vector<std::size_t> wide;
   std::vector<double> ground(roots.size());
   for (std::size_t k = 0; k < roots.size(); ++k)
-    if ((ground[k] = ground_covered(frame, positives[k])) > max_ground_area) wide.push_back(k);
+    if ((ground[k] = ground_covered(frame, label, roots[k], positives[k])) > max_ground_area) wide.push_back(k);
   if (wide.empty()) return;
   std::vector<std::vector<int>> members(wide.size());
   for (int i = 0; i < cells; ++i)
@@ -212,7 +247,7 @@ void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_
         for (Part* p : {&near, &far}) {
           for (const int i : p->members) label[i] = p->members.front();
           p->box = fit_box(frame, label, p->members.front(), p->members);
-          p->ground = ground_covered(frame, p->box);
+          p->ground = ground_covered(frame, label, p->members.front(), p->box);
         }
         const auto area = [](const PositiveObstacle& b) { return b.length * b.width; };
         if (near.ground + far.ground < part.ground && area(near.box) + area(far.box) <= kHollow * area(part.box)) {

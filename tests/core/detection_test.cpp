@@ -238,6 +238,25 @@ TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
   EXPECT_NEAR(kerb.height, 0.14, 1e-6);
 }
 
+// A car crossing in front of the sensor (0.8 m up, at the origin) shows only its near faces,
+// an L; the road it drove onto was seen as ground before it came and is in the shadow of those
+// faces now. That ground may be under the car, so the L stays one box, of the whole car.
+TEST(PositiveObstacles, AnLOfFacesWithSeenGroundInItsShadowIsNotSplit) {
+  Blocks blocks;
+  blocks.add(2.0, 2.0, 6.5, 2.2, 1.5);  // the face towards the sensor, along x
+  blocks.add(2.0, 2.2, 2.2, 3.8, 1.5);  // the end towards it, along y
+  std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_GT(boxes[0].length, 3.9);  // the face along x (its far end, two cells, is fitted short)
+  EXPECT_NEAR(boxes[0].width, 1.8, 0.1);
+  EXPECT_GT(ground_under(blocks.frame, boxes[0]), 5.0);  // all of it hidden behind the faces
+  // The same L seen from inside its corner, the ground behind it in view: two boxes.
+  blocks.frame.robot_xy = {5.0, 4.5};
+  const std::vector<PositiveObstacle> seen = blocks.boxes(label, roots);
+  EXPECT_EQ(seen.size(), 2u);
+}
+
 TEST(PositiveObstacles, ABoxAndAnUnseenFootprintAreNotSplit) {
   // A convex box is one box; so is a U whose inside was never seen (unknown, not ground).
   Blocks blocks;
