@@ -32,10 +32,13 @@ bool covers(const PositiveObstacle& box, const Eigen::Vector2d& point) {
 
 // Whether the ground of cell (ix, iy) lies in the shadow of the cluster `root` from the sensor:
 // the line of sight from the sensor to its surface passes below the top of one of the cluster's
-// cells on the way. Such ground may be under the obstacle now (the road a car drove onto, seen
-// before it came and hidden behind its near side since), so it proves no gap in it. The line is
-// followed from the cell towards the sensor while it is within a cell of the rectangle [lo, hi]
-// (the box's), in steps of a quarter cell.
+// cells on the way, a cell that a ray once crossed without a return in the lower half of its
+// height above that ground (free_height). That cell stands where there was nothing before: the
+// road a car drove onto, seen before it came and hidden behind its near side since, may be under
+// it, so it proves no gap in it. Ground hidden behind a wall or a hedge that no ray crossed low
+// down was seen from elsewhere past it, and is open ground. The line is followed from the cell
+// towards the sensor while it is within a cell of the rectangle [lo, hi] (the box's), in steps
+// of a quarter cell.
 bool in_own_shadow(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root, int ix,
                    int iy, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
   const Grid& grid = frame.grid;
@@ -48,22 +51,26 @@ bool in_own_shadow(const FrameLayers& frame, const std::vector<std::int32_t>& la
   const Eigen::Vector2d u = (to - from) / length;
   const Eigen::Vector2d margin = Eigen::Vector2d::Constant(grid.resolution);
   const int own = grid.index(ix, iy);
-  for (double s = step; s < length; s += step) {
+  const auto within = [&](const Eigen::Vector2d& p) {
+    return !(p.array() < (lo - margin).array()).any() && !(p.array() > (hi + margin).array()).any();
+  };
+  bool shadowed = false;
+  for (double s = step; s < length && !shadowed; s += step) {
     const Eigen::Vector2d p = from + s * u;
-    if ((p.array() < (lo - margin).array()).any() || (p.array() > (hi + margin).array()).any()) return false;
+    if (!within(p)) break;
     const Eigen::Vector2i c = grid.cell_of(p);
-    if (!grid.contains(c.x(), c.y())) return false;
+    if (!grid.contains(c.x(), c.y())) break;
     const int i = grid.index(c.x(), c.y());
     if (i == own || label[i] != root) continue;
-    const double ray = z0 + (sensor.z() - z0) * s / length;
-    if (frame.height[i] > ray) return true;
+    shadowed = frame.height[i] > z0 + (sensor.z() - z0) * s / length &&
+               frame.free_height[i] < z0 + 0.5 * (frame.height[i] - z0);
   }
-  return false;
+  return shadowed;
 }
 
 // m² of the cells classed as ground whose centres lie inside the box's footprint, except those in
-// the shadow of the cluster `root`'s own cells (in_own_shadow): only ground the sensor could see
-// now counts against a box.
+// the shadow of the cluster `root`'s own cells that moved in (in_own_shadow): only ground the
+// sensor could see now, or that is hidden by what stood there all along, counts against a box.
 double ground_covered(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,
                       const PositiveObstacle& box) {
   const Grid& grid = frame.grid;

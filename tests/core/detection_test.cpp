@@ -239,13 +239,20 @@ TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
 }
 
 // A car crossing in front of the sensor (0.8 m up, at the origin) shows only its near faces,
-// an L; the road it drove onto was seen as ground before it came and is in the shadow of those
-// faces now. That ground may be under the car, so the L stays one box, of the whole car.
-TEST(PositiveObstacles, AnLOfFacesWithSeenGroundInItsShadowIsNotSplit) {
+// an L; the road it drove onto was seen as ground before it came, by rays that crossed the cells
+// its faces stand in now low down, and is in the shadow of those faces now. That ground may be
+// under the car, so the L stays one box, of the whole car. A wall of the same L, which no ray
+// crossed below its top, hides ground seen before from elsewhere: that is open ground, and the L
+// is two walls.
+TEST(PositiveObstacles, AnLOfFacesThatMovedOntoSeenGroundIsNotSplit) {
   Blocks blocks;
   blocks.add(2.0, 2.0, 6.5, 2.2, 1.5);  // the face towards the sensor, along x
   blocks.add(2.0, 2.2, 2.2, 3.8, 1.5);  // the end towards it, along y
   std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> walls = blocks.boxes(label, roots);
+  EXPECT_EQ(walls.size(), 2u);
+  for (std::size_t i = 0; i < blocks.member.size(); ++i)
+    if (blocks.member[i]) blocks.frame.free_height[i] = 0.2f;  // seen through before it came
   const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_GT(boxes[0].length, 3.9);  // the face along x (its far end, two cells, is fitted short)
@@ -253,8 +260,7 @@ TEST(PositiveObstacles, AnLOfFacesWithSeenGroundInItsShadowIsNotSplit) {
   EXPECT_GT(ground_under(blocks.frame, boxes[0]), 5.0);  // all of it hidden behind the faces
   // The same L seen from inside its corner, the ground behind it in view: two boxes.
   blocks.frame.robot_xy = {5.0, 4.5};
-  const std::vector<PositiveObstacle> seen = blocks.boxes(label, roots);
-  EXPECT_EQ(seen.size(), 2u);
+  EXPECT_EQ(blocks.boxes(label, roots).size(), 2u);
 }
 
 TEST(PositiveObstacles, ABoxAndAnUnseenFootprintAreNotSplit) {
