@@ -67,7 +67,8 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
 
 // Splits each cluster whose box covers more than `max_ground_area` m² of cells seen as ground (an
 // L-shaped wall, a kerb beside a parked car, a hedge along a bend) into parts with boxes of their
-// own (src/geometry/non_convex.cpp says how). A part's label is its smallest cell index; `roots`
+// own (src/geometry/non_convex.cpp says how); ground hidden behind the cluster's own cells where
+// it moved in (a crossing car's road) does not count. A part's label is its smallest cell index; `roots`
 // and `positives` stay one box per root, in increasing order of root.
 void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, std::vector<std::int32_t>& label,
                       std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);

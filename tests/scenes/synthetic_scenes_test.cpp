@@ -134,8 +134,8 @@ TEST(SyntheticScenes, PitsOnSlopesAreFoundAtTheirEdges) {
 }
 
 // A pit in a slope that falls away ahead: its floor falls with the slope, and its depth is
-// measured from the ground over each of its cells, not from the edge's base height (which made
-// the depth 0.10-0.13 m too deep). Seed 4's pit is seen at its corner, both near sides facing the
+// measured from the ground over each of its cells, not from the edge's base height alone (which
+// put the depth 0.10-0.13 m off). Seed 4's pit is seen at its corner, both near sides facing the
 // robot: the near edge is the side most of the front lies on, not a line between the two.
 TEST(SyntheticScenes, PitsInADownhillSlopeKeepTheirDepthAndTheirNearSide) {
   Totals t;
