@@ -170,6 +170,42 @@ TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   EXPECT_NEAR(boxes[0].center.z(), top / 2, 1e-6);
 }
 
+// Points binned into a frame's cells with their offsets' first and second moments, as the map
+// keeps them; `write` sets a cell's offsets and moments where at least `min_points` fell, and
+// returns those cells.
+struct CellMoments {
+  std::vector<double> w, sx, sy, sxx, sxy, syy;
+  explicit CellMoments(std::size_t cells) : w(cells), sx(cells), sy(cells), sxx(cells), sxy(cells), syy(cells) {}
+  void add(const FrameLayers& f, const Eigen::Vector2d& p) {
+    const Eigen::Vector2i cell = f.grid.cell_of(p);
+    if (!f.grid.contains(cell.x(), cell.y())) return;
+    const int i = f.grid.index(cell.x(), cell.y());
+    const Eigen::Vector2d d = p - f.grid.center(i);
+    w[i] += 1;
+    sx[i] += d.x();
+    sy[i] += d.y();
+    sxx[i] += d.x() * d.x();
+    sxy[i] += d.x() * d.y();
+    syy[i] += d.y() * d.y();
+  }
+  std::vector<int> write(FrameLayers& f, double min_points) const {
+    f.moment_xx.assign(w.size(), NAN);
+    f.moment_xy.assign(w.size(), NAN);
+    f.moment_yy.assign(w.size(), NAN);
+    std::vector<int> written;
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      if (w[i] < min_points) continue;
+      f.offset_x[i] = float(sx[i] / w[i]);
+      f.offset_y[i] = float(sy[i] / w[i]);
+      f.moment_xx[i] = float(sxx[i] / w[i]);
+      f.moment_xy[i] = float(sxy[i] / w[i]);
+      f.moment_yy[i] = float(syy[i] / w[i]);
+      written.push_back(int(i));
+    }
+    return written;
+  }
+};
+
 // The box top seen with range noise, as a lidar at the origin sees it (issue 12): every point is
 // displaced along its beam by N(0, sigma). Points near a side spill past it, and the cells just
 // outside hold only that spill; the map keeps their mean and second moments, and the sides must
@@ -181,38 +217,20 @@ TEST(PositiveObstacles, FacesSeenWithRangeNoiseArePlacedWhereTheBoxIs) {
     const std::size_t cells = f.height.size();
     const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;
     const Eigen::Vector2d centre(3.02, -0.71), e(std::cos(yaw), std::sin(yaw)), n(-e.y(), e.x());
-    std::vector<double> w(cells, 0), sx(cells, 0), sy(cells, 0), sxx(cells, 0), sxy(cells, 0), syy(cells, 0);
+    CellMoments moments(cells);
     std::mt19937 rng(12);
     std::normal_distribution<double> noise(0.0, sigma);
     constexpr int kLattice = 400;  // points per metre along each axis of the box
     for (int a = 0; a < int(length * kLattice); ++a)
       for (int b = 0; b < int(width * kLattice); ++b) {
         const Eigen::Vector2d truth = centre + e * ((a + 0.5) / kLattice - length / 2) + n * ((b + 0.5) / kLattice - width / 2);
-        const Eigen::Vector2d p = truth + truth.normalized() * noise(rng);
-        const Eigen::Vector2i cell = f.grid.cell_of(p);
-        if (!f.grid.contains(cell.x(), cell.y())) continue;
-        const int i = f.grid.index(cell.x(), cell.y());
-        const Eigen::Vector2d d = p - f.grid.center(i);
-        w[i] += 1;
-        sx[i] += d.x();
-        sy[i] += d.y();
-        sxx[i] += d.x() * d.x();
-        sxy[i] += d.x() * d.y();
-        syy[i] += d.y() * d.y();
+        moments.add(f, truth + truth.normalized() * noise(rng));
       }
-    f.moment_xx.assign(cells, NAN);
-    f.moment_xy.assign(cells, NAN);
-    f.moment_yy.assign(cells, NAN);
     std::vector<std::uint8_t> member(cells, 0);
-    for (std::size_t i = 0; i < cells; ++i) {
-      if (w[i] < 20) continue;  // a cell the map would know from a handful of returns at least
+    // A cell the map would know from a handful of returns at least.
+    for (const int i : moments.write(f, 20)) {
       f.height[i] = float(top);
       f.cls[i] = CellClass::above;
-      f.offset_x[i] = float(sx[i] / w[i]);
-      f.offset_y[i] = float(sy[i] / w[i]);
-      f.moment_xx[i] = float(sxx[i] / w[i]);
-      f.moment_xy[i] = float(sxy[i] / w[i]);
-      f.moment_yy[i] = float(syy[i] / w[i]);
       member[i] = 1;
     }
     std::vector<std::int32_t> label;
@@ -244,36 +262,16 @@ TEST(HoleRims, ARimSeenWithRangeNoiseEndsWhereTheGroundDoes) {
     for (const double rim : {2.003, 2.012, 2.05}) {
       FrameLayers f = flat_frame();
       const std::size_t cells = f.height.size();
-      std::vector<double> w(cells, 0), sx(cells, 0), sy(cells, 0), sxx(cells, 0), sxy(cells, 0), syy(cells, 0);
+      CellMoments moments(cells);
       std::mt19937 rng(12);
       std::normal_distribution<double> noise(0.0, sigma);
       constexpr int kLattice = 400;  // points per metre along each axis
       for (int a = 0; a < kLattice; ++a)
-        for (int b = 0; b < 40; ++b) {
-          const Eigen::Vector2d p(rim - (a + 0.5) / kLattice + noise(rng), 0.0025 * (b + 0.5));
-          const Eigen::Vector2i cell = f.grid.cell_of(p);
-          const int i = f.grid.index(cell.x(), cell.y());
-          const Eigen::Vector2d d = p - f.grid.center(i);
-          w[i] += 1;
-          sx[i] += d.x();
-          sy[i] += d.y();
-          sxx[i] += d.x() * d.x();
-          sxy[i] += d.x() * d.y();
-          syy[i] += d.y() * d.y();
-        }
-      f.moment_xx.assign(cells, NAN);
-      f.moment_xy.assign(cells, NAN);
-      f.moment_yy.assign(cells, NAN);
+        for (int b = 0; b < 40; ++b) moments.add(f, Eigen::Vector2d(rim - (a + 0.5) / kLattice + noise(rng), 0.0025 * (b + 0.5)));
       int last = -1;
-      for (std::size_t i = 0; i < cells; ++i) {
-        if (w[i] < 20) continue;  // a cell the map would know from a handful of returns at least
-        f.offset_x[i] = float(sx[i] / w[i]);
-        f.offset_y[i] = float(sy[i] / w[i]);
-        f.moment_xx[i] = float(sxx[i] / w[i]);
-        f.moment_xy[i] = float(sxy[i] / w[i]);
-        f.moment_yy[i] = float(syy[i] / w[i]);
-        if (last < 0 || f.grid.center(int(i)).x() > f.grid.center(last).x()) last = int(i);
-      }
+      // A cell the map would know from a handful of returns at least.
+      for (const int i : moments.write(f, 20))
+        if (last < 0 || f.grid.center(i).x() > f.grid.center(last).x()) last = i;
       ASSERT_GE(last, 0);
       const Eigen::Vector2d u(1, 0);
       const std::string where = "sigma " + std::to_string(sigma) + ", rim " + std::to_string(rim);
