@@ -270,9 +270,9 @@ struct Depth {
 // come out deeper by the fall across the hole. Two levels say where the ground is: the ground
 // model's plane there, and the edge's measured base height carried along that plane's fall. The
 // plane's own level can be too high where an obstacle hides the road beside a hole (a car by
-// its kerb: the road in the slot would be a hole), the base height where the rim's cells on a
-// downhill slope lie above the plane (3-5 cm); the lower of the two is kept, so a depth is one
-// that both support. The floor counts as seen only if no ray proved free space under it;
+// its kerb: the road in the slot would be a hole); the base height, from a few rim cells, can
+// lie above the plane by their noise. The lower of the two is kept, so a depth is one that both
+// support. The floor counts as seen only if no ray proved free space under it;
 // otherwise what was seen is wall, and the depth is the lower bound the rays prove.
 Depth depth_of(const FrameLayers& frame, const std::vector<int>& members, const HoleEdge& edge,
                const NegativeConfig& config) {
