@@ -110,6 +110,14 @@ double side_offset(double target, double spread, const Eigen::Vector2d& m, doubl
   return std::max(model.cover(target, sigma, kIterations), -model.reach - sigma);
 }
 
+// The variance along the unit m of cell i's points about `mean` (their mean along m, from the
+// cell centre), from the fused second moments; NaN without the moment layers.
+double spread_along(const FrameLayers& frame, int i, const Eigen::Vector2d& m, double mean) {
+  if (frame.moment_xx.size() != frame.offset_x.size()) return std::numeric_limits<double>::quiet_NaN();
+  return (m.x() * m.x()) * frame.moment_xx[i] + 2 * (m.x() * m.y()) * frame.moment_xy[i] +
+         (m.y() * m.y()) * frame.moment_yy[i] - mean * mean;
+}
+
 }  // namespace
 
 Eigen::Vector2d FrameLayers::surface_end(int index, const Eigen::Vector2d& u) const {
@@ -121,10 +129,7 @@ Eigen::Vector2d FrameLayers::surface_end(int index, const Eigen::Vector2d& u) co
   // a rim's last ground cell may hold only the noise tail spilled past the rim.
   // Without the moments, the covered part's closed form (a uniform cover reaches twice its
   // centroid's offset past the far side).
-  const double spread = moment_xx.size() == offset_x.size()
-                            ? (u.x() * u.x()) * moment_xx[index] + 2 * (u.x() * u.y()) * moment_xy[index] +
-                                  (u.y() * u.y()) * moment_yy[index] - o * o
-                            : std::numeric_limits<double>::quiet_NaN();
+  const double spread = spread_along(*this, index, u, o);
   if (!std::isfinite(spread)) return centre + std::clamp(2.0 * o + half, -half, half) * u;
   return centre + side_offset(o, spread, u, grid.resolution) * u;
 }
@@ -167,14 +172,8 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
       const bool open = (m.x() > 0.3 && !in(ix + 1, iy)) || (m.x() < -0.3 && !in(ix - 1, iy)) ||
                         (m.y() > 0.3 && !in(ix, iy + 1)) || (m.y() < -0.3 && !in(ix, iy - 1));
       if (!open) continue;
-      // The variance of the cell's points along m, from the fused second moments.
-      double spread = std::numeric_limits<double>::quiet_NaN();
-      if (frame.moment_xx.size() == frame.offset_x.size()) {
-        const double target = (centroids[c] - centre).dot(m);
-        spread = (m.x() * m.x()) * frame.moment_xx[i] + 2 * (m.x() * m.y()) * frame.moment_xy[i] +
-                 (m.y() * m.y()) * frame.moment_yy[i] - target * target;
-      }
-      estimates.push_back(centre.dot(m) + side_offset((centroids[c] - centre).dot(m), spread, m, res));
+      const double target = (centroids[c] - centre).dot(m);
+      estimates.push_back(centre.dot(m) + side_offset(target, spread_along(frame, i, m, target), m, res));
     }
     if (estimates.empty()) {
       position[side] = outermost + 0.5 * band;
