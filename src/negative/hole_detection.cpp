@@ -82,12 +82,16 @@ EdgeFit fit_line(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector
   return fit;
 }
 
+bool on_line(const Eigen::Vector2d& p, const EdgeFit& line, double resolution) {
+  return std::abs((p - line.centroid).dot(line.normal)) <= kEdgeBandCells * resolution;
+}
+
 // The points within the band of a line.
 std::vector<Eigen::Vector2d> near_line(const std::vector<Eigen::Vector2d>& points, const EdgeFit& line,
                                        double resolution) {
   std::vector<Eigen::Vector2d> kept;
   for (const auto& p : points)
-    if (std::abs((p - line.centroid).dot(line.normal)) <= kEdgeBandCells * resolution) kept.push_back(p);
+    if (on_line(p, line, resolution)) kept.push_back(p);
   return kept;
 }
 
@@ -116,15 +120,18 @@ EdgeFit fit_edge(std::vector<Eigen::Vector2d> points, const Eigen::Vector2d& rob
   for (std::size_t k = 0; k < by_bearing.size(); ++k)
     if (k == 0 || by_bearing[k].first != by_bearing[k - 1].first) front.push_back(points[by_bearing[k].second]);
   if (front.size() > std::size_t(kCandidatePoints)) {
+    // Counted, not collected: only the winner's points are gathered.
     std::size_t best_count = 0;
-    std::vector<Eigen::Vector2d> best;
+    EdgeFit best;
+    std::vector<Eigen::Vector2d> run(kCandidatePoints);
     for (std::size_t k = 0; k + kCandidatePoints <= front.size(); ++k) {
-      const std::vector<Eigen::Vector2d> run(front.begin() + std::ptrdiff_t(k),
-                                             front.begin() + std::ptrdiff_t(k + kCandidatePoints));
-      std::vector<Eigen::Vector2d> on = near_line(front, fit_line(run, robot), resolution);
-      if (on.size() > best_count) best_count = on.size(), best.swap(on);
+      std::copy_n(front.begin() + std::ptrdiff_t(k), kCandidatePoints, run.begin());
+      const EdgeFit line = fit_line(run, robot);
+      const auto count = std::size_t(
+          std::count_if(front.begin(), front.end(), [&](const Eigen::Vector2d& p) { return on_line(p, line, resolution); }));
+      if (count > best_count) best_count = count, best = line;
     }
-    if (best.size() >= 2) front.swap(best);
+    if (best_count >= 2) front = near_line(front, best, resolution);
   }
   EdgeFit fit = fit_line(front, robot);
   for (int round = 0; round < kEdgeFitRounds && front.size() > 2; ++round) {
