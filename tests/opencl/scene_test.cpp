@@ -166,29 +166,40 @@ TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveWithASixteenBeamLidar) {
   expect_every_stage_matches(make_drive("boxes", 4, 10, "vlp16"));
 }
 
-class OpenClSequence : public ::testing::TestWithParam<std::string> {};
-
-// The whole pipeline, ten frames, through both backends: the same detections.
-TEST_P(OpenClSequence, GivesTheSameDetectionsAsTheCpu) {
-  const Drive d = make_drive(GetParam(), 5, 10);
+// The whole pipeline along a drive (scanned with `seed`) through both backends, frame by frame:
+// the same detections, then check(cpu result, device result, cpu pipeline, device pipeline).
+template <class Check>
+void run_both_backends(const Drive& d, std::uint64_t seed, Check check) {
   const sim::Scanner scanner(d.scene, d.lidar);
   Config cpu_config = d.config, dev_config = d.config;
   cpu_config.backend = "cpu";
   dev_config.backend = "opencl";
   Pipeline cpu(cpu_config), dev(dev_config);
-  std::size_t obstacles = 0;
   for (std::size_t f = 0; f < d.trajectory.poses.size(); ++f) {
     SCOPED_TRACE("frame " + std::to_string(f));
-    const sim::Scan scan = scanner.scan(d.trajectory.true_poses[f], 5, f);
+    const sim::Scan scan = scanner.scan(d.trajectory.true_poses[f], seed, f);
     const FrameResult a = cpu.process(scan.view(), d.trajectory.poses[f]);
     const FrameResult b = dev.process(scan.view(), d.trajectory.poses[f]);
     expect_same_results(a, b);
-    EXPECT_EQ(a.counters, b.counters);  // the same cells seen through, the same rays walked
-    EXPECT_EQ(cpu.layers().cls, dev.layers().cls);
     EXPECT_EQ(cpu.layers().label, dev.layers().label);
-    obstacles += a.positives.size() + a.negatives.size() + a.trenches.size();
+    check(a, b, cpu, dev, f + 1 == d.trajectory.poses.size());
   }
-  EXPECT_LAYERS_NEAR(cpu.map().layer(Layer::height), dev.map().layer(Layer::height), kHeightTolerance);
+}
+
+class OpenClSequence : public ::testing::TestWithParam<std::string> {};
+
+// The whole pipeline, ten frames, through both backends: the same detections.
+TEST_P(OpenClSequence, GivesTheSameDetectionsAsTheCpu) {
+  std::size_t obstacles = 0;
+  run_both_backends(make_drive(GetParam(), 5, 10), 5,
+                    [&](const FrameResult& a, const FrameResult& b, const Pipeline& cpu, const Pipeline& dev, bool last) {
+                      EXPECT_EQ(a.counters, b.counters);  // the same cells seen through, the same rays walked
+                      EXPECT_EQ(cpu.layers().cls, dev.layers().cls);
+                      obstacles += a.positives.size() + a.negatives.size() + a.trenches.size();
+                      if (last)
+                        EXPECT_LAYERS_NEAR(cpu.map().layer(Layer::height), dev.map().layer(Layer::height),
+                                           kHeightTolerance);
+                    });
   if (GetParam() != "slope") {
     EXPECT_GT(obstacles, 0u) << "the drive sees the scene's obstacles";
   }
@@ -203,22 +214,11 @@ class OpenClSparseSequence : public ::testing::TestWithParam<std::string> {};
 // Boxes scanned by the 16- and 32-beam lidars, whose ring gaps clustering joins: the same
 // detections and labels on both backends.
 TEST_P(OpenClSparseSequence, GivesTheSameDetectionsAsTheCpu) {
-  const Drive d = make_drive("boxes", 2, 10, GetParam());
-  const sim::Scanner scanner(d.scene, d.lidar);
-  Config cpu_config = d.config, dev_config = d.config;
-  cpu_config.backend = "cpu";
-  dev_config.backend = "opencl";
-  Pipeline cpu(cpu_config), dev(dev_config);
   std::size_t boxes = 0;
-  for (std::size_t f = 0; f < d.trajectory.poses.size(); ++f) {
-    SCOPED_TRACE("frame " + std::to_string(f));
-    const sim::Scan scan = scanner.scan(d.trajectory.true_poses[f], 2, f);
-    const FrameResult a = cpu.process(scan.view(), d.trajectory.poses[f]);
-    const FrameResult b = dev.process(scan.view(), d.trajectory.poses[f]);
-    expect_same_results(a, b);
-    EXPECT_EQ(cpu.layers().label, dev.layers().label);
-    boxes += a.positives.size();
-  }
+  run_both_backends(make_drive("boxes", 2, 10, GetParam()), 2,
+                    [&](const FrameResult& a, const FrameResult&, const Pipeline&, const Pipeline&, bool) {
+                      boxes += a.positives.size();
+                    });
   EXPECT_GT(boxes, 0u) << "the drive sees the scene's boxes";
 }
 
