@@ -277,27 +277,32 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
   moment_yy[c] = (float)new_yy;
 }
 
-// The highest known surface of each walk tile, then (tile_top_all, one work-item) of the map.
-__kernel void tile_tops(__global const float* height, int ox, int oy, int tiles, __global float* tile_top) {
+// The highest known surface and free-space proof of each walk tile, then (tile_top_all, one
+// work-item) the highest surface of the map.
+__kernel void tile_tops(__global const float* height, __global const float* free_height, int ox, int oy, int tiles,
+                        __global float* tile_top, __global float* tile_free) {
   const int t = get_global_id(0);
   if (t >= tiles * tiles) return;
   tile_top[t] = walk_tile_top(t % tiles, t / tiles, N, ox, oy, height);
+  tile_free[t] = walk_tile_free(t % tiles, t / tiles, N, ox, oy, free_height);
 }
 
-__kernel void tile_top_all(__global float* tile_top, int tiles, __constant real* P, int ox, int oy,
-                           __global float* sector_table) {
+__kernel void tile_top_all(__global float* tile_top, __global const float* tile_free, int tiles, __constant real* P,
+                           int ox, int oy, __global float* sector_table, __global float* sector_free) {
   if (get_global_id(0) != 0) return;
   float top = -INFINITY;
   for (int t = 0; t < tiles * tiles; ++t) top = fmax(top, tile_top[t]);
   tile_top[tiles * tiles] = top;
-  walk_sector_table(N, tiles, P_TRANS(0) / RES - (real)ox, P_TRANS(1) / RES - (real)oy, tile_top, sector_table);
+  walk_sector_table(N, tiles, P_TRANS(0) / RES - (real)ox, P_TRANS(1) / RES - (real)oy, tile_top, tile_free, sector_table,
+                    sector_free);
 }
 
 // Pass 3, per ray, on the map as it was before this scan (kernels/ray_walk.cl): free space below
 // the base, and the surfaces the ray saw through.
 __kernel void walk_rays(__global const float* points, __global const int* cell, __global const float4* measured,
                         int count, __constant real* P, int ox, int oy, int tiles, __global const float* tile_top,
-                        __global const float* sector_table,
+                        __global const float* tile_free, __global const float* sector_table,
+                        __global const float* sector_free,
                         __global const float* height, __global const float* variance,
                         __global const float* offset_x, __global const float* offset_y,
                         __global float* free_height, __global int* seen_through, __global int* counters) {
@@ -321,7 +326,7 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   w.trace_grade = P_TRACE_GRADE;
   w.clear_margin = P_CLEAR_MARGIN;
   w.gate = P_GATE;
-  walk_ray(ray, w, tile_top, sector_table, height, variance, offset_x, offset_y, free_height, seen_through);
+  walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x, offset_y, free_height, seen_through);
 }
 
 // The layers the detection stages read, unwrapped: out[iy * N + ix] = layer[slot(ix, iy)].

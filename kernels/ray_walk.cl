@@ -25,7 +25,10 @@
 // ray crosses above that height and above the base is skipped whole. And a ray runs straight
 // out from the sensor, so what it can still meet on its way back lies in its own direction and
 // nearer: the walk stops where the rising ray is above the highest surface of the tiles in its
-// azimuth sector that are no farther from the sensor (the sector table).
+// azimuth sector that are no farther from the sensor (the sector table). Where the ray may be
+// below the ground, a crossing proves free space only if it is lower than the proof the cell
+// holds (a minimum only falls): the tiles and sectors keep their highest proofs too, and a tile
+// or a rest of the walk that would lower none is skipped in the same way.
 //
 // The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier), `real`,
 // floor/fabs/fmin/fmax/sqrt for `real`, INFINITY, atomic_min_float and mark_seen_through.
@@ -121,6 +124,27 @@ inline float walk_tile_top(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL 
   return top;
 }
 
+// The highest free-space proof of tile (tx, ty) (free_height, the lowest height a ray crossed
+// each cell at); +inf when one of its cells has none. A ray that crosses the tile no lower than
+// this can lower no cell's proof, and where it sees through nothing either the tile is skipped.
+inline float walk_tile_free(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL const float* free_height) {
+  float top = -INFINITY;
+  const int x0 = tx * RELIEF_WALK_TILE, y0 = ty * RELIEF_WALK_TILE;
+  const int x1 = x0 + RELIEF_WALK_TILE, y1 = y0 + RELIEF_WALK_TILE;
+  const int col0 = walk_wrap(ox + x0, n);
+  for (int iy = y0; iy < y1 && iy < n; ++iy) {
+    RELIEF_GLOBAL const float* row = free_height + walk_wrap(oy + iy, n) * n;
+    int col = col0;
+    for (int ix = x0; ix < x1 && ix < n; ++ix) {
+      const float f = row[col];
+      if (f != f) return INFINITY;
+      if (f > top) top = f;
+      col = walk_wrap_step(col + 1, n);
+    }
+  }
+  return top;
+}
+
 // Narrows [*t0, *t1) to the parameters where a + t d lies in [0, size), along one axis; 0 when
 // the ray never does.
 inline int walk_clip(real a, real d, real size, real* t0, real* t1) {
@@ -196,15 +220,19 @@ inline int walk_range_bins(int n) { return (int)((real)1.5 * (real)n / (real)REL
 
 // Fills table[sector * bins + bin] with the highest surface of the tiles that overlap the sector
 // and come within bin tiles of the sensor (sx, sy, in local cell units): a maximum over every
-// tile, then a running maximum outwards. One pass, for one work-item.
+// tile, then a running maximum outwards. And free_table[sector * bins + bin] with the highest
+// free-space proof (tile_free) of the tiles that overlap the sector and come nearest to the sensor
+// in that bin, no running maximum: the walk asks about the bins of its own free stretch only (the
+// cells around the sensor, where no ray runs low, hold none). One pass, for one work-item.
 inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL const float* tile_top,
-                              RELIEF_GLOBAL float* table) {
+                              RELIEF_GLOBAL const float* tile_free, RELIEF_GLOBAL float* table,
+                              RELIEF_GLOBAL float* free_table) {
   const int bins = walk_range_bins(n), sectors = RELIEF_WALK_SECTORS;
-  for (int k = 0; k < sectors * bins; ++k) table[k] = -INFINITY;
+  for (int k = 0; k < sectors * bins; ++k) table[k] = free_table[k] = -INFINITY;
   const real tile = (real)RELIEF_WALK_TILE;
   for (int t = 0; t < tiles * tiles; ++t) {
-    const float top = tile_top[t];
-    if (!(top > -INFINITY)) continue;
+    const float top = tile_top[t], proof = tile_free[t];
+    if (!(top > -INFINITY) && !(proof > -INFINITY)) continue;
     const real x0 = (real)(t % tiles) * tile - sx, y0 = (real)(t / tiles) * tile - sy;
     const real x1 = x0 + tile, y1 = y0 + tile;
     // Nearest point of the tile to the sensor.
@@ -230,6 +258,7 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
       const int sector = walk_wrap(first + k, sectors);
       const int at = sector * bins + bin;
       if (top > table[at]) table[at] = top;
+      if (proof > free_table[at]) free_table[at] = proof;
     }
   }
   for (int sector = 0; sector < sectors; ++sector)
@@ -239,14 +268,21 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
 }
 
 // Walks one ray. `tile_top` holds the highest known surface of each tile (-inf when none),
-// tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all.
+// tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all;
+// `tile_free` each tile's highest free-space proof (walk_tile_free), in the same order. Both are
+// taken from the map before the scan: proofs only fall during the walk, so a tile skipped on
+// them is one in which the walk would change nothing. `sector_table` and `sector_free` are
+// walk_sector_table's two tables.
 inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const float* tile_top,
-                     RELIEF_GLOBAL const float* sector_table,
+                     RELIEF_GLOBAL const float* tile_free, RELIEF_GLOBAL const float* sector_table,
+                     RELIEF_GLOBAL const float* sector_free,
                      RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                      RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                      RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
   const int bins = walk_range_bins(w.n);
-  RELIEF_GLOBAL const float* sector_top = sector_table + walk_sector(-r.dx, -r.dy) * bins;
+  const int sector = walk_sector(-r.dx, -r.dy);
+  RELIEF_GLOBAL const float* sector_top = sector_table + sector * bins;
+  RELIEF_GLOBAL const float* sector_proof = sector_free + sector * bins;
   const real length = sqrt(r.dx * r.dx + r.dy * r.dy);  // cells, sensor to return
   // The ray may be below the ground (below the trace height, which rises by trace_grade per metre
   // from the sensor) for t < t_free: its height less the trace height is linear in t and positive
@@ -296,13 +332,23 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     if (tx < ty) cx += step_x; else cy += step_y;
     if (cx < 0 || cy < 0 || cx >= w.n || cy >= w.n) return;
   }
+  // The lowest range bin that a tile crossed in the free stretch can lie in: one the ray crosses at
+  // distance d from the sensor comes as near as d less its diagonal.
+  const int free_bin = walk_clamp((int)floor(((real)1 - t_free) * length / (real)tile) - 2, 0, bins - 1);
   real t_enter = t0;
   while (t_enter < t1) {
     if (r.dz > 0) {
-      // Nothing nearer in this direction stands above the ray (it only rises from here).
+      // Nothing nearer in this direction stands above the ray (it only rises from here), and
+      // where the ray may still be below the ground, no tile of its free stretch holds a proof
+      // above it: what is left of the walk would change nothing.
       const int bin = walk_clamp((int)floor(((real)1 - t_enter) * length / (real)tile), 0, bins - 1);
       const real z = r.z0 + r.dz * t_enter;
-      if (t_enter >= t_free && z >= (real)sector_top[bin] - w.clear_margin) return;
+      if (z >= (real)sector_top[bin] - w.clear_margin) {
+        if (t_enter >= t_free) return;
+        real proof = -INFINITY;
+        for (int b = free_bin; b <= bin; ++b) proof = fmax(proof, (real)sector_proof[b]);
+        if (z >= proof) return;
+      }
     }
     const int tx = cx / tile, ty = cy / tile;
     // Where the ray leaves this tile.
@@ -313,7 +359,12 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     const real z_low = fmin(r.z0 + r.dz * t_enter, r.z0 + r.dz * tile_exit);
     const int x_lo = tx * tile, y_lo = ty * tile;
     const int x_hi = walk_clamp(x_lo + tile, 0, w.n) - 1, y_hi = walk_clamp(y_lo + tile, 0, w.n) - 1;
-    if (t_enter < t_free || z_low < (real)tile_top[ty * w.tiles + tx] - w.clear_margin) {
+    // Where the ray may be below the ground, its crossing is a proof only if it is lower than one
+    // a cell already holds: on ground seen before (most of a ground return's last metres) the
+    // tile holds lower proofs from the rays that ended in it, and is skipped.
+    const int t_index = ty * w.tiles + tx;
+    if ((t_enter < t_free && z_low < (real)tile_free[t_index]) ||
+        z_low < (real)tile_top[t_index] - w.clear_margin) {
       // Cell by cell through this tile; the storage column and row follow the steps.
       int col = walk_wrap(w.ox + cx, w.n), row = walk_wrap(w.oy + cy, w.n);
       while (cx >= x_lo && cx <= x_hi && cy >= y_lo && cy <= y_hi && t_enter < t1) {

@@ -41,7 +41,9 @@ struct Mapper::Scratch {
   std::vector<std::int32_t> occupied; // slots touched by this scan
   std::vector<std::int32_t> seen_through;  // per slot: a ray passed clearly below its surface
   std::vector<float> tile_top;        // highest known surface per walk tile (ray_walk.cl)
+  std::vector<float> tile_free;       // highest free-space proof per walk tile (ray_walk.cl)
   std::vector<float> sector_table;    // highest surface per azimuth sector and range (ray_walk.cl)
+  std::vector<float> sector_free;     // highest free-space proof per azimuth sector and range bin
 
   void reserve(std::size_t points, std::size_t cells) {
     if (cell.size() < points) {
@@ -222,13 +224,17 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   walk_params.gate = config_.mapper.mahalanobis_gate;
   const int tiles = walk_params.tiles;
   s.tile_top.resize(std::size_t(tiles) * tiles + 1);
+  s.tile_free.resize(std::size_t(tiles) * tiles);
 #pragma omp parallel for schedule(static)
-  for (int t = 0; t < tiles * tiles; ++t)
+  for (int t = 0; t < tiles * tiles; ++t) {
     s.tile_top[t] = walk::walk_tile_top(t % tiles, t / tiles, n, origin.x(), origin.y(), height);
+    s.tile_free[t] = walk::walk_tile_free(t % tiles, t / tiles, n, origin.x(), origin.y(), free_height);
+  }
   s.tile_top.back() = *std::max_element(s.tile_top.begin(), s.tile_top.end() - 1);
   s.sector_table.resize(std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n));
+  s.sector_free.resize(s.sector_table.size());
   walk::walk_sector_table(n, tiles, terms.translation.x() / res - origin.x(), terms.translation.y() / res - origin.y(),
-                          s.tile_top.data(), s.sector_table.data());
+                          s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data());
   std::fill(s.seen_through.begin(), s.seen_through.end(), 0);
   const Eigen::Vector3d sensor_w = terms.translation;
   std::int64_t walked = 0;
@@ -241,8 +247,9 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
         walk::make_walk_ray(w.x(), w.y(), w.z(), sensor_w.x(), sensor_w.y(), sensor_w.z(),
                             std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
                             s.point[i].variance, sensor.range_sigma, terms.sigma_z2, res, origin.x(), origin.y());
-    walk::walk_ray(ray, walk_params, s.tile_top.data(), s.sector_table.data(), height, variance, offset_x, offset_y, free_height,
-                   s.seen_through.data());
+    walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
+                   height, variance,
+                   offset_x, offset_y, free_height, s.seen_through.data());
     ++walked;
   }
   stats.rays_traced = walked;

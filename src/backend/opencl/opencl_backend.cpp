@@ -105,7 +105,7 @@ struct OpenClBackend::Impl {
 
   // Per scan; they grow with the largest scan.
   Buffer points, point_cell, measured, rank, bucketed;
-  Buffer tile_top, sector_table, seen_through;  // the ray walk's summaries and per-cell marks
+  Buffer tile_top, tile_free, sector_table, sector_free, seen_through;  // the ray walk's summaries and per-cell marks
   int tile_tops_count = 0;        // walk tiles per side
   std::size_t point_capacity = 0;
   Buffer bucket_count, bucket_start, block_sums, counters, params;
@@ -222,8 +222,10 @@ struct OpenClBackend::Impl {
     params.ensure(ctx(), kMappingParams * sizeof(double));
     tile_tops_count = (n + kWalkTile - 1) / kWalkTile;
     tile_top.ensure(ctx(), (std::size_t(tile_tops_count) * tile_tops_count + 1) * sizeof(float));
+    tile_free.ensure(ctx(), std::size_t(tile_tops_count) * tile_tops_count * sizeof(float));
     seen_through.ensure(ctx(), cells * sizeof(std::int32_t));
     sector_table.ensure(ctx(), std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
+    sector_free.ensure(ctx(), std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
     ground_params.ensure(ctx(), 16 * sizeof(double));
     ground_ints.ensure(ctx(), 16 * sizeof(std::int32_t));
     const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -400,12 +402,13 @@ struct OpenClBackend::Impl {
                rank.get(), bucket_count.get(), counters.get());
       launch(k_measure.get(), count, wg);
       // The walk reads the map as it was before this scan, so it runs before the fusion.
-      set_args(k_tile_tops.get(), height.get(), ox, oy, tiles, tile_top.get());
+      set_args(k_tile_tops.get(), height.get(), free_height.get(), ox, oy, tiles, tile_top.get(), tile_free.get());
       launch(k_tile_tops.get(), std::size_t(tiles) * tiles, wg);
-      set_args(k_tile_top_all.get(), tile_top.get(), tiles, params.get(), ox, oy, sector_table.get());
+      set_args(k_tile_top_all.get(), tile_top.get(), tile_free.get(), tiles, params.get(), ox, oy, sector_table.get(),
+               sector_free.get());
       launch(k_tile_top_all.get(), 1, 1);
       set_args(k_walk.get(), points.get(), point_cell.get(), measured.get(), icount, params.get(), ox, oy, tiles,
-               tile_top.get(), sector_table.get(), height.get(), variance.get(), offset_x.get(), offset_y.get(),
+               tile_top.get(), tile_free.get(), sector_table.get(), sector_free.get(), height.get(), variance.get(), offset_x.get(), offset_y.get(),
                free_height.get(), seen_through.get(), counters.get());
       launch(k_walk.get(), count, wg);
       prefix_sum(bucket_count, bucket_start, icells);
