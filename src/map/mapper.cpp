@@ -192,15 +192,16 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   // Pass 2: counting sort by cell (serial, O(points + cells)).
   std::fill(s.start.begin(), s.start.end(), 0);
   s.occupied.clear();
-  for (std::int64_t i = 0; i < count; ++i) {
-    if (s.cell[i] < 0) continue;
-    if (s.start[s.cell[i] + 1]++ == 0) s.occupied.push_back(s.cell[i]);
+  for (std::int64_t i = 0; i < count; ++i)
+    if (s.cell[i] >= 0) ++s.start[s.cell[i] + 1];
+  // The prefix sum walks every cell in slot order anyway: the occupied ones come out sorted.
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (s.start[c + 1] != 0) s.occupied.push_back(std::int32_t(c));
+    s.start[c + 1] += s.start[c];
   }
-  for (std::size_t c = 0; c < cells; ++c) s.start[c + 1] += s.start[c];
   for (std::int64_t i = 0; i < count; ++i)
     if (s.cell[i] >= 0) s.bucketed[s.start[s.cell[i]]++] = s.point[i];
   // start[c] now holds the end of bucket c; the bucket begins at the previous cell's end.
-  std::sort(s.occupied.begin(), s.occupied.end());
 
   // Pass 3, per ray, on the map as it was before this scan: free space below the base, and
   // the surfaces the ray saw through (kernels/ray_walk.cl).
