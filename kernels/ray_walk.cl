@@ -335,6 +335,9 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
   // The lowest range bin that a tile crossed in the free stretch can lie in: one the ray crosses at
   // distance d from the sensor comes as near as d less its diagonal.
   const int free_bin = walk_clamp((int)floor(((real)1 - t_free) * length / (real)tile) - 2, 0, bins - 1);
+  // The highest proof of the free stretch's bins from free_bin out to where it was first asked
+  // for (NaN: not yet). The bins still ahead only get fewer, so it stays an upper bound.
+  real proof = NAN;
   real t_enter = t0;
   while (t_enter < t1) {
     if (r.dz > 0) {
@@ -345,8 +348,10 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
       const real z = r.z0 + r.dz * t_enter;
       if (z >= (real)sector_top[bin] - w.clear_margin) {
         if (t_enter >= t_free) return;
-        real proof = -INFINITY;
-        for (int b = free_bin; b <= bin; ++b) proof = fmax(proof, (real)sector_proof[b]);
+        if (proof != proof) {
+          proof = -INFINITY;
+          for (int b = free_bin; b <= bin; ++b) proof = fmax(proof, (real)sector_proof[b]);
+        }
         if (z >= proof) return;
       }
     }
