@@ -279,12 +279,12 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
 
 // The highest known surface and free-space proof of each walk tile, then (tile_top_all, one
 // work-item) the highest surface of the map.
-__kernel void tile_tops(__global const float* height, __global const float* free_height, int ox, int oy, int tiles,
-                        __global float* tile_top, __global float* tile_free) {
+__kernel void tile_tops(__global const float* height, __global const float* free_height, __constant real* P, int ox,
+                        int oy, int tiles, __global float* tile_top, __global float* tile_free) {
   const int t = get_global_id(0);
   if (t >= tiles * tiles) return;
   tile_top[t] = walk_tile_top(t % tiles, t / tiles, N, ox, oy, height);
-  tile_free[t] = walk_tile_free(t % tiles, t / tiles, N, ox, oy, free_height);
+  tile_free[t] = walk_tile_free(t % tiles, t / tiles, N, ox, oy, P_CLEAR_MARGIN, height, free_height);
 }
 
 __kernel void tile_top_all(__global float* tile_top, __global const float* tile_free, int tiles, __constant real* P,

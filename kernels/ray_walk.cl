@@ -27,8 +27,10 @@
 // nearer: the walk stops where the rising ray is above the highest surface of the tiles in its
 // azimuth sector that are no farther from the sensor (the sector table). Where the ray may be
 // below the ground, a crossing proves free space only if it is lower than the proof the cell
-// holds (a minimum only falls): the tiles and sectors keep their highest proofs too, and a tile
-// or a rest of the walk that would lower none is skipped in the same way.
+// holds (a minimum only falls), and on a cell with a surface only if that proof is not yet within
+// clear_margin of the surface (walk_tile_free says why no more is needed): the tiles and sectors
+// keep their highest such proofs too, and a tile or a rest of the walk that would lower none is
+// skipped in the same way.
 //
 // The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier), `real`,
 // floor/fabs/fmin/fmax/sqrt for `real`, INFINITY, atomic_min_float and mark_seen_through.
@@ -125,20 +127,27 @@ inline float walk_tile_top(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL 
 }
 
 // The highest free-space proof of tile (tx, ty) (free_height, the lowest height a ray crossed
-// each cell at); +inf when one of its cells has none. A ray that crosses the tile no lower than
-// this can lower no cell's proof, and where it sees through nothing either the tile is skipped.
-inline float walk_tile_free(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL const float* free_height) {
+// each cell at) that a ray could still usefully lower; +inf when one of its cells has none. A ray
+// that crosses the tile no lower than this can lower no proof that matters, and where it sees
+// through nothing either the tile is skipped. What matters: the whole proof of an unknown cell
+// (the hole detector's and the ring gaps' evidence), and of a known cell only whether some ray
+// crossed it within `margin` of its surface (the moved-in rules read no more: in_own_shadow in
+// src/geometry/non_convex.cpp asks for a crossing in the lower half of an obstacle's height, and
+// an obstacle stands more than twice the margin tall). A known cell whose proof is that low
+// already counts as -inf.
+inline float walk_tile_free(int tx, int ty, int n, int ox, int oy, real margin, RELIEF_GLOBAL const float* height,
+                            RELIEF_GLOBAL const float* free_height) {
   float top = -INFINITY;
   const int x0 = tx * RELIEF_WALK_TILE, y0 = ty * RELIEF_WALK_TILE;
   const int x1 = x0 + RELIEF_WALK_TILE, y1 = y0 + RELIEF_WALK_TILE;
   const int col0 = walk_wrap(ox + x0, n);
   for (int iy = y0; iy < y1 && iy < n; ++iy) {
-    RELIEF_GLOBAL const float* row = free_height + walk_wrap(oy + iy, n) * n;
+    const int row = walk_wrap(oy + iy, n) * n;
     int col = col0;
     for (int ix = x0; ix < x1 && ix < n; ++ix) {
-      const float f = row[col];
+      const float f = free_height[row + col], h = height[row + col];
       if (f != f) return INFINITY;
-      if (f > top) top = f;
+      if (!((real)f <= (real)h + margin) && f > top) top = f;
       col = walk_wrap_step(col + 1, n);
     }
   }
@@ -269,9 +278,9 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
 
 // Walks one ray. `tile_top` holds the highest known surface of each tile (-inf when none),
 // tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all;
-// `tile_free` each tile's highest free-space proof (walk_tile_free), in the same order. Both are
-// taken from the map before the scan: proofs only fall during the walk, so a tile skipped on
-// them is one in which the walk would change nothing. `sector_table` and `sector_free` are
+// `tile_free` each tile's highest free-space proof still to be lowered (walk_tile_free), in the
+// same order. Both are taken from the map before the scan: proofs only fall during the walk, so a
+// tile skipped on them is one in which the walk would change nothing that is read. `sector_table` and `sector_free` are
 // walk_sector_table's two tables.
 inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const float* tile_top,
                      RELIEF_GLOBAL const float* tile_free, RELIEF_GLOBAL const float* sector_table,
@@ -353,6 +362,15 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
           for (int b = free_bin; b <= bin; ++b) proof = fmax(proof, (real)sector_proof[b]);
         }
         if (z >= proof) return;
+        // Bin by bin: the ray rises on its way in, and crosses the tiles of bin b no farther from
+        // the sensor than its far side and their diagonal, (b + 3) tiles. Not where a bin holds a
+        // cell with no proof at all (+inf; a new map's first scan), which no ray height passes.
+        int open = proof < (real)INFINITY;
+        for (int b = free_bin; b <= bin && open; ++b) {
+          const real t_far = fmax(t_enter, (real)1 - (real)(b + 3) * (real)tile / length);
+          open = r.z0 + r.dz * t_far >= (real)sector_proof[b];
+        }
+        if (open) return;
       }
     }
     const int tx = cx / tile, ty = cy / tile;

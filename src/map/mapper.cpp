@@ -229,7 +229,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
 #pragma omp parallel for schedule(static)
   for (int t = 0; t < tiles * tiles; ++t) {
     s.tile_top[t] = walk::walk_tile_top(t % tiles, t / tiles, n, origin.x(), origin.y(), height);
-    s.tile_free[t] = walk::walk_tile_free(t % tiles, t / tiles, n, origin.x(), origin.y(), free_height);
+    s.tile_free[t] = walk::walk_tile_free(t % tiles, t / tiles, n, origin.x(), origin.y(), walk_params.clear_margin,
+                                          height, free_height);
   }
   s.tile_top.back() = *std::max_element(s.tile_top.begin(), s.tile_top.end() - 1);
   s.sector_table.resize(std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n));

@@ -402,7 +402,8 @@ struct OpenClBackend::Impl {
                rank.get(), bucket_count.get(), counters.get());
       launch(k_measure.get(), count, wg);
       // The walk reads the map as it was before this scan, so it runs before the fusion.
-      set_args(k_tile_tops.get(), height.get(), free_height.get(), ox, oy, tiles, tile_top.get(), tile_free.get());
+      set_args(k_tile_tops.get(), height.get(), free_height.get(), params.get(), ox, oy, tiles, tile_top.get(),
+               tile_free.get());
       launch(k_tile_tops.get(), std::size_t(tiles) * tiles, wg);
       set_args(k_tile_top_all.get(), tile_top.get(), tile_free.get(), tiles, params.get(), ox, oy, sector_table.get(),
                sector_free.get());
