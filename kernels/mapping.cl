@@ -293,8 +293,8 @@ __kernel void tile_top_all(__global float* tile_top, __global const float* tile_
   float top = -INFINITY;
   for (int t = 0; t < tiles * tiles; ++t) top = fmax(top, tile_top[t]);
   tile_top[tiles * tiles] = top;
-  walk_sector_table(N, tiles, P_TRANS(0) / RES - (real)ox, P_TRANS(1) / RES - (real)oy, tile_top, tile_free, sector_table,
-                    sector_free);
+  walk_sector_table(N, tiles, P_TRANS(0) / RES - (real)ox, P_TRANS(1) / RES - (real)oy, tile_top,
+                    tile_free, sector_table, sector_free);
 }
 
 // Pass 3, per ray, on the map as it was before this scan (kernels/ray_walk.cl): free space below
@@ -326,7 +326,8 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   w.trace_grade = P_TRACE_GRADE;
   w.clear_margin = P_CLEAR_MARGIN;
   w.gate = P_GATE;
-  walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x, offset_y, free_height, seen_through);
+  walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x,
+           offset_y, free_height, seen_through);
 }
 
 // The layers the detection stages read, unwrapped: out[iy * N + ix] = layer[slot(ix, iy)].

@@ -280,8 +280,8 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
 // tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all;
 // `tile_free` each tile's highest free-space proof still to be lowered (walk_tile_free), in the
 // same order. Both are taken from the map before the scan: proofs only fall during the walk, so a
-// tile skipped on them is one in which the walk would change nothing that is read. `sector_table` and `sector_free` are
-// walk_sector_table's two tables.
+// tile skipped on them is one in which the walk would change nothing that is read.
+// `sector_table` and `sector_free` are walk_sector_table's two tables.
 inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const float* tile_top,
                      RELIEF_GLOBAL const float* tile_free, RELIEF_GLOBAL const float* sector_table,
                      RELIEF_GLOBAL const float* sector_free,

@@ -409,8 +409,9 @@ struct OpenClBackend::Impl {
                sector_free.get());
       launch(k_tile_top_all.get(), 1, 1);
       set_args(k_walk.get(), points.get(), point_cell.get(), measured.get(), icount, params.get(), ox, oy, tiles,
-               tile_top.get(), tile_free.get(), sector_table.get(), sector_free.get(), height.get(), variance.get(), offset_x.get(), offset_y.get(),
-               free_height.get(), seen_through.get(), counters.get());
+               tile_top.get(), tile_free.get(), sector_table.get(), sector_free.get(), height.get(),
+               variance.get(), offset_x.get(), offset_y.get(), free_height.get(), seen_through.get(),
+               counters.get());
       launch(k_walk.get(), count, wg);
       prefix_sum(bucket_count, bucket_start, icells);
       set_args(k_scatter.get(), point_cell.get(), measured.get(), rank.get(), bucket_start.get(), bucketed.get(),
