@@ -283,8 +283,10 @@ __kernel void tile_tops(__global const float* height, __global const float* free
                         int oy, int tiles, __global float* tile_top, __global float* tile_free) {
   const int t = get_global_id(0);
   if (t >= tiles * tiles) return;
-  tile_top[t] = walk_tile_top(t % tiles, t / tiles, N, ox, oy, height);
-  tile_free[t] = walk_tile_free(t % tiles, t / tiles, N, ox, oy, P_CLEAR_MARGIN, height, free_height);
+  float top, proof;
+  walk_tile_summary(t % tiles, t / tiles, N, ox, oy, P_CLEAR_MARGIN, height, free_height, &top, &proof);
+  tile_top[t] = top;
+  tile_free[t] = proof;
 }
 
 __kernel void tile_top_all(__global float* tile_top, __global const float* tile_free, int tiles, __constant real* P,

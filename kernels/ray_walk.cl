@@ -28,7 +28,7 @@
 // azimuth sector that are no farther from the sensor (the sector table). Where the ray may be
 // below the ground, a crossing proves free space only if it is lower than the proof the cell
 // holds (a minimum only falls), and on a cell with a surface only if that proof is not yet within
-// clear_margin of the surface (walk_tile_free says why no more is needed): the tiles and sectors
+// clear_margin of the surface (walk_tile_summary says why no more is needed): the tiles and sectors
 // keep their highest such proofs too, and a tile or a rest of the walk that would lower none is
 // skipped in the same way.
 //
@@ -108,36 +108,19 @@ inline real walk_line_variance(const WalkRay r, real t) {
   return r.sensor_variance + s * s * r.angular_variance;
 }
 
-// The highest known surface of tile (tx, ty); -inf when it has none.
-inline float walk_tile_top(int tx, int ty, int n, int ox, int oy, RELIEF_GLOBAL const float* height) {
-  float top = -INFINITY;
-  const int x0 = tx * RELIEF_WALK_TILE, y0 = ty * RELIEF_WALK_TILE;
-  const int x1 = x0 + RELIEF_WALK_TILE, y1 = y0 + RELIEF_WALK_TILE;
-  const int col0 = walk_wrap(ox + x0, n);
-  for (int iy = y0; iy < y1 && iy < n; ++iy) {
-    RELIEF_GLOBAL const float* row = height + walk_wrap(oy + iy, n) * n;
-    int col = col0;
-    for (int ix = x0; ix < x1 && ix < n; ++ix) {
-      const float h = row[col];
-      if (h > top) top = h;
-      col = walk_wrap_step(col + 1, n);
-    }
-  }
-  return top;
-}
-
-// The highest free-space proof of tile (tx, ty) (free_height, the lowest height a ray crossed
-// each cell at) that a ray could still usefully lower; +inf when one of its cells has none. A ray
-// that crosses the tile no lower than this can lower no proof that matters, and where it sees
-// through nothing either the tile is skipped. What matters: the whole proof of an unknown cell
-// (the hole detector's and the ring gaps' evidence), and of a known cell only whether some ray
-// crossed it within `margin` of its surface (the moved-in rules read no more: in_own_shadow in
-// src/geometry/non_convex.cpp asks for a crossing in the lower half of an obstacle's height, and
-// an obstacle stands more than twice the margin tall). A known cell whose proof is that low
-// already counts as -inf.
-inline float walk_tile_free(int tx, int ty, int n, int ox, int oy, real margin, RELIEF_GLOBAL const float* height,
-                            RELIEF_GLOBAL const float* free_height) {
-  float top = -INFINITY;
+// What the walk needs to know of tile (tx, ty), in one pass over its cells: *top, its highest
+// known surface (-inf when it has none), and *proof, its highest free-space proof (free_height,
+// the lowest height a ray crossed each cell at) that a ray could still usefully lower (+inf when
+// one of its cells has none). A ray that crosses the tile no lower than *proof can lower no proof
+// that matters, and where it sees through nothing either the tile is skipped. What matters: the
+// whole proof of an unknown cell (the hole detector's and the ring gaps' evidence), and of a
+// known cell only whether some ray crossed it within `margin` of its surface (the moved-in rule
+// reads no more: in_own_shadow in src/geometry/non_convex.cpp asks for a crossing in the lower
+// half of an obstacle's height, and an obstacle stands more than twice the margin tall). A known
+// cell whose proof is that low already counts as -inf.
+inline void walk_tile_summary(int tx, int ty, int n, int ox, int oy, real margin, RELIEF_GLOBAL const float* height,
+                              RELIEF_GLOBAL const float* free_height, float* top, float* proof) {
+  float highest = -INFINITY, open = -INFINITY;
   const int x0 = tx * RELIEF_WALK_TILE, y0 = ty * RELIEF_WALK_TILE;
   const int x1 = x0 + RELIEF_WALK_TILE, y1 = y0 + RELIEF_WALK_TILE;
   const int col0 = walk_wrap(ox + x0, n);
@@ -145,13 +128,15 @@ inline float walk_tile_free(int tx, int ty, int n, int ox, int oy, real margin, 
     const int row = walk_wrap(oy + iy, n) * n;
     int col = col0;
     for (int ix = x0; ix < x1 && ix < n; ++ix) {
-      const float f = free_height[row + col], h = height[row + col];
-      if (f != f) return INFINITY;
-      if (!((real)f <= (real)h + margin) && f > top) top = f;
+      const float h = height[row + col], f = free_height[row + col];
+      if (h > highest) highest = h;
+      if (f != f) open = INFINITY;
+      else if (!((real)f <= (real)h + margin) && f > open) open = f;
       col = walk_wrap_step(col + 1, n);
     }
   }
-  return top;
+  *top = highest;
+  *proof = open;
 }
 
 // Narrows [*t0, *t1) to the parameters where a + t d lies in [0, size), along one axis; 0 when
@@ -240,8 +225,8 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
   for (int k = 0; k < sectors * bins; ++k) table[k] = free_table[k] = -INFINITY;
   const real tile = (real)RELIEF_WALK_TILE;
   for (int t = 0; t < tiles * tiles; ++t) {
+    // Every tile: one without a surface has unknown cells, whose proofs count.
     const float top = tile_top[t], proof = tile_free[t];
-    if (!(top > -INFINITY) && !(proof > -INFINITY)) continue;
     const real x0 = (real)(t % tiles) * tile - sx, y0 = (real)(t / tiles) * tile - sy;
     const real x1 = x0 + tile, y1 = y0 + tile;
     // Nearest point of the tile to the sensor.
@@ -278,7 +263,7 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
 
 // Walks one ray. `tile_top` holds the highest known surface of each tile (-inf when none),
 // tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all;
-// `tile_free` each tile's highest free-space proof still to be lowered (walk_tile_free), in the
+// `tile_free` each tile's highest free-space proof still to be lowered (walk_tile_summary), in the
 // same order. Both are taken from the map before the scan: proofs only fall during the walk, so a
 // tile skipped on them is one in which the walk would change nothing that is read.
 // `sector_table` and `sector_free` are walk_sector_table's two tables.

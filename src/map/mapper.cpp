@@ -227,11 +227,9 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   s.tile_top.resize(std::size_t(tiles) * tiles + 1);
   s.tile_free.resize(std::size_t(tiles) * tiles);
 #pragma omp parallel for schedule(static)
-  for (int t = 0; t < tiles * tiles; ++t) {
-    s.tile_top[t] = walk::walk_tile_top(t % tiles, t / tiles, n, origin.x(), origin.y(), height);
-    s.tile_free[t] = walk::walk_tile_free(t % tiles, t / tiles, n, origin.x(), origin.y(), walk_params.clear_margin,
-                                          height, free_height);
-  }
+  for (int t = 0; t < tiles * tiles; ++t)
+    walk::walk_tile_summary(t % tiles, t / tiles, n, origin.x(), origin.y(), walk_params.clear_margin, height,
+                            free_height, &s.tile_top[t], &s.tile_free[t]);
   s.tile_top.back() = *std::max_element(s.tile_top.begin(), s.tile_top.end() - 1);
   s.sector_table.resize(std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n));
   s.sector_free.resize(s.sector_table.size());
@@ -250,8 +248,7 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
                             std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
                             s.point[i].variance, sensor.range_sigma, terms.sigma_z2, res, origin.x(), origin.y());
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
-                   height, variance,
-                   offset_x, offset_y, free_height, s.seen_through.data());
+                   height, variance, offset_x, offset_y, free_height, s.seen_through.data());
     ++walked;
   }
   stats.rays_traced = walked;

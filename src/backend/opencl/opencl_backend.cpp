@@ -105,7 +105,8 @@ struct OpenClBackend::Impl {
 
   // Per scan; they grow with the largest scan.
   Buffer points, point_cell, measured, rank, bucketed;
-  Buffer tile_top, tile_free, sector_table, sector_free, seen_through;  // the ray walk's summaries and per-cell marks
+  // The ray walk's summaries and per-cell marks.
+  Buffer tile_top, tile_free, sector_table, sector_free, seen_through;
   int tile_tops_count = 0;        // walk tiles per side
   std::size_t point_capacity = 0;
   Buffer bucket_count, bucket_start, block_sums, counters, params;
