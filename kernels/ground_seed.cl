@@ -7,10 +7,13 @@
 // ground, but not where most of what the tile shows stands on it: a kerb top beside a strip of
 // road that a parked car hides, whose median is the kerb (and the road beside it a hole). So the
 // ground continues at the predicted ground (residual 0, the planes of the tiles nearer the robot)
-// wherever the tile shows at least min_support cells within th_seeds of it; only a tile that does
-// not show the predicted level (the ground changed grade or stepped where it was not seen) takes
-// its median. Either way, the representative is the mean of the n_lpr lowest candidates within
-// th_seeds of that level.
+// wherever the tile shows at least min_support cells within th_seeds of it, and wherever it shows
+// fewer but its median lies above them: then most of the tile stands on the ground (with the ego
+// vehicle's roof hiding the road near it, the slot beside a kerb showed 1-7 road cells and the
+// kerb a dozen). Only a tile that does not show the predicted level at all, or shows a few cells
+// of it above a median that lies lower (the ground changed grade or stepped where it was not
+// seen), takes its median. Either way, the representative is the mean of the n_lpr lowest
+// candidates within th_seeds of that level.
 //
 // The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier) and `real`.
 
@@ -31,8 +34,9 @@ inline int seed_bound(RELIEF_GLOBAL const real* sorted, int first, int last, rea
 inline real seed_level(RELIEF_GLOBAL const real* sorted, int m, real th_seeds, int min_support) {
   const int lo = seed_bound(sorted, 0, m, -th_seeds, 1);
   const int hi = seed_bound(sorted, lo, m, th_seeds, 0);
-  if (hi - lo >= min_support) return (real)0;
-  return sorted[m / 2];
+  const real median = sorted[m / 2];
+  if (hi - lo >= min_support || (hi > lo && median > th_seeds)) return (real)0;
+  return median;
 }
 
 // The lowest point representative, as a residual: the mean of the n_lpr lowest candidates within

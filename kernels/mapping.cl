@@ -316,8 +316,9 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
   const real wz = (P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z)) + P_TRANS(2);
   const real range = sqrt((p.x * p.x + p.y * p.y) + p.z * p.z);
+  const real tilt_variance = walk_tilt_variance(P_SIGMA_RP(0), P_SIGMA_RP(1), P_SIGMA_RP(3));
   const WalkRay ray = make_walk_ray(wx, wy, wz, P_TRANS(0), P_TRANS(1), P_TRANS(2), range, (real)measured[i].y,
-                                    P_RANGE_SIGMA, P_SIGMA_Z2, RES, ox, oy);
+                                    P_RANGE_SIGMA, P_SIGMA_Z2, tilt_variance, RES, ox, oy);
   WalkParams w;
   w.n = N;
   w.ox = ox;

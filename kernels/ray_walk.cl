@@ -67,6 +67,7 @@ typedef struct {
   real variance;  // m², the return's height variance (eq. 4)
   real sensor_variance;   // m², of the sensor's height: moves the whole line (eq. 4, J_r Σ_r J_rᵀ)
   real angular_variance;  // m², at the return, of what tilts the line about the sensor
+  real pose_tilt_variance;  // m², at the return, the part of that from the pose's roll and pitch
 } WalkRay;
 
 typedef struct {
@@ -82,8 +83,10 @@ typedef struct {
 
 // The ray from the sensor (sx, sy, sz) to its return (wx, wy, wz), world frame, m. `variance` is
 // the return's height variance (eq. 4), `sensor_variance` the pose's height variance Σ_r(z, z).
-inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real sz, real range, real variance,
-                             real range_sigma, real sensor_variance, real resolution, int ox, int oy) {
+// `tilt_variance` bounds the pose's roll and pitch variance in any direction (walk_tilt_variance).
+inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real sz, real range,
+                             real variance, real range_sigma, real sensor_variance,
+                             real tilt_variance, real resolution, int ox, int oy) {
   WalkRay r;
   r.ax = wx / resolution - (real)ox;
   r.ay = wy / resolution - (real)oy;
@@ -99,13 +102,29 @@ inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real s
   const real c = range > 0 ? r.dz / range : (real)0;
   r.sensor_variance = sensor_variance;
   r.angular_variance = fmax((real)0, variance - range_sigma * range_sigma * c * c - sensor_variance);
+  // A tilt of the pose by δ moves the line's height by δ times the distance from the sensor.
+  r.pose_tilt_variance = tilt_variance * ((r.dx * r.dx + r.dy * r.dy) * (resolution * resolution));
   return r;
+}
+
+// The largest eigenvalue of the pose's 2x2 roll/pitch covariance [a b; b d]: its variance of tilt
+// in the worst direction, which bounds the tilt along any ray.
+inline real walk_tilt_variance(real a, real b, real d) {
+  const real spread = (real)0.5 * (a - d);
+  return (real)0.5 * (a + d) + sqrt(spread * spread + b * b);
 }
 
 // The height variance of the ray's line at parameter t (0 at the return, 1 at the sensor).
 inline real walk_line_variance(const WalkRay r, real t) {
   const real s = (real)1 - t;
   return r.sensor_variance + s * s * r.angular_variance;
+}
+
+// The part of that variance that the pose gives (its height and its tilt): common to every ray
+// of the scan, so no minimum over many rays averages it out.
+inline real walk_pose_variance(const WalkRay r, real t) {
+  const real s = (real)1 - t;
+  return r.sensor_variance + s * s * r.pose_tilt_variance;
 }
 
 // What the walk needs to know of tile (tx, ty), in one pass over its cells: *top, its highest
@@ -192,8 +211,17 @@ inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int slot
                       RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                       RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                       RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
-  // Free space where the ground may be: the ray's height where it leaves the cell towards the sensor.
-  if (t_enter < t_free) atomic_min_float(&free_height[slot], (float)(r.z0 + r.dz * t_exit));
+  // Free space where the ground may be: the ray's height where it leaves the cell towards the
+  // sensor, raised by the gate in σ of what the pose's noise does to it there. A scan whose pose
+  // is tilted or low puts all its rays below where they were, and the lowest crossing of many
+  // frames is the frame that erred lowest: a proof must hold wherever the pose may have put the
+  // ray. Range noise and divergence are not counted: they move one ray, not the scan.
+  if (t_enter < t_free) {
+    const real pose_variance = walk_pose_variance(r, t_exit);
+    const real z = r.z0 + r.dz * t_exit;
+    const real proof = pose_variance > 0 ? z + w.gate * sqrt(pose_variance) : z;
+    atomic_min_float(&free_height[slot], (float)proof);
+  }
   walk_see_through(r, w, slot, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, seen_through);
 }
 

@@ -237,6 +237,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
                           s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data());
   std::fill(s.seen_through.begin(), s.seen_through.end(), 0);
   const Eigen::Vector3d sensor_w = terms.translation;
+  const Eigen::Matrix2d& tilt = terms.sigma_roll_pitch;
+  const double tilt_variance = walk::walk_tilt_variance(tilt(0, 0), tilt(0, 1), tilt(1, 1));
   std::int64_t walked = 0;
 #pragma omp parallel for schedule(dynamic, 256) reduction(+ : walked)
   for (std::int64_t i = 0; i < count; ++i) {
@@ -246,7 +248,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     const walk::WalkRay ray =
         walk::make_walk_ray(w.x(), w.y(), w.z(), sensor_w.x(), sensor_w.y(), sensor_w.z(),
                             std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
-                            s.point[i].variance, sensor.range_sigma, terms.sigma_z2, res, origin.x(), origin.y());
+                            s.point[i].variance, sensor.range_sigma, terms.sigma_z2, tilt_variance,
+                            res, origin.x(), origin.y());
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
                    height, variance, offset_x, offset_y, free_height, s.seen_through.data());
     ++walked;

@@ -132,6 +132,25 @@ TEST(GroundSegmentation, TheRoadBesideAKerbIsGroundWhereACarHidesTheRest) {
   EXPECT_EQ(map.cls[map.at(2.55, 4.55)], CellClass::ground) << "the pavement a tile on";
 }
 
+// The same from a car whose roof hides the road near it: the tile x in [3, 4), y in [3, 4) shows
+// only four cells of the strip (fewer than min_support) beside twenty of the kerb's top, and
+// nothing behind the kerb. The tile's median is the kerb, but most of what it shows stands above
+// the road it does show: the strip is ground, and the kerb above it.
+TEST(GroundSegmentation, AFewCellsOfTheRoadBesideAKerbKeepTheRoadLevel) {
+  GroundMap map([](const Eigen::Vector2d& c) {
+    if (c.x() > 1.5 && c.x() < 4.5 && c.y() > 1.2 && c.y() < 3.0) return 1.5;  // the car
+    if (c.y() >= 3.0 && c.y() < 3.1) return c.x() < 3.4 ? 0.0 : NAN;           // the strip
+    if (c.y() >= 3.1 && c.y() < 3.3) return 0.13;                             // the kerb
+    return c.y() > 3.3 ? NAN : 0.0;
+  });
+  map.segment({{0, 0}, 0.0, Eigen::Vector3d::UnitZ()});
+  for (double x : {3.05, 3.15, 3.25, 3.35}) {
+    EXPECT_EQ(map.cls[map.at(x, 3.05)], CellClass::ground) << "the road at x = " << x;
+    EXPECT_NEAR(map.ground[map.at(x, 3.05)], 0.0, 0.02) << "x = " << x;
+  }
+  EXPECT_EQ(map.cls[map.at(3.55, 3.15)], CellClass::above) << "the kerb";
+}
+
 TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   FrameLayers f = flat_frame();
   const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "relief/error.hpp"
@@ -315,6 +316,29 @@ TEST(Mapper, RaysIntoAHoleProveFreeSpaceBelowTheGround) {
   EXPECT_NEAR(at(3.55), 0.8 - 1.3 * 3.5 / 4, 1e-5);
   EXPECT_NEAR(at(3.95), 0.8 - 1.3 * 3.9 / 4, 1e-5);
   EXPECT_TRUE(std::isnan(at(1.0)));  // above the ground there: nothing proven
+}
+
+// The same ray from a pose known to 2 cm and 0.2 deg: every ray of the scan may run that much
+// lower than it was, so what it proves is its height plus the gate (3) in σ of what the pose does
+// to it there: σ_z² + (d σ_θ)² at d from the sensor (the largest of roll and pitch σ).
+TEST(Mapper, AProofOfFreeSpaceAllowsForThePosesNoise) {
+  Config config = small_config();
+  Mapper mapper(config);
+  const std::vector<Eigen::Vector3f> points = {{4.0f, 0.05f, -1.3f}};
+  Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0);
+  const double sigma_z = 0.02, sigma_roll = 0.002, sigma_pitch = 0.2 * std::numbers::pi / 180;
+  pose.covariance.diagonal() << 0.01, 0.01, sigma_z * sigma_z, sigma_roll * sigma_roll,
+      sigma_pitch * sigma_pitch, 0.01;
+  mapper.integrate(view(points), pose);
+  const auto at = [&](double x) {
+    const auto c = *mapper.map().index_of({x, 0.05});
+    return mapper.map().at(Layer::free_height, c.x(), c.y());
+  };
+  for (double exit_x : {3.5, 3.9}) {
+    const double d = std::hypot(exit_x, 0.05 * exit_x / 4.0);  // from the sensor, at the exit
+    const double allowance = 3 * std::sqrt(sigma_z * sigma_z + d * d * sigma_pitch * sigma_pitch);
+    EXPECT_NEAR(at(exit_x + 0.05), 0.8 - 1.3 * exit_x / 4 + allowance, 1e-5) << "x = " << exit_x;
+  }
 }
 
 namespace {

@@ -98,9 +98,11 @@ TEST(FieldConditions, TheBodyBoxLeavesNoBox) {
 // set), the parked cars are found with their heights, and no hole or trench appears in any
 // frame: not on the open road, and not in the 0.3 m slot between a car and its kerb, whose road
 // is seen at the road's height (seed 1 made one there, 0.7 m deep from the car's top beside it,
-// in frames 16-18 while the ground plane of a tile that the car hides followed the kerb top).
+// in frames 16-18 while the ground plane of a tile that the car hides followed the kerb top; seed
+// 16 one 0.12 m deep in frames 1-2, where the car and the ego car's roof left a tile a few cells
+// of that road beside a dozen of the kerb's top, and the tile took the kerb for its ground).
 TEST(FieldConditions, CarsAreFoundWithTheirHeightsAndMakeNoHoles) {
-  for (std::uint64_t seed : {1, 2}) {
+  for (std::uint64_t seed : {1, 2, 16}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const FieldRun run = drive("cars", seed, "hdl64", 1.73, true, true);
     EXPECT_EQ(boxes_near_robot(run, 2.5), 0) << "the ego car's roof";
@@ -171,16 +173,19 @@ TEST(FieldConditions, MovedObjectsLeaveNoBox) {
   }
 }
 
-// 2 cm and 0.2 deg of pose noise per frame, with the matching covariance: no obstacle on free
-// ground in any of the last ten frames.
+// 2 cm and 0.2 deg of pose noise per frame, with the matching covariance: no hole or trench in
+// any frame, and no box on free ground in the last ten. Seed 2 made holes 0.1 m deep and 4-5 m
+// wide 6 m to the side in frames 2-5, proven by the rays of the frame whose pose erred lowest,
+// before a ray's proof allowed for the pose's noise (kernels/ray_walk.cl, walk_cell). In the
+// first frames the map's far corners, 13 m off and seen by a ring or two, still hold boxes there
+// (docs/evaluation.md).
 TEST(FieldConditions, PoseNoiseMakesNoObstacle) {
   for (std::uint64_t seed : {1, 2, 3}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const FieldRun run = drive("flat", seed, "os1-64", 0.8, false, false, 0.02, 0.2 * std::numbers::pi / 180);
-    for (std::size_t f = 10; f < run.frames.size(); ++f) {
-      const FrameResult& r = run.frames[f];
-      EXPECT_EQ(r.positives.size() + r.negatives.size() + r.trenches.size(), 0u) << "frame " << f;
-    }
+    expect_no_hole_or_trench(run);
+    for (std::size_t f = 10; f < run.frames.size(); ++f)
+      EXPECT_EQ(run.frames[f].positives.size(), 0u) << "frame " << f;
   }
 }
 
