@@ -277,6 +277,25 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
   moment_yy[c] = (float)new_yy;
 }
 
+// The walk's parameters for this frame (src/map/mapper.cpp fills the same).
+inline WalkParams walk_params(__constant real* P, int ox, int oy, int tiles) {
+  WalkParams w;
+  w.n = N;
+  w.ox = ox;
+  w.oy = oy;
+  w.tiles = tiles;
+  w.resolution = RES;
+  w.trace_below = P_TRACE_BELOW;
+  w.trace_grade = P_TRACE_GRADE;
+  w.clear_margin = P_CLEAR_MARGIN;
+  w.gate = P_GATE;
+  w.sensor_x = P_TRANS(0) / RES - (real)ox;
+  w.sensor_y = P_TRANS(1) / RES - (real)oy;
+  w.sensor_variance = P_SIGMA_Z2;
+  w.tilt_variance = walk_tilt_variance(P_SIGMA_RP(0), P_SIGMA_RP(1), P_SIGMA_RP(3));
+  return w;
+}
+
 // The highest known surface and free-space proof of each walk tile, then (tile_top_all, one
 // work-item) the highest surface of the map.
 __kernel void tile_tops(__global const float* height, __global const float* free_height, __constant real* P, int ox,
@@ -284,7 +303,7 @@ __kernel void tile_tops(__global const float* height, __global const float* free
   const int t = get_global_id(0);
   if (t >= tiles * tiles) return;
   float top, proof;
-  walk_tile_summary(t % tiles, t / tiles, N, ox, oy, P_CLEAR_MARGIN, height, free_height, &top, &proof);
+  walk_tile_summary(t % tiles, t / tiles, walk_params(P, ox, oy, tiles), height, free_height, &top, &proof);
   tile_top[t] = top;
   tile_free[t] = proof;
 }
@@ -295,8 +314,8 @@ __kernel void tile_top_all(__global float* tile_top, __global const float* tile_
   float top = -INFINITY;
   for (int t = 0; t < tiles * tiles; ++t) top = fmax(top, tile_top[t]);
   tile_top[tiles * tiles] = top;
-  walk_sector_table(N, tiles, P_TRANS(0) / RES - (real)ox, P_TRANS(1) / RES - (real)oy, tile_top,
-                    tile_free, sector_table, sector_free);
+  const WalkParams w = walk_params(P, ox, oy, tiles);
+  walk_sector_table(N, tiles, w.sensor_x, w.sensor_y, tile_top, tile_free, sector_table, sector_free);
 }
 
 // Pass 3, per ray, on the map as it was before this scan (kernels/ray_walk.cl): free space below
@@ -316,19 +335,9 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
   const real wz = (P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z)) + P_TRANS(2);
   const real range = sqrt((p.x * p.x + p.y * p.y) + p.z * p.z);
-  const real tilt_variance = walk_tilt_variance(P_SIGMA_RP(0), P_SIGMA_RP(1), P_SIGMA_RP(3));
+  const WalkParams w = walk_params(P, ox, oy, tiles);
   const WalkRay ray = make_walk_ray(wx, wy, wz, P_TRANS(0), P_TRANS(1), P_TRANS(2), range, (real)measured[i].y,
-                                    P_RANGE_SIGMA, P_SIGMA_Z2, tilt_variance, RES, ox, oy);
-  WalkParams w;
-  w.n = N;
-  w.ox = ox;
-  w.oy = oy;
-  w.tiles = tiles;
-  w.resolution = RES;
-  w.trace_below = P_TRACE_BELOW;
-  w.trace_grade = P_TRACE_GRADE;
-  w.clear_margin = P_CLEAR_MARGIN;
-  w.gate = P_GATE;
+                                    P_RANGE_SIGMA, P_SIGMA_Z2, w.tilt_variance, RES, ox, oy);
   walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x,
            offset_y, free_height, seen_through);
 }

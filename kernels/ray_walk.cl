@@ -79,6 +79,9 @@ typedef struct {
   real trace_grade;   // and below a height that rises this much per metre away from it
   real clear_margin;  // m
   real gate;          // σ
+  real sensor_x, sensor_y;  // the sensor, in local cell units
+  real sensor_variance;     // m², the pose's height variance Σ_r(z, z)
+  real tilt_variance;       // rad², walk_tilt_variance of its roll and pitch covariance
 } WalkParams;
 
 // The ray from the sensor (sx, sy, sz) to its return (wx, wy, wz), world frame, m. `variance` is
@@ -127,6 +130,11 @@ inline real walk_pose_variance(const WalkRay r, real t) {
   return r.sensor_variance + s * s * r.pose_tilt_variance;
 }
 
+// What a proof adds to the ray's height for a pose variance (walk_pose_variance): the gate in σ.
+inline real walk_allowance(const WalkParams w, real pose_variance) {
+  return pose_variance > 0 ? w.gate * sqrt(pose_variance) : (real)0;
+}
+
 // What the walk needs to know of tile (tx, ty), in one pass over its cells: *top, its highest
 // known surface (-inf when it has none), and *proof, its highest free-space proof (free_height,
 // the lowest height a ray crossed each cell at) that a ray could still usefully lower (+inf when
@@ -136,21 +144,33 @@ inline real walk_pose_variance(const WalkRay r, real t) {
 // known cell only whether some ray crossed it within `margin` of its surface (the moved-in rule
 // reads no more: in_own_shadow in src/geometry/non_convex.cpp asks for a crossing in the lower
 // half of an obstacle's height, and an obstacle stands more than twice the margin tall). A known
-// cell whose proof is that low already counts as -inf.
-inline void walk_tile_summary(int tx, int ty, int n, int ox, int oy, real margin, RELIEF_GLOBAL const float* height,
+// cell whose proof is that low already counts as -inf; "that low" by the ray's height, so the
+// proof may lie above it by what the pose's noise adds to every proof there (walk_cell).
+inline void walk_tile_summary(int tx, int ty, const WalkParams w, RELIEF_GLOBAL const float* height,
                               RELIEF_GLOBAL const float* free_height, float* top, float* proof) {
+  const int n = w.n;
+  const int noisy = w.sensor_variance + w.tilt_variance > 0;
   float highest = -INFINITY, open = -INFINITY;
   const int x0 = tx * RELIEF_WALK_TILE, y0 = ty * RELIEF_WALK_TILE;
   const int x1 = x0 + RELIEF_WALK_TILE, y1 = y0 + RELIEF_WALK_TILE;
-  const int col0 = walk_wrap(ox + x0, n);
+  const int col0 = walk_wrap(w.ox + x0, n);
   for (int iy = y0; iy < y1 && iy < n; ++iy) {
-    const int row = walk_wrap(oy + iy, n) * n;
+    const int row = walk_wrap(w.oy + iy, n) * n;
     int col = col0;
     for (int ix = x0; ix < x1 && ix < n; ++ix) {
       const float h = height[row + col], f = free_height[row + col];
       if (h > highest) highest = h;
-      if (f != f) open = INFINITY;
-      else if (!((real)f <= (real)h + margin) && f > open) open = f;
+      if (f != f) {
+        open = INFINITY;
+      } else if (f > open) {
+        real done = (real)h + w.clear_margin;
+        if (noisy) {
+          const real ex = ((real)ix + (real)0.5 - w.sensor_x) * w.resolution;
+          const real ey = ((real)iy + (real)0.5 - w.sensor_y) * w.resolution;
+          done += walk_allowance(w, w.sensor_variance + (ex * ex + ey * ey) * w.tilt_variance);
+        }
+        if (!((real)f <= done)) open = f;
+      }
       col = walk_wrap_step(col + 1, n);
     }
   }
@@ -217,9 +237,7 @@ inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int slot
   // frames is the frame that erred lowest: a proof must hold wherever the pose may have put the
   // ray. Range noise and divergence are not counted: they move one ray, not the scan.
   if (t_enter < t_free) {
-    const real pose_variance = walk_pose_variance(r, t_exit);
-    const real z = r.z0 + r.dz * t_exit;
-    const real proof = pose_variance > 0 ? z + w.gate * sqrt(pose_variance) : z;
+    const real proof = r.z0 + r.dz * t_exit + walk_allowance(w, walk_pose_variance(r, t_exit));
     atomic_min_float(&free_height[slot], (float)proof);
   }
   walk_see_through(r, w, slot, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, seen_through);
@@ -360,6 +378,8 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
   // The highest proof of the free stretch's bins from free_bin out to where it was first asked
   // for (NaN: not yet). The bins still ahead only get fewer, so it stays an upper bound.
   real proof = NAN;
+  // A proof records the ray's height plus its pose allowance, which is least at the sensor.
+  const real least_allowance = walk_allowance(w, r.sensor_variance);
   real t_enter = t0;
   while (t_enter < t1) {
     if (r.dz > 0) {
@@ -374,14 +394,14 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
           proof = -INFINITY;
           for (int b = free_bin; b <= bin; ++b) proof = fmax(proof, (real)sector_proof[b]);
         }
-        if (z >= proof) return;
+        if (z + least_allowance >= proof) return;
         // Bin by bin: the ray rises on its way in, and crosses the tiles of bin b no farther from
         // the sensor than its far side and their diagonal, (b + 3) tiles. Not where a bin holds a
         // cell with no proof at all (+inf; a new map's first scan), which no ray height passes.
         int open = proof < (real)INFINITY;
         for (int b = free_bin; b <= bin && open; ++b) {
           const real t_far = fmax(t_enter, (real)1 - (real)(b + 3) * (real)tile / length);
-          open = r.z0 + r.dz * t_far >= (real)sector_proof[b];
+          open = r.z0 + r.dz * t_far + least_allowance >= (real)sector_proof[b];
         }
         if (open) return;
       }
@@ -399,7 +419,8 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     // a cell already holds: on ground seen before (most of a ground return's last metres) the
     // tile holds lower proofs from the rays that ended in it, and is skipped.
     const int t_index = ty * w.tiles + tx;
-    if ((t_enter < t_free && z_low < (real)tile_free[t_index]) ||
+    const real allowance = t_enter < t_free ? walk_allowance(w, walk_pose_variance(r, tile_exit)) : (real)0;
+    if ((t_enter < t_free && z_low + allowance < (real)tile_free[t_index]) ||
         z_low < (real)tile_top[t_index] - w.clear_margin) {
       // Cell by cell through this tile; the storage column and row follow the steps.
       int col = walk_wrap(w.ox + cx, w.n), row = walk_wrap(w.oy + cy, w.n);

@@ -223,22 +223,25 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   walk_params.trace_grade = config_.mapper.free_grade;
   walk_params.clear_margin = config_.mapper.clear_margin;
   walk_params.gate = config_.mapper.mahalanobis_gate;
+  walk_params.sensor_x = terms.translation.x() / res - origin.x();
+  walk_params.sensor_y = terms.translation.y() / res - origin.y();
+  walk_params.sensor_variance = terms.sigma_z2;
+  const Eigen::Matrix2d& tilt = terms.sigma_roll_pitch;
+  walk_params.tilt_variance = walk::walk_tilt_variance(tilt(0, 0), tilt(0, 1), tilt(1, 1));
   const int tiles = walk_params.tiles;
   s.tile_top.resize(std::size_t(tiles) * tiles + 1);
   s.tile_free.resize(std::size_t(tiles) * tiles);
 #pragma omp parallel for schedule(static)
   for (int t = 0; t < tiles * tiles; ++t)
-    walk::walk_tile_summary(t % tiles, t / tiles, n, origin.x(), origin.y(), walk_params.clear_margin, height,
-                            free_height, &s.tile_top[t], &s.tile_free[t]);
+    walk::walk_tile_summary(t % tiles, t / tiles, walk_params, height, free_height, &s.tile_top[t],
+                            &s.tile_free[t]);
   s.tile_top.back() = *std::max_element(s.tile_top.begin(), s.tile_top.end() - 1);
   s.sector_table.resize(std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n));
   s.sector_free.resize(s.sector_table.size());
-  walk::walk_sector_table(n, tiles, terms.translation.x() / res - origin.x(), terms.translation.y() / res - origin.y(),
-                          s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data());
+  walk::walk_sector_table(n, tiles, walk_params.sensor_x, walk_params.sensor_y, s.tile_top.data(),
+                          s.tile_free.data(), s.sector_table.data(), s.sector_free.data());
   std::fill(s.seen_through.begin(), s.seen_through.end(), 0);
   const Eigen::Vector3d sensor_w = terms.translation;
-  const Eigen::Matrix2d& tilt = terms.sigma_roll_pitch;
-  const double tilt_variance = walk::walk_tilt_variance(tilt(0, 0), tilt(0, 1), tilt(1, 1));
   std::int64_t walked = 0;
 #pragma omp parallel for schedule(dynamic, 256) reduction(+ : walked)
   for (std::int64_t i = 0; i < count; ++i) {
@@ -248,8 +251,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     const walk::WalkRay ray =
         walk::make_walk_ray(w.x(), w.y(), w.z(), sensor_w.x(), sensor_w.y(), sensor_w.z(),
                             std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
-                            s.point[i].variance, sensor.range_sigma, terms.sigma_z2, tilt_variance,
-                            res, origin.x(), origin.y());
+                            s.point[i].variance, sensor.range_sigma, terms.sigma_z2,
+                            walk_params.tilt_variance, res, origin.x(), origin.y());
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
                    height, variance, offset_x, offset_y, free_height, s.seen_through.data());
     ++walked;
