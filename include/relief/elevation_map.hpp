@@ -16,8 +16,10 @@ namespace relief {
 enum class Layer : int {
   height = 0,    // m, fused surface height (NaN: unknown)
   variance,      // m², variance of `height`
-  free_height,   // m, lowest height a lidar ray crossed this cell at without a return (NaN: none);
-                 // where the cell has a surface, exact only above it plus mapper.clear_margin
+  free_height,   // m, lowest height a lidar ray crossed this cell at without a return (NaN: none),
+                 // plus mapper.mahalanobis_gate σ of what its pose's noise does to that height
+                 // (0 for a pose without covariance); where the cell has a surface, exact only
+                 // above it plus mapper.clear_margin and that allowance
   offset_x,      // m, mean x of the top-surface points inside the cell, from the cell centre
   offset_y,      // m, same along y
   moment_xx,     // m², mean dx² of those points (dx, dy: offsets from the cell centre), fused as offset_x
