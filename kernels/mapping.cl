@@ -337,7 +337,7 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   const real range = sqrt((p.x * p.x + p.y * p.y) + p.z * p.z);
   const WalkParams w = walk_params(P, ox, oy, tiles);
   const WalkRay ray = make_walk_ray(wx, wy, wz, P_TRANS(0), P_TRANS(1), P_TRANS(2), range, (real)measured[i].y,
-                                    P_RANGE_SIGMA, P_SIGMA_Z2, w.tilt_variance, RES, ox, oy);
+                                    P_RANGE_SIGMA, w);
   walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x,
            offset_y, free_height, seen_through);
 }

@@ -85,11 +85,12 @@ typedef struct {
 } WalkParams;
 
 // The ray from the sensor (sx, sy, sz) to its return (wx, wy, wz), world frame, m. `variance` is
-// the return's height variance (eq. 4), `sensor_variance` the pose's height variance Σ_r(z, z).
-// `tilt_variance` bounds the pose's roll and pitch variance in any direction (walk_tilt_variance).
+// the return's height variance (eq. 4); the map's layout and the pose's variances come from `w`.
 inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real sz, real range,
-                             real variance, real range_sigma, real sensor_variance,
-                             real tilt_variance, real resolution, int ox, int oy) {
+                             real variance, real range_sigma, const WalkParams w) {
+  const real resolution = w.resolution;
+  const int ox = w.ox, oy = w.oy;
+  const real sensor_variance = w.sensor_variance;
   WalkRay r;
   r.ax = wx / resolution - (real)ox;
   r.ay = wy / resolution - (real)oy;
@@ -106,7 +107,7 @@ inline WalkRay make_walk_ray(real wx, real wy, real wz, real sx, real sy, real s
   r.sensor_variance = sensor_variance;
   r.angular_variance = fmax((real)0, variance - range_sigma * range_sigma * c * c - sensor_variance);
   // A tilt of the pose by δ moves the line's height by δ times the distance from the sensor.
-  r.pose_tilt_variance = tilt_variance * ((r.dx * r.dx + r.dy * r.dy) * (resolution * resolution));
+  r.pose_tilt_variance = w.tilt_variance * ((r.dx * r.dx + r.dy * r.dy) * (resolution * resolution));
   return r;
 }
 

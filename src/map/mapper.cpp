@@ -251,8 +251,7 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     const walk::WalkRay ray =
         walk::make_walk_ray(w.x(), w.y(), w.z(), sensor_w.x(), sensor_w.y(), sensor_w.z(),
                             std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
-                            s.point[i].variance, sensor.range_sigma, terms.sigma_z2,
-                            walk_params.tilt_variance, res, origin.x(), origin.y());
+                            s.point[i].variance, sensor.range_sigma, walk_params);
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
                    height, variance, offset_x, offset_y, free_height, s.seen_through.data());
     ++walked;
