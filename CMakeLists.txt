@@ -15,6 +15,7 @@ option(RELIEF_BUILD_CLI "Build the relief command" ON)
 option(RELIEF_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(RELIEF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RELIEF_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+option(RELIEF_PYTHON "Build the Python module (pip install . turns it on; docs/python.md)" OFF)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -95,6 +96,10 @@ endif()
 
 if(RELIEF_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+if(RELIEF_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(RELIEF_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)

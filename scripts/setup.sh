@@ -12,7 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libstb-dev
   clang libclang-rt-14-dev
-  python3-matplotlib
+  python3-matplotlib python3-venv
 )
 if [[ "${1:-}" == "--with-pcl" ]]; then
   packages+=(libpcl-dev)

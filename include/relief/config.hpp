@@ -6,6 +6,8 @@
 #include <string_view>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "relief/sensor_model.hpp"
 
 namespace relief {
@@ -133,5 +135,8 @@ std::string get_parameter(const Config& config, std::string_view key);
 bool is_list_parameter(std::string_view key);
 // Checks ranges and the consistency of the whole configuration; throws relief::Error naming the key.
 void validate(const Config& config);
+// The covariance of eq. 4 for a pose that carries none (poses.txt, --pose, a Python call without
+// one): diag(position_sigma² x3, angle_sigma² x3), x y z roll pitch yaw.
+Eigen::Matrix<double, 6, 6> default_pose_covariance(const PoseConfig& pose);
 
 }  // namespace relief

@@ -74,13 +74,6 @@ Pose parse_pose(const std::string& text) {
   return pose;
 }
 
-// Poses from poses.txt and --pose carry no covariance: eq. 4 gets the configured pose noise.
-void set_covariance(Pose& pose, const PoseConfig& noise) {
-  pose.covariance.setZero();
-  const double p2 = noise.position_sigma * noise.position_sigma, a2 = noise.angle_sigma * noise.angle_sigma;
-  pose.covariance.diagonal() << p2, p2, p2, a2, a2, a2;
-}
-
 // Float32 x y z relative to the VIEWPOINT: at 1e8 m a float's step is 8 m, so the origin is the
 // multiple of kOriginStep nearest the map's centre (x, y) and the map's height origin (z). Near
 // the world origin the VIEWPOINT is 0 and the coordinates are world coordinates.
@@ -130,7 +123,7 @@ int run_detect(const DetectOptions& o) {
   if (!o.cloud.empty()) {
     clouds.push_back(o.cloud);
     poses.push_back(parse_pose(o.pose));
-    set_covariance(poses.back(), config.pose);
+    poses.back().covariance = default_pose_covariance(config.pose);
   } else {
     clouds = io::list_sequence_clouds(o.sequence);
     const auto poses_path = std::filesystem::path(o.sequence) / "poses.txt";
@@ -143,7 +136,7 @@ int run_detect(const DetectOptions& o) {
       Pose pose;
       pose.T_world_sensor = transforms[i];
       pose.stamp = 0.1 * double(i);
-      set_covariance(pose, config.pose);
+      pose.covariance = default_pose_covariance(config.pose);
       poses.push_back(pose);
     }
   }

@@ -246,4 +246,11 @@ void validate(const Config& config) {
     throw Error("configuration key 'robot.ground_clearance': larger than robot.sensor_height");
 }
 
+Eigen::Matrix<double, 6, 6> default_pose_covariance(const PoseConfig& pose) {
+  const double p2 = pose.position_sigma * pose.position_sigma, a2 = pose.angle_sigma * pose.angle_sigma;
+  Eigen::Matrix<double, 6, 1> diagonal;
+  diagonal << p2, p2, p2, a2, a2, a2;
+  return diagonal.asDiagonal();
+}
+
 }  // namespace relief

@@ -10,6 +10,7 @@
 #include "relief/io/cloud_io.hpp"
 #include "relief/io/sequence_io.hpp"
 #include "relief/sim/sequence.hpp"
+#include "sim/simulated_drive.hpp"
 
 namespace relief::sim {
 
@@ -62,18 +63,8 @@ class SequenceWriter {
       file->close();
       if (!*file) throw Error("write_sequence: " + (dir_ / name).string() + ": write error");
     }
-    TruthRecord record;
-    // Movers where the last scan saw them (scans are taken at frame / rotation_hz).
-    record.truth = frames_ == 0 ? scene.truth()
-                                : scene.truth_at(double(frames_ - 1) / scanner.model().rotation_hz);
-    record.scene = scene.name();
-    record.seed = scene.spec().seed;
-    record.sensor = scanner.model().name;
-    record.sensor_height = sensor_height_;
-    record.scan_seed = scan_seed;
-    record.frame_rate = rate_hz_;
-    if (first_covariance_)
-      for (int i = 0; i < 6; ++i) record.pose_covariance_diagonal[i] = (*first_covariance_)[i];
+    const TruthRecord record = drive_truth(scene, scanner.model(), frames_, sensor_height_, rate_hz_, scan_seed,
+                                           first_covariance_);
     write_truth_json(dir_ / "truth.json", record);
   }
 
@@ -127,11 +118,7 @@ SequenceData read_sequence(const std::filesystem::path& dir) {
 
 void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& options) {
   const Scene scene = Scene::preset(options.scene, options.seed);
-  LidarModel model = LidarModel::preset(options.sensor);
-  if (options.range_sigma) model.range_sigma = *options.range_sigma;
-  model.dropout = options.dropout;
-  if (options.ego_body) model.body = vehicle_body(options.trajectory.sensor_height);
-  const Scanner scanner(scene, model);
+  const Scanner scanner(scene, simulated_lidar(options));
   // A part at a time: `relief simulate --frames 2000000000` made every pose before the first
   // frame (8 GB in 60 s); now frames reach the disk from the start and memory stays flat.
   constexpr int kPart = 256;

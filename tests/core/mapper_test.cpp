@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -74,6 +75,27 @@ TEST(Mapper, KalmanFusionEqualsTheClosedFormOfAllMeasurements) {
   ASSERT_TRUE(cell);
   EXPECT_NEAR(mapper.map().at(Layer::height, cell->x(), cell->y()), wz / w, 1e-6);
   EXPECT_NEAR(mapper.map().at(Layer::variance, cell->x(), cell->y()), 1 / w, 1e-9);
+}
+
+// A float64 cloud (numpy's default, ROS FLOAT64 fields) is read without a copy and rounds to
+// float as it is read: the map is exactly that of the same points as float32.
+TEST(Mapper, DoublePointsMapExactlyAsTheSamePointsInFloat) {
+  const Pose pose = Pose::from_xyz_rpy(0.3, -0.2, 0.8, 0.01, -0.02, 0.4, 0.0);
+  const std::vector<Eigen::Vector3f> floats = flat_scan(pose, 0.0, 0.02, 5);
+  // x y z intensity rows of doubles, the intensity a value the view must skip.
+  std::vector<double> rows;
+  for (const Eigen::Vector3f& p : floats)
+    rows.insert(rows.end(), {double(p.x()), double(p.y()), double(p.z()), 7.0});
+  Mapper from_floats(small_config()), from_doubles(small_config());
+  const IntegrateStats a = from_floats.integrate(view(floats), pose);
+  const IntegrateStats b =
+      from_doubles.integrate(PointCloudView(rows.data(), floats.size(), 4 * sizeof(double), PointScalar::float64), pose);
+  EXPECT_EQ(a.points_used, b.points_used);
+  EXPECT_GT(a.points_used, 10000);
+  for (int l = 0; l < kLayerCount; ++l) {
+    const std::vector<float> fa = from_floats.map().layer(Layer(l)), fb = from_doubles.map().layer(Layer(l));
+    ASSERT_EQ(0, std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(float))) << "layer " << l;
+  }
 }
 
 TEST(Mapper, VarianceJacobiansMatchFiniteDifferencesOfEquation3) {

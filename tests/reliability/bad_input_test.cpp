@@ -137,6 +137,9 @@ TEST(BadPoints, ViewsThatCannotHoldPointsAreRejected) {
   EXPECT_THROW(PointCloudView(xyz, 1, 8), Error);       // stride shorter than x y z
   EXPECT_THROW(PointCloudView(nullptr, 5, 16), Error);  // no data behind 5 points
   EXPECT_NO_THROW(PointCloudView(nullptr, 0, 16));
+  const double xyz64[3] = {1, 2, 3};
+  EXPECT_THROW(PointCloudView(xyz64, 1, 16, PointScalar::float64), Error);  // 24 bytes of x y z
+  EXPECT_NO_THROW(PointCloudView(xyz64, 1, 24, PointScalar::float64));
 }
 
 // Each bad pose is refused with an error that says what is wrong with it. The map and the

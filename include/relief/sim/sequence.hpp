@@ -135,4 +135,14 @@ struct SimulateOptions {
 // make_trajectory and write_sequence do.
 void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& options);
 
+// What simulate_sequence writes, in memory (the Python module's relief.simulate): the same
+// scans, poses and truth bit for bit, with no files. Memory grows with the frames.
+struct SimulatedSequence {
+  Trajectory trajectory;    // true and reported poses
+  std::vector<Scan> scans;  // one per frame, taken from trajectory.true_poses
+  TruthRecord truth;        // what truth.json holds
+};
+// Throws relief::Error as simulate_sequence does.
+SimulatedSequence simulate(const SimulateOptions& options);
+
 }  // namespace relief::sim

@@ -1,0 +1,43 @@
+#include "sim/simulated_drive.hpp"
+
+namespace relief::sim {
+
+LidarModel simulated_lidar(const SimulateOptions& options) {
+  LidarModel model = LidarModel::preset(options.sensor);
+  if (options.range_sigma) model.range_sigma = *options.range_sigma;
+  model.dropout = options.dropout;
+  if (options.ego_body) model.body = vehicle_body(options.trajectory.sensor_height);
+  return model;
+}
+
+TruthRecord drive_truth(const Scene& scene, const LidarModel& model, std::size_t frames, double sensor_height,
+                        double rate_hz, std::uint64_t scan_seed,
+                        const std::optional<Eigen::Matrix<double, 6, 1>>& first_covariance) {
+  TruthRecord record;
+  record.truth = frames == 0 ? scene.truth() : scene.truth_at(double(frames - 1) / model.rotation_hz);
+  record.scene = scene.name();
+  record.seed = scene.spec().seed;
+  record.sensor = model.name;
+  record.sensor_height = sensor_height;
+  record.scan_seed = scan_seed;
+  record.frame_rate = rate_hz;
+  if (first_covariance)
+    for (int i = 0; i < 6; ++i) record.pose_covariance_diagonal[i] = (*first_covariance)[i];
+  return record;
+}
+
+SimulatedSequence simulate(const SimulateOptions& options) {
+  const Scene scene = Scene::preset(options.scene, options.seed);
+  const Scanner scanner(scene, simulated_lidar(options));
+  SimulatedSequence out;
+  out.trajectory = make_trajectory(scene, options.trajectory);
+  for (std::size_t frame = 0; frame < out.trajectory.true_poses.size(); ++frame)
+    out.scans.push_back(scanner.scan(out.trajectory.true_poses[frame], options.scan_seed, frame));
+  std::optional<Eigen::Matrix<double, 6, 1>> first_covariance;
+  if (!out.trajectory.poses.empty()) first_covariance = out.trajectory.poses[0].covariance.diagonal();
+  out.truth = drive_truth(scene, scanner.model(), out.scans.size(), out.trajectory.sensor_height,
+                          out.trajectory.rate_hz, options.scan_seed, first_covariance);
+  return out;
+}
+
+}  // namespace relief::sim
