@@ -23,7 +23,9 @@ for scan, pose, stamp in zip(drive["scans"], drive["poses"], drive["stamps"]):
 info, layers = pipeline.map_info(), pipeline.map_layers()
 height = layers["height"] + info["height_origin"]
 fig, ax = plt.subplots(figsize=(7, 6))
-image = ax.imshow(height, origin="lower", extent=info["extent"], cmap="terrain", vmin=-0.3, vmax=0.8)
+terrain = plt.get_cmap("terrain").copy()
+terrain.set_bad("0.85")  # unknown cells (NaN): never seen
+image = ax.imshow(height, origin="lower", extent=info["extent"], cmap=terrain, vmin=-0.3, vmax=0.8)
 fig.colorbar(image, ax=ax, label="height (m)")
 below = np.ma.masked_where(layers["class"] != relief.BELOW, np.ones_like(height))
 ax.imshow(below, origin="lower", extent=info["extent"], cmap="autumn", alpha=0.6)
@@ -44,8 +46,8 @@ path = np.array([p[:2, 3] for p in drive["poses"]])
 ax.plot(path[:, 0], path[:, 1], "b.-", ms=3, label="robot")
 ax.set_xlabel("x (m)")
 ax.set_ylabel("y (m)")
-ax.set_title(f"relief: {len(frame.positives)} boxes, {len(frame.negatives)} holes, "
-             f"{len(frame.trenches)} trenches (dashed: truth)")
+ax.set_title(f"relief: boxes {len(frame.positives)}, holes {len(frame.negatives)}, "
+             f"trenches {len(frame.trenches)} (dashed: truth; grey: unknown)")
 ax.legend(loc="lower left")
 fig.savefig(out, dpi=110, bbox_inches="tight")
 print(f"wrote {out}: {frame}")
