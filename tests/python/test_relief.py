@@ -215,3 +215,18 @@ def test_the_gil_is_released_while_a_frame_runs(drive):
     gaps = np.diff([span["start"]] + inside + [span["end"]])
     assert len(inside) > 100
     assert gaps.max() < 0.5 * (span["end"] - span["start"])
+
+
+def test_the_opencl_backend_gives_what_the_cpu_gives(drive):
+    # The module carries the OpenCL backend when CMake found OpenCL (CI: PoCL). A build without it
+    # says so in its error; any other failure is a failure.
+    try:
+        gpu = relief.Pipeline({"backend": "opencl"})
+    except relief.Error as e:
+        if "no OpenCL support" in str(e):
+            pytest.skip(str(e))
+        raise
+    cpu = relief.Pipeline({"backend": "cpu"})
+    for scan, pose, stamp in zip(drive["scans"], drive["poses"], drive["stamps"]):
+        a, b = cpu.process(scan, pose, stamp=stamp), gpu.process(scan, pose, stamp=stamp)
+        assert without_timing(a.to_dict()) == without_timing(b.to_dict())
