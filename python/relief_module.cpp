@@ -212,6 +212,7 @@ nb::dict map_layers(const Pipeline& pipeline) {
   layers["ground"] = owned_array(std::vector<float>(detection.ground), {n, n});
   layers["class"] = owned_array(std::move(cls), {n, n});
   layers["label"] = owned_array(std::vector<std::int32_t>(detection.label), {n, n});
+  layers["cost"] = owned_array(std::vector<std::int8_t>(detection.cost), {n, n});
   return layers;
 }
 
@@ -440,7 +441,8 @@ NB_MODULE(_relief, m) {
            "The map's layers as (size, size) arrays indexed [iy, ix] (docs/python.md): height, variance, "
            "free_height, offset_x, offset_y, moment_xx, moment_xy, moment_yy (float32, heights from "
            "map_info()['height_origin'], NaN unknown), ground (float32), class (uint8: 0 unknown, 1 ground, "
-           "2 above, 3 below) and label (int32 cluster, -1 none).")
+           "2 above, 3 below), label (int32 cluster, -1 none) and cost (int8, the planner grid: 0 free, 100 "
+           "lethal, grid.crossable_cost, grid.unknown_cost for unseen cells).")
       .def("map_info", &map_info, "resolution, size, origin_index, height_origin, extent, known_cells")
       .def("config", [](const Pipeline& self) {
         nb::dict d;

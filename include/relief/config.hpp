@@ -76,6 +76,13 @@ struct RobotConfig {
   std::vector<double> body;
 };
 
+// The planner grid (DetectionLayers::cost, `relief detect --grid`): nav_msgs/OccupancyGrid's
+// values, 0 free and 100 lethal (obstacles and holes the robot cannot cross).
+struct GridConfig {
+  int crossable_cost = 50;  // cells of an obstacle or hole the robot can cross
+  int unknown_cost = -1;    // cells never seen (OccupancyGrid's "unknown")
+};
+
 // What a pose may do between frames, and the uncertainty of poses that carry none.
 struct PoseConfig {
   // 1σ of the position (m) and of roll, pitch, yaw (rad) for poses without a covariance of
@@ -109,6 +116,7 @@ struct Config {
   ClusterConfig cluster;
   NegativeConfig negative;
   RobotConfig robot;
+  GridConfig grid;
   PoseConfig pose;
   std::string backend = "cpu";  // cpu | opencl | auto
   // OpenMP threads of the CPU stages (and of the host code beside OpenCL kernels); 0: OpenMP's

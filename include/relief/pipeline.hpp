@@ -24,6 +24,10 @@ struct DetectionLayers {
   std::vector<float> ground;          // m, ground height (model) under every cell
   std::vector<CellClass> cls;
   std::vector<std::int32_t> label;    // cluster label of obstacle cells (-1: none)
+  // The planner grid, nav_msgs/OccupancyGrid's values (docs/json.md, "The planner grid"): 100
+  // on the obstacles and holes the robot cannot cross, config.grid.crossable_cost on those it
+  // can, 0 on the rest of what was seen, config.grid.unknown_cost (-1) where nothing was.
+  std::vector<std::int8_t> cost;
 };
 
 // Wall time of each stage of one frame, in milliseconds. for_each visits them in pipeline order
@@ -35,7 +39,7 @@ struct StageTimings {
   double cluster = 0;
   double positive = 0;
   double negative = 0;  // holes and trenches
-  double crossing = 0;
+  double crossing = 0;  // the crossing rules and the planner grid
   double total = 0;     // the whole process() or detect() call
 
   template <typename F>

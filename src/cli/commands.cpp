@@ -92,6 +92,27 @@ void write_map_pcd(const std::string& path, const ElevationMap& map) {
   io::write_pcd(path, cloud, io::PcdEncoding::binary);
 }
 
+// The planner grid as ROS map_server loads it: a PGM of the costs (row 0 the map's top, +y) and a
+// YAML in mode raw, which hands the pixel values to nav_msgs/OccupancyGrid unchanged (255 reads
+// as -1, unknown). The thresholds are map_server's defaults, for tools that ignore the mode.
+void write_grid(const std::filesystem::path& yaml_path, const DetectionLayers& layers, double resolution) {
+  std::filesystem::path pgm_path = yaml_path;
+  pgm_path.replace_extension(".pgm");
+  const int n = layers.size;
+  std::string pgm = "P5\n" + std::to_string(n) + " " + std::to_string(n) + "\n255\n";
+  pgm.reserve(pgm.size() + std::size_t(n) * n);
+  for (int iy = n - 1; iy >= 0; --iy)
+    for (int ix = 0; ix < n; ++ix) pgm += char(std::uint8_t(layers.cost[std::size_t(iy) * n + ix]));
+  io::write_file_bytes(pgm_path, pgm);
+  std::string image;  // a double-quoted YAML string: the file name may hold ':' or '#'
+  for (char c : pgm_path.filename().string()) image += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  const std::string yaml = "image: \"" + image + "\"\nmode: raw\nresolution: " + exact_text(resolution) +
+                           "\norigin: [" + exact_text(layers.origin_index.x() * resolution) + ", " +
+                           exact_text(layers.origin_index.y() * resolution) +
+                           ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  io::write_file_bytes(yaml_path, yaml);
+}
+
 void write_json(const std::string& path, const nlohmann::json& j) {
   if (path.empty())
     write_stdout(json_text(j));
@@ -164,6 +185,7 @@ int run_detect(const DetectOptions& o) {
   if (progress) std::cerr << "\n";
   write_json(o.json_out, {{"frames", frames}});
   if (!o.map_out.empty()) write_map_pcd(o.map_out, pipeline.map());
+  if (!o.grid_out.empty()) write_grid(o.grid_out, pipeline.layers(), pipeline.map().resolution());
   if (!o.png_out.empty()) {
     RenderInput input;
     const ElevationMap& map = pipeline.map();

@@ -19,7 +19,7 @@ struct ConfigOptions {
 struct DetectOptions {
   ConfigOptions config;
   std::string cloud, pose, sequence;
-  std::string json_out, png_out, map_out;
+  std::string json_out, png_out, map_out, grid_out;
 };
 
 struct SimulateOptions {

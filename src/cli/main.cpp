@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   d->add_option("--sequence", detect.sequence, "folder with velodyne/*.bin (or *.pcd / *.ply) and poses.txt");
   d->add_option("--json", detect.json_out, "write the detections here (default: standard output)");
   d->add_option("--png", detect.png_out, "write a picture of the final map and its obstacles");
+  d->add_option("--grid", detect.grid_out,
+                "write the final planner grid as a map_server map: this YAML and a PGM beside it (docs/json.md)");
   d->add_option("--map", detect.map_out, "write the final elevation map as PCD (x y z variance, relative to its VIEWPOINT; docs/json.md)");
   d->add_option("--pose-sigma", detect.config.pose_sigma,
                 "m[,rad]: 1-sigma position (and angle) noise of the poses, their eq. 4 covariance "

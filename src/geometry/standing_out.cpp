@@ -87,7 +87,7 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
 }
 
 void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven_depth,
-                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches) {
+                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches, HoleCells* cells) {
   const Grid& grid = frame.grid;
   // The largest height variance of the known cells around a point: what pose noise does to
   // heights there (eq. 4's rotation term grows with range).
@@ -106,10 +106,26 @@ void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven
     const double v = variance_near(edge.center);
     return v >= 0 && depth < gate * std::sqrt(2 * v);
   };
-  std::erase_if(negatives, [&](const NegativeObstacle& n) { return within_noise(n.edge, n.depth); });
+  // Erases the records (and their cells) that `drop` picks, keeping the order.
+  const auto keep = [](auto& records, std::vector<std::vector<int>>* members, auto drop) {
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      if (drop(records[k])) continue;
+      if (kept != k) {  // a vector moved onto itself is left empty
+        records[kept] = std::move(records[k]);
+        if (members) (*members)[kept] = std::move((*members)[k]);
+      }
+      ++kept;
+    }
+    records.resize(kept);
+    if (members) members->resize(kept);
+  };
+  keep(negatives, cells ? &cells->negatives : nullptr,
+       [&](const NegativeObstacle& n) { return within_noise(n.edge, n.depth); });
   // A trench whose floor was neither seen nor proven rests on rays that crossed hole_depth below
   // the ground.
-  std::erase_if(trenches, [&](const Trench& t) { return within_noise(t.edge, t.depth.value_or(proven_depth)); });
+  keep(trenches, cells ? &cells->trenches : nullptr,
+       [&](const Trench& t) { return within_noise(t.edge, t.depth.value_or(proven_depth)); });
 }
 
 }  // namespace relief

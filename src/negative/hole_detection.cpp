@@ -375,7 +375,7 @@ std::optional<double> trench_span(const FrameLayers& frame, const Holes& holes, 
 }  // namespace
 
 void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const RobotConfig& robot,
-                  std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches) {
+                  std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches, HoleCells* cells) {
   const Holes holes = discover(frame, config);
   for (const Holes::Group& group : holes.groups) {
     if (group.proven < config.min_cells) continue;
@@ -390,6 +390,7 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
       if (depth.floor) trench.depth = *depth.floor;
       trench.cells = int(group.members.size());
       trenches.push_back(trench);
+      if (cells) cells->trenches.push_back(group.members);
     } else {
       NegativeObstacle negative;
       negative.edge = hole_edge;
@@ -397,6 +398,7 @@ void detect_holes(const FrameLayers& frame, const NegativeConfig& config, const 
       negative.depth_is_lower_bound = !depth.floor;
       negative.cells = int(group.members.size());
       negatives.push_back(negative);
+      if (cells) cells->negatives.push_back(group.members);
     }
   }
 }

@@ -75,6 +75,8 @@ const std::vector<Entry>& entries() {
       {"robot.max_gap", RELIEF_FIELD(robot.max_gap), 0, 100, "m, widest gap the robot spans"},
       {"robot.max_drop", RELIEF_FIELD(robot.max_drop), 0, 100, "m, deepest drop the robot drives down and out of"},
       {"robot.body", RELIEF_FIELD(robot.body), -1e3, 1e3, "x_min,y_min,z_min,x_max,y_max,z_max (m, sensor frame): returns inside are the robot's own body and dropped; empty: none"},
+      {"grid.crossable_cost", RELIEF_FIELD(grid.crossable_cost), 0, 100, "planner grid cost of the cells of an obstacle or hole the robot can cross (0 free, 100 lethal)"},
+      {"grid.unknown_cost", RELIEF_FIELD(grid.unknown_cost), -1, 100, "planner grid value of cells never seen; -1 is OccupancyGrid's unknown"},
       {"pose.position_sigma", RELIEF_FIELD(pose.position_sigma), 0, 100, "m, 1σ of x y z given to poses without a covariance (poses.txt, --pose); eq. 4's Σ_r"},
       {"pose.angle_sigma", RELIEF_FIELD(pose.angle_sigma), 0, 1, "rad, 1σ of roll pitch yaw given to poses without a covariance; eq. 4's Σ_R"},
       {"pose.max_speed", RELIEF_FIELD(pose.max_speed), 1e-3, 1e4, "m/s along the ground since the last accepted pose; faster poses are refused for their frame"},

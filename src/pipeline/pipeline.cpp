@@ -150,14 +150,15 @@ struct Pipeline::Impl {
     result.timing_ms.positive = ms_since(t);
 
     t = Clock::now();
-    detect_holes(frame, config.negative, config.robot, result.negatives,
-                 result.trenches);
+    HoleCells hole_cells;
+    detect_holes(frame, config.negative, config.robot, result.negatives, result.trenches, &hole_cells);
     keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, config.negative.hole_depth, result.negatives,
-                           result.trenches);
+                           result.trenches, &hole_cells);
     result.timing_ms.negative = ms_since(t);
 
     t = Clock::now();
     assess_crossing(config.robot, result);
+    planner_grid(frame, result, hole_cells, config.grid, layers.cost);
     result.timing_ms.crossing = ms_since(t);
     to_world_heights(frame.height_origin, result);
     result.timing_ms.total = ms_since(start);

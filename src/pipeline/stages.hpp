@@ -79,18 +79,36 @@ void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_
 void keep_standing_out(const FrameLayers& frame, double above_threshold, double gate, std::vector<std::int32_t>& label,
                        const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
+// The cells of each reported hole, for the planner grid: per record of the frame's negatives and
+// trenches (same order), the indices of its cells.
+struct HoleCells {
+  std::vector<std::vector<int>> negatives, trenches;
+};
+
 // Drops the negative obstacles and trenches less deep than `gate` σ of the heights at their edge
 // (the rim and what is below it, each with the edge cells' variance): far away, where pose noise
 // moves each lidar ring by centimetres, a few centimetres below the ground prove no hole. A
 // trench without a depth counts as `proven_depth` deep (negative.hole_depth).
+// With `cells`, drops the dropped records' cells from it too.
 void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven_depth,
-                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches);
+                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches,
+                            HoleCells* cells = nullptr);
+
 
 // Paper section 3.4 (negative and trench): discovery from absent or low cells proven by the line
 // of sight, edge by eq. 9, type confirmation beyond the edge.
+// With `cells`, records each one's cells there.
 void detect_holes(const FrameLayers& frame, const NegativeConfig& negative, const RobotConfig& robot,
-                  std::vector<NegativeObstacle>& negatives,
-                  std::vector<Trench>& trenches);
+                  std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches,
+                  HoleCells* cells = nullptr);
+
+// The planner grid (docs/json.md, "The planner grid"), nav_msgs/OccupancyGrid's values per cell:
+// 100 for the cells of an obstacle or hole the robot cannot cross and config.crossable_cost for
+// those it can (the higher where two overlap); else 0 for a seen cell and config.unknown_cost for
+// one never seen. A box covers the cells whose centres lie in its footprint, a hole or trench its
+// own cells (`holes`, most of them unseen). Run after assess_crossing.
+void planner_grid(const FrameLayers& frame, const FrameResult& result, const HoleCells& holes,
+                  const GridConfig& config, std::vector<std::int8_t>& cost);
 
 // The paper's condition analysis of obstacle crossing, against the robot's geometry.
 void assess_crossing(const RobotConfig& robot, FrameResult& result);

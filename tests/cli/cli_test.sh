@@ -27,7 +27,7 @@ expect_error() {
 
 "$relief" simulate --scene pit --seed 2 --frames 4 --out "$work/seq" 2> /dev/null
 check "simulate writes KITTI layout" test -f "$work/seq/velodyne/000003.bin" -a -f "$work/seq/poses.txt" -a -f "$work/seq/truth.json"
-"$relief" detect --sequence "$work/seq" --sensor-height 0.8 --json "$work/det.json" --png "$work/det.png" --map "$work/map.pcd"
+"$relief" detect --sequence "$work/seq" --sensor-height 0.8 --json "$work/det.json" --png "$work/det.png" --map "$work/map.pcd" --grid "$work/grid.yaml"
 check "detect exits 0" test $? -eq 0
 check "detect JSON has a frame per cloud and the obstacle fields" python3 - "$work/det.json" <<'PY'
 import json, sys
@@ -42,6 +42,29 @@ for key in ("edge_center", "edge", "normal_yaw", "edge_width", "depth", "depth_i
 PY
 check "detect writes a PNG" bash -c "head -c 8 '$work/det.png' | od -An -c | grep -q 'P   N   G'"
 check "detect writes the map as PCD" grep -aq "FIELDS x y z variance" "$work/map.pcd"
+check "detect writes the planner grid as a map_server map: the pit lethal, the ground free" python3 - "$work" <<'PY'
+import json, math, sys
+work = sys.argv[1]
+yaml = dict(line.split(": ", 1) for line in open(f"{work}/grid.yaml").read().splitlines())
+assert yaml["image"] == '"grid.pgm"' and yaml["mode"] == "raw", yaml
+res = float(yaml["resolution"])
+x0, y0, _ = (float(v) for v in yaml["origin"].strip("[]").split(","))
+data = open(f"{work}/grid.pgm", "rb").read()
+header = data.split(b"\n", 3)
+assert header[0] == b"P5" and header[2] == b"255", header[:3]
+n = int(header[1].split()[0])
+pixels = header[3]
+assert len(pixels) == n * n
+cost = lambda x, y: pixels[(n - 1 - int((y - y0) / res)) * n + int((x - x0) / res)]  # row 0 is the top
+f = json.load(open(f"{work}/det.json"))["frames"][-1]
+hole = [o for o in f["obstacles"] if o["type"] == "negative"][0]
+assert not hole["crossable"]
+inside = [hole["edge_center"][0] + 0.3 * math.cos(hole["normal_yaw"]), hole["edge_center"][1] + 0.3 * math.sin(hole["normal_yaw"])]
+before = [hole["edge_center"][0] - 0.5 * math.cos(hole["normal_yaw"]), hole["edge_center"][1] - 0.5 * math.sin(hole["normal_yaw"])]
+assert cost(*inside) == 100, cost(*inside)
+assert cost(*before) == 0, cost(*before)
+assert set(pixels) <= {0, 50, 100, 255} and 255 in set(pixels)
+PY
 "$relief" render --map "$work/map.pcd" --json "$work/det.json" --out "$work/render.png"
 check "render writes a PNG" test -s "$work/render.png"
 # Issue 15, item 11: the map PCD's float32 x has 8 m steps at 1e8 m (a 20 m map had 3 distinct x).

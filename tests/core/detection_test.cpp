@@ -539,3 +539,54 @@ TEST(Crossing, ATrenchNarrowerThanAWheelIsCrossedOnItsRims) {
   EXPECT_TRUE(r.trenches[2].crossing.crossable);
   EXPECT_NE(r.trenches[2].crossing.reason.find("depth 0.100"), std::string::npos) << r.trenches[2].crossing.reason;
 }
+
+// The planner grid marks what was reported: a box's footprint, a hole's own cells (most of them
+// never seen), each lethal or at the crossable cost by its crossing; the rest of what was seen is
+// free and what was never seen is unknown.
+TEST(PlannerGrid, CellsTakeTheCostOfTheObstacleOrHoleOverThem) {
+  FrameLayers f = flat_frame();
+  cut_hole(f, 3.0, 4.2, 0.5, 0.4, 3.8);
+  for_cells(f, [&](int i, const Eigen::Vector2d& c) {
+    if (c.x() < -5) f.cls[i] = CellClass::unknown;  // never seen
+  });
+  f.variance.assign(f.height.size(), 1e-4f);
+  FrameResult result;
+  HoleCells holes;
+  detect_holes(f, NegativeConfig{}, RobotConfig{}, result.negatives, result.trenches, &holes);
+  keep_deeper_than_noise(f, 3.0, 0.08, result.negatives, result.trenches, &holes);
+  ASSERT_EQ(result.negatives.size(), 1u);
+  ASSERT_EQ(holes.negatives.size(), 1u);
+  EXPECT_EQ(int(holes.negatives[0].size()), result.negatives[0].cells);
+  PositiveObstacle box;  // 1 x 0.6 m at (0, 3), turned by 0.3 rad
+  box.center = {0, 3, 0.2};
+  const Eigen::Rotation2Dd turn(0.3);
+  const Eigen::Vector2d half_l = turn * Eigen::Vector2d(0.5, 0), half_w = turn * Eigen::Vector2d(0, 0.3);
+  const Eigen::Vector2d c = box.center.head<2>();
+  box.footprint = {c - half_l - half_w, c + half_l - half_w, c + half_l + half_w, c - half_l + half_w};
+  result.positives.push_back(box);
+  result.positives[0].crossing.crossable = false;
+  result.negatives[0].crossing.crossable = true;
+
+  GridConfig config;
+  config.crossable_cost = 30;
+  std::vector<std::int8_t> cost;
+  planner_grid(f, result, holes, config, cost);
+  const auto at = [&](double x, double y) { return int(cost[f.grid.index(f.grid.cell_of({x, y}).x(), f.grid.cell_of({x, y}).y())]); };
+  EXPECT_EQ(at(0.0, 3.0), 100);   // the box's centre
+  EXPECT_EQ(at(0.4, 3.1), 100);   // inside its turned footprint
+  EXPECT_EQ(at(0.45, 2.65), 0);   // outside it, inside its axis-aligned bounds
+  EXPECT_EQ(at(3.4, 0.0), 30);    // the hole's unseen part
+  EXPECT_EQ(at(4.0, 0.2), 30);    // its seen floor
+  EXPECT_EQ(at(2.0, 0.0), 0);     // ground before it
+  EXPECT_EQ(at(-5.5, 0.0), -1);   // never seen
+  int lethal = 0, crossable = 0;
+  for (std::int8_t v : cost) lethal += v == 100, crossable += v == 30;
+  EXPECT_EQ(crossable, result.negatives[0].cells);
+  EXPECT_GE(lethal, 50);  // 0.6 m² of 0.01 m² cells, less the edges
+  EXPECT_LE(lethal, 70);
+
+  config.unknown_cost = 100;  // a planner that will not enter what it has not seen
+  planner_grid(f, result, holes, config, cost);
+  EXPECT_EQ(at(-5.5, 0.0), 100);
+  EXPECT_EQ(at(3.4, 0.0), 30);  // the hole's cost, not the unknown's
+}

@@ -160,6 +160,10 @@ def test_map_layers(drive):
     for box in frame.positives:
         ix, iy = int((box.center[0] - x0) / info["resolution"]), int((box.center[1] - y0) / info["resolution"])
         assert np.any(cls[iy - 2:iy + 3, ix - 2:ix + 3] == relief.ABOVE)
+        assert layers["cost"][iy, ix] == (50 if box.crossable else 100)
+    cost = layers["cost"]
+    assert cost.dtype == np.int8 and set(np.unique(cost)) <= {-1, 0, 50, 100}
+    assert np.all(cost[cls == relief.GROUND] >= 0) and np.count_nonzero(cost == -1) > 0
 
 
 def test_read_cloud(tmp_path):
