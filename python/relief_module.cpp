@@ -266,7 +266,7 @@ nb::dict read_sequence(const std::filesystem::path& dir, std::size_t max_points)
   for (std::size_t i = 0; i < files.size(); ++i) {
     clouds.append(cloud_file(io::read_cloud(files[i], limits)).points);
     pose_list.append(matrix_array(poses[i].matrix()));
-    stamps.append(0.1 * double(i));
+    stamps.append(io::kSequenceFramePeriod * double(i));
     names.append(files[i].string());
   }
   if (std::filesystem::exists(dir / "poses_true.txt"))

@@ -156,7 +156,7 @@ int run_detect(const DetectOptions& o) {
     for (std::size_t i = 0; i < clouds.size(); ++i) {
       Pose pose;
       pose.T_world_sensor = transforms[i];
-      pose.stamp = 0.1 * double(i);
+      pose.stamp = io::kSequenceFramePeriod * double(i);
       pose.covariance = default_pose_covariance(config.pose);
       poses.push_back(pose);
     }

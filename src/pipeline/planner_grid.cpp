@@ -8,6 +8,7 @@ namespace relief {
 
 namespace {
 constexpr std::int8_t kFree = 0, kLethal = 100;
+constexpr std::int8_t kNothing = -128;  // no obstacle or hole over the cell (below every value)
 
 // Whether p lies inside the convex polygon `corners` (counter-clockwise, as box footprints are).
 bool inside(const std::array<Eigen::Vector2d, 4>& corners, const Eigen::Vector2d& p) {
@@ -24,12 +25,11 @@ void planner_grid(const FrameLayers& frame, const FrameResult& result, const Hol
                   const GridConfig& config, std::vector<std::int8_t>& cost) {
   const Grid& grid = frame.grid;
   const int cells = grid.size * grid.size;
-  cost.assign(std::size_t(cells), 0);
-  std::vector<std::int8_t> reported(std::size_t(cells), -1);  // cost of what covers the cell, -1: nothing
+  cost.assign(std::size_t(cells), kNothing);
   const auto cost_of = [&](const Crossing& crossing) {
     return crossing.crossable ? std::int8_t(config.crossable_cost) : kLethal;
   };
-  const auto cover = [&](int index, std::int8_t value) { reported[index] = std::max(reported[index], value); };
+  const auto cover = [&](int index, std::int8_t value) { cost[index] = std::max(cost[index], value); };
 
   for (const PositiveObstacle& box : result.positives) {
     Eigen::Vector2d lo = box.footprint[0], hi = box.footprint[0];
@@ -45,9 +45,7 @@ void planner_grid(const FrameLayers& frame, const FrameResult& result, const Hol
     for (int index : holes.trenches[k]) cover(index, cost_of(result.trenches[k].crossing));
 
   for (int i = 0; i < cells; ++i)
-    cost[i] = reported[i] >= 0                       ? reported[i]
-              : frame.cls[i] == CellClass::unknown ? std::int8_t(config.unknown_cost)
-                                                     : kFree;
+    if (cost[i] == kNothing) cost[i] = frame.cls[i] == CellClass::unknown ? std::int8_t(config.unknown_cost) : kFree;
 }
 
 }  // namespace relief

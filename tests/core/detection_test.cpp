@@ -546,6 +546,9 @@ TEST(Crossing, ATrenchNarrowerThanAWheelIsCrossedOnItsRims) {
 TEST(PlannerGrid, CellsTakeTheCostOfTheObstacleOrHoleOverThem) {
   FrameLayers f = flat_frame();
   cut_hole(f, 3.0, 4.2, 0.5, 0.4, 3.8);
+  // A dip 2 cm deep behind the robot, seen all over: a record that keep_deeper_than_noise drops,
+  // before the pit in the lists, so that the pit's cells must follow it to its new index.
+  cut_hole(f, -4.2, -3.0, 0.5, 0.02, -4.2);
   for_cells(f, [&](int i, const Eigen::Vector2d& c) {
     if (c.x() < -5) f.cls[i] = CellClass::unknown;  // never seen
   });
@@ -553,8 +556,11 @@ TEST(PlannerGrid, CellsTakeTheCostOfTheObstacleOrHoleOverThem) {
   FrameResult result;
   HoleCells holes;
   detect_holes(f, NegativeConfig{}, RobotConfig{}, result.negatives, result.trenches, &holes);
+  ASSERT_EQ(result.negatives.size(), 2u);
+  EXPECT_LT(result.negatives[0].edge.center.x(), 0);
   keep_deeper_than_noise(f, 3.0, 0.08, result.negatives, result.trenches, &holes);
   ASSERT_EQ(result.negatives.size(), 1u);
+  EXPECT_GT(result.negatives[0].edge.center.x(), 0);
   ASSERT_EQ(holes.negatives.size(), 1u);
   EXPECT_EQ(int(holes.negatives[0].size()), result.negatives[0].cells);
   PositiveObstacle box;  // 1 x 0.6 m at (0, 3), turned by 0.3 rad
@@ -579,6 +585,7 @@ TEST(PlannerGrid, CellsTakeTheCostOfTheObstacleOrHoleOverThem) {
   EXPECT_EQ(at(4.0, 0.2), 30);    // its seen floor
   EXPECT_EQ(at(2.0, 0.0), 0);     // ground before it
   EXPECT_EQ(at(-5.5, 0.0), -1);   // never seen
+  EXPECT_EQ(at(-3.6, 0.0), 0);    // the dropped dip: seen, no obstacle
   int lethal = 0, crossable = 0;
   for (std::int8_t v : cost) lethal += v == 100, crossable += v == 30;
   EXPECT_EQ(crossable, result.negatives[0].cells);

@@ -17,6 +17,10 @@ void write_poses(const std::filesystem::path& path, const std::vector<Eigen::Iso
 // The lines write_poses writes, for a file written a part at a time.
 std::string format_poses(const std::vector<Eigen::Isometry3d>& poses);
 
+// Seconds between the frames of a sequence folder, which carries no stamps: KITTI's 10 Hz.
+// `relief detect --sequence` stamps frame i at i times this.
+inline constexpr double kSequenceFramePeriod = 0.1;
+
 // The cloud files of a sequence in name order: DIR/velodyne/*.bin, *.pcd, *.ply if that folder
 // exists, else DIR/*.bin, *.pcd, *.ply. Throws relief::Error when there are none.
 std::vector<std::filesystem::path> list_sequence_clouds(const std::filesystem::path& dir);
