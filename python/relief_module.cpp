@@ -127,7 +127,8 @@ Pose pose_from(nb::handle transform, double stamp, nb::handle covariance, const 
 std::string parameter_text(nb::handle value) {
   if (nb::isinstance<nb::str>(value)) return nb::cast<std::string>(value);
   if (nb::isinstance<nb::bool_>(value)) return nb::cast<bool>(value) ? "true" : "false";
-  if (nb::isinstance<nb::int_>(value)) return nb::cast<std::string>(nb::repr(value));
+  // int, and numpy's integers (which are not int but have __index__).
+  if (PyIndex_Check(value.ptr())) return nb::cast<std::string>(nb::repr(nb::int_(value)));
   if (nb::isinstance<nb::list>(value) || nb::isinstance<nb::tuple>(value)) {
     std::string text;
     for (nb::handle item : value) text += (text.empty() ? "" : ",") + parameter_text(item);

@@ -140,6 +140,9 @@ def test_configuration_keys_and_files(tmp_path):
     assert [float(v) for v in config["robot.body"].split(",")] == [-1, -1, -1, 1, 1, 0.1]
     (tmp_path / "c.yaml").write_text("ground:\n  th_dist: 0.06\n")
     assert relief.Pipeline(config_file=tmp_path / "c.yaml").config()["ground.th_dist"] == "0.06"
+    # numpy scalars, as values read from arrays come
+    numpy_values = relief.Pipeline({"cluster.min_cells": np.int64(4), "ground.th_dist": np.float32(0.25)}).config()
+    assert numpy_values["cluster.min_cells"] == "4" and numpy_values["ground.th_dist"] == "0.25"
     keys = [key for key, _, _ in relief.parameters()]
     assert "mapper.clear_margin" in keys and set(keys) == set(config)
 
