@@ -50,6 +50,10 @@ struct ClusterConfig {
   // m² of cells seen as ground that one box may cover: a cluster whose box covers more (an L-shaped
   // wall, a kerb beside a parked car) is reported as several boxes.
   double max_ground_area = 0.5;
+  // Two obstacle cells within the radius are one surface only where the lower stands at least this
+  // share of the higher's height above the ground; a cluster that holds such a step (a pole beside
+  // a kerb, a car beside it) is split there (src/cluster/height_steps.cpp). 0: never split.
+  double step_ratio = 0.25;
 };
 
 struct NegativeConfig {

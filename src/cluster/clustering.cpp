@@ -34,17 +34,23 @@ std::vector<std::int32_t> label_components(std::vector<std::int32_t>& parent, co
   return kept;
 }
 
+std::vector<Eigen::Vector2i> neighbour_offsets(const Grid& grid, double radius, bool half) {
+  const double r_cells = radius / grid.resolution + 1e-9;
+  const int reach = int(std::floor(r_cells));
+  std::vector<Eigen::Vector2i> offsets;
+  for (int dy = half ? 0 : -reach; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx)
+      if ((dx || dy) && (!half || dy > 0 || dx > 0) && dx * dx + dy * dy <= r_cells * r_cells)
+        offsets.emplace_back(dx, dy);
+  return offsets;
+}
+
 std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std::uint8_t>& member,
                                         double radius, int min_cells, std::vector<std::int32_t>& label) {
   const int n = grid.size;
   const std::size_t cells = std::size_t(n) * n;
-  // Offsets within the radius, half of them: the other half is seen from the other cell.
-  const double r_cells = radius / grid.resolution + 1e-9;
-  const int reach = int(std::floor(r_cells));
-  std::vector<Eigen::Vector2i> offsets;
-  for (int dy = 0; dy <= reach; ++dy)
-    for (int dx = -reach; dx <= reach; ++dx)
-      if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r_cells * r_cells) offsets.emplace_back(dx, dy);
+  // Half of the offsets: the other half is seen from the other cell.
+  const std::vector<Eigen::Vector2i> offsets = neighbour_offsets(grid, radius, true);
 
   // Union-find whose root is always the smallest index: the canonical label.
   std::vector<std::int32_t>& parent = label;

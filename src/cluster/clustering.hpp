@@ -6,6 +6,10 @@
 
 namespace relief {
 
+// The cell offsets (dx, dy) whose centres lie within `radius` metres of a cell's, itself not
+// included; with `half`, only those with dy > 0 or dy = 0 < dx (each pair of cells once).
+std::vector<Eigen::Vector2i> neighbour_offsets(const Grid& grid, double radius, bool half);
+
 // 2-D Euclidean clustering (paper section 3.3) of the cells where `member` is true: two cells
 // join when their centres lie within `radius` metres. Labels are canonical, the smallest cell
 // index of the cluster, so any implementation gives the same labels; cells of clusters smaller

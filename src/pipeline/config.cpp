@@ -58,6 +58,7 @@ const std::vector<Entry>& entries() {
       {"ground.min_support", RELIEF_FIELD(ground.min_support), 3, 1e6, "ground cells a segment needs to fit a plane of its own"},
       {"cluster.radius", RELIEF_FIELD(cluster.radius), 1e-3, 100, "m between cell centres that joins two obstacle cells"},
       {"cluster.min_cells", RELIEF_FIELD(cluster.min_cells), 1, 1e9, "smallest cluster reported as an obstacle"},
+      {"cluster.step_ratio", RELIEF_FIELD(cluster.step_ratio), 0, 1, "share of the higher of two neighbouring obstacle cells' heights that the lower must reach to join it; a cluster with a step below it (a pole beside a kerb) is split"},
       {"cluster.max_ground_area", RELIEF_FIELD(cluster.max_ground_area), 0, 1e9, "m² of cells seen as ground that one box may cover; a cluster whose box covers more is split"},
       {"negative.detection_radius", RELIEF_FIELD(negative.detection_radius), 0.1, 1e4, "m from the robot searched for holes (Th_dist of section 3.4)"},
       {"negative.blind_radius", RELIEF_FIELD(negative.blind_radius), 0, 1e4, "m around the robot never searched (0: none)"},

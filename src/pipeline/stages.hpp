@@ -46,6 +46,13 @@ struct FrameLayers {
   }
 };
 
+// Splits each cluster of `label` (every obstacle cell labelled, as cluster_cells labels with
+// min_cells 1) where a low obstacle stands beside a tall one: cells within `radius` join only
+// where the lower's height above the ground is at least `ratio` times the higher's
+// (src/cluster/height_steps.cpp says which parts become clusters). Labels stay canonical.
+void split_at_height_steps(const FrameLayers& frame, double radius, double ratio, int min_cells,
+                           std::vector<std::int32_t>& label);
+
 // Joins the clusters of `label` (every obstacle cell labelled with its cluster, as cluster_cells
 // labels with min_cells 1) whose cells lie on one surface with unknown cells between them that no
 // lidar ring fell on, `spacing` rad being the largest angle between adjacent rings (0: none) and

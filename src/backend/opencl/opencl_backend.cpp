@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "backend/opencl/kernel_sources.hpp"
+#include "cluster/clustering.hpp"
 #include "map/ray_walk.hpp"
 #include "geometry/convex_hull.hpp"
 #include "map/pose_terms.hpp"
@@ -573,13 +574,11 @@ struct OpenClBackend::Impl {
 
   void set_offsets(double radius, double resolution) {
     if (radius == offsets_radius) return;
-    // The half disc of cluster_cells (src/cluster/clustering.cpp).
-    const double r_cells = radius / resolution + 1e-9;
-    const int reach = int(std::floor(r_cells));
+    // The half disc of cluster_cells.
+    Grid grid;
+    grid.resolution = resolution;
     std::vector<cl_int2> list;
-    for (int dy = 0; dy <= reach; ++dy)
-      for (int dx = -reach; dx <= reach; ++dx)
-        if ((dy > 0 || dx > 0) && dx * dx + dy * dy <= r_cells * r_cells) list.push_back({{dx, dy}});
+    for (const Eigen::Vector2i& o : neighbour_offsets(grid, radius, true)) list.push_back({{o.x(), o.y()}});
     offsets.ensure(ctx(), std::max<std::size_t>(1, list.size()) * sizeof(cl_int2));
     write(offsets, list.data(), list.size() * sizeof(cl_int2));
     offset_count = int(list.size());

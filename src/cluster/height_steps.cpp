@@ -1,0 +1,125 @@
+// Height steps: two obstacles that stand within cluster.radius of each other, one low and one
+// tall (a pole 0.2 m beside a kerb, a car parked 0.3 m from it), are one cluster of the paper's
+// Euclidean clustering (section 3.3), and one box of a 17 m kerb 2 m tall is what a planner then
+// gets: the kerb it could cross becomes a wall. On the host, after either backend's clustering,
+// before the joins across ring gaps, for both.
+//
+// Within one object, the tops of cells a radius apart differ by a slope: a rock's flank, a car's
+// windscreen, a box's edge. Between two objects they differ by a step, and the lower top is then a
+// small share of the higher: a 0.13 m kerb beside a 2.7 m pole stands at 5 % of it, beside a
+// 1.5 m car at 9 %. So two cells link only where the lower stands at least `ratio` times as high
+// above its ground as the higher (cluster.step_ratio), and each cluster falls into the parts that
+// these links join. A part is an obstacle of its own when it
+//  - stands higher than every part it touches (a pole, a car beside its kerb) and has min_cells
+//    cells, or
+//  - has min_cells cells that touch no other part at all (the kerb, running on past the pole).
+// The rest are fringes of a taller part, not objects: the noise spill in front of a box's face
+// whose few returns all came from low on it, the low rim of a rock around its flanks. They go
+// to the part they are nearest, in steps of cluster.radius. A cluster with fewer than two parts
+// of its own stays whole.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "cluster/clustering.hpp"
+#include "pipeline/stages.hpp"
+
+namespace relief {
+
+void split_at_height_steps(const FrameLayers& frame, double radius, double ratio, int min_cells,
+                           std::vector<std::int32_t>& label) {
+  const Grid& grid = frame.grid;
+  const int n = grid.size;
+  const std::size_t cells = label.size();
+  if (!(ratio > 0) || cells != std::size_t(n) * n) return;
+  const auto stand = [&](int i) { return double(frame.height[i]) - double(frame.ground[i]); };
+  // Whether cells i and j of one cluster lie on one surface (a slope, not a step between two).
+  const auto one_surface = [&](int i, int j) {
+    const double a = stand(i), b = stand(j);
+    if (!std::isfinite(a) || !std::isfinite(b)) return true;
+    return std::min(a, b) >= ratio * std::max(a, b);
+  };
+
+  const std::vector<Eigen::Vector2i> half = neighbour_offsets(grid, radius, true);
+  const std::vector<Eigen::Vector2i> disc = neighbour_offsets(grid, radius, false);
+  std::vector<std::int32_t> part(cells);
+  std::iota(part.begin(), part.end(), 0);
+  bool any_step = false;
+  for (int iy = 0; iy < n; ++iy)
+    for (int ix = 0; ix < n; ++ix) {
+      const int i = grid.index(ix, iy);
+      if (label[i] < 0) continue;
+      for (const Eigen::Vector2i& o : half) {
+        const int jx = ix + o.x(), jy = iy + o.y();
+        if (!grid.contains(jx, jy)) continue;
+        const int j = grid.index(jx, jy);
+        if (label[j] != label[i]) continue;
+        if (one_surface(i, j)) link_cells(part, i, j);
+        else any_step = true;
+      }
+    }
+  if (!any_step) return;  // the usual frame: no cluster holds a step
+
+  // Per part (at its root): cells, cells that touch no other part, and whether it stands lower
+  // than a part it touches. A touch is a link within the radius that one_surface refused.
+  std::vector<std::int32_t> size(cells, 0), own(cells, 0);
+  std::vector<std::uint8_t> below(cells, 0);
+  for (std::size_t c = 0; c < cells; ++c)
+    if (label[c] >= 0) part[c] = find_root(part, std::int32_t(c));
+  for (int iy = 0; iy < n; ++iy)
+    for (int ix = 0; ix < n; ++ix) {
+      const int i = grid.index(ix, iy);
+      if (label[i] < 0) continue;
+      ++size[part[i]];
+      bool touches = false;
+      for (const Eigen::Vector2i& o : disc) {
+        const int jx = ix + o.x(), jy = iy + o.y();
+        if (!grid.contains(jx, jy)) continue;
+        const int j = grid.index(jx, jy);
+        if (label[j] != label[i] || part[j] == part[i]) continue;
+        touches = true;
+        if (stand(i) < stand(j)) below[part[i]] = 1;
+      }
+      own[part[i]] += !touches;
+    }
+
+  // Parts of their own, counted per cluster (at the cluster's label).
+  std::vector<std::uint8_t> separate(cells, 0);
+  std::vector<std::int32_t> separate_count(cells, 0);
+  for (std::size_t c = 0; c < cells; ++c)
+    if (label[c] >= 0 && part[c] == std::int32_t(c) &&
+        ((!below[c] && size[c] >= min_cells) || own[c] >= min_cells)) {
+      separate[c] = 1;
+      ++separate_count[label[c]];
+    }
+
+  // Every cell of a cluster that splits goes to a part of its own: the cells of those parts first,
+  // then outwards over the cluster's links in increasing cell order (a breadth-first search).
+  std::vector<std::int32_t> owner(cells, -1), queue;
+  for (std::size_t c = 0; c < cells; ++c)
+    if (label[c] >= 0 && separate_count[label[c]] >= 2 && separate[part[c]]) {
+      owner[c] = part[c];
+      queue.push_back(std::int32_t(c));
+    }
+  if (queue.empty()) return;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const int i = queue[q], ix = i % n, iy = i / n;
+    for (const Eigen::Vector2i& o : disc) {
+      const int jx = ix + o.x(), jy = iy + o.y();
+      if (!grid.contains(jx, jy)) continue;
+      const int j = grid.index(jx, jy);
+      if (label[j] != label[i] || owner[j] >= 0) continue;
+      owner[j] = owner[i];
+      queue.push_back(j);
+    }
+  }
+  // Canonical labels again: each new cluster's smallest cell.
+  std::vector<std::int32_t> smallest(cells, -1);
+  for (std::size_t c = 0; c < cells; ++c)
+    if (owner[c] >= 0) {
+      if (smallest[owner[c]] < 0) smallest[owner[c]] = std::int32_t(c);
+      label[c] = smallest[owner[c]];
+    }
+}
+
+}  // namespace relief
