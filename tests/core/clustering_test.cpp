@@ -164,3 +164,81 @@ TEST(ClusteringRingGaps, SmallClustersAreDroppedAfterTheJoins) {
   EXPECT_EQ(join_ring_gaps(s.frame, 2.0 * std::numbers::pi / 180, 3.0, 10, joined).size(), 1u);
   EXPECT_EQ(join_ring_gaps(s.frame, 0.0, 3.0, 10, label).size(), 0u);
 }
+
+namespace {
+
+// Obstacle cells on flat ground (ground 0) in a 60 x 60 grid at 0.1 m, clustered as the pipeline
+// does before the steps are split (every cell, radius 0.25 m).
+struct StepScene {
+  FrameLayers frame;
+  std::vector<std::uint8_t> member;
+
+  StepScene() {
+    frame.grid = {60, 0.1, {0, 0}};
+    frame.height.assign(60 * 60, NAN);
+    frame.ground.assign(60 * 60, 0.f);
+    member.assign(60 * 60, 0);
+  }
+  void stand(int ix, int iy, float top) {
+    const int i = frame.grid.index(ix, iy);
+    frame.height[i] = top;
+    member[i] = 1;
+  }
+  // The labels after the split, and the number of clusters.
+  std::pair<std::vector<std::int32_t>, std::size_t> split(double ratio = 0.25) const {
+    std::vector<std::int32_t> label;
+    cluster_cells(frame.grid, member, 0.25, 1, label);
+    split_at_height_steps(frame, 0.25, ratio, 3, label);
+    std::vector<std::int32_t> roots;
+    for (std::size_t i = 0; i < label.size(); ++i)
+      if (label[i] == std::int32_t(i)) roots.push_back(std::int32_t(i));
+    return {label, roots.size()};
+  }
+};
+
+}  // namespace
+
+TEST(ClusteringHeightSteps, APoleBesideAKerbIsAnObstacleOfItsOwn) {
+  StepScene s;
+  for (int ix = 5; ix < 55; ++ix) s.stand(ix, 20, 0.13f), s.stand(ix, 21, 0.13f);  // kerb, 5 m
+  for (int ix = 30; ix < 32; ++ix)
+    for (int iy = 23; iy < 25; ++iy) s.stand(ix, iy, 2.6f);  // pole 0.2 m beyond the kerb
+  const auto [label, clusters] = s.split();
+  EXPECT_EQ(clusters, 2u);
+  const int pole = s.frame.grid.index(30, 23), kerb = s.frame.grid.index(5, 20);
+  EXPECT_EQ(label[pole], pole);
+  EXPECT_EQ(label[s.frame.grid.index(31, 24)], pole);
+  EXPECT_EQ(label[s.frame.grid.index(30, 21)], kerb);  // the kerb beside the pole stays kerb
+  // Without the split (ratio 0) they are one cluster, as the paper's clustering makes them.
+  EXPECT_EQ(s.split(0.0).second, 1u);
+}
+
+TEST(ClusteringHeightSteps, ACarBesideItsKerbAndTheKerbArePartedWhereverTheyTouch) {
+  StepScene s;
+  for (int ix = 0; ix < 60; ++ix) s.stand(ix, 10, 0.14f);  // kerb
+  for (int ix = 10; ix < 55; ++ix)
+    for (int iy = 12; iy < 30; ++iy) s.stand(ix, iy, iy < 14 || ix < 14 || ix > 50 ? 0.9f : 1.45f);  // car
+  const auto [label, clusters] = s.split();
+  EXPECT_EQ(clusters, 2u);
+  for (int ix = 0; ix < 60; ++ix) EXPECT_EQ(label[s.frame.grid.index(ix, 10)], s.frame.grid.index(0, 10)) << ix;
+  EXPECT_EQ(label[s.frame.grid.index(54, 29)], s.frame.grid.index(10, 12));
+}
+
+TEST(ClusteringHeightSteps, LowFringesOfATallObstacleStayPartOfIt) {
+  StepScene s;
+  // A box 1.2 m tall with a row of noise spill in front of its face whose few returns came from
+  // low on the face, and a rock whose rim stands far lower than its top: each stays whole.
+  for (int ix = 10; ix < 20; ++ix) {
+    for (int iy = 10; iy < 18; ++iy) s.stand(ix, iy, 1.2f);
+    s.stand(ix, 9, 0.2f);
+  }
+  for (int ix = 35; ix < 47; ++ix)
+    for (int iy = 35; iy < 47; ++iy) {
+      const double r = std::hypot(ix - 40.5, iy - 40.5);
+      if (r <= 6) s.stand(ix, iy, float(r > 4.5 ? 0.08 : 0.6 - 0.04 * r));
+    }
+  const auto [label, clusters] = s.split();
+  EXPECT_EQ(clusters, 2u);
+  EXPECT_EQ(label[s.frame.grid.index(15, 9)], label[s.frame.grid.index(15, 15)]);
+  EXPECT_EQ(label[s.frame.grid.index(40, 35)], label[s.frame.grid.index(40, 40)]);
+}
