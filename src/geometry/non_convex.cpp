@@ -9,7 +9,7 @@
 // centres as projected on that axis, where the two parts' bounding rectangles in that axis's
 // frame add up to the least area: the corner of an L, the slot between a car and its kerb. A cut
 // that leaves a part of fewer than min_cells cells, whose parts' boxes do not cover less ground
-// together, or that does not halve the area boxed (kHollow), is not made.
+// together, or that does not cut the area boxed to kHollow of it, is not made.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -153,44 +153,54 @@ struct Cut {
 };
 
 // The cut of `members` across one of the axes `yaws` or its normal whose two parts have the least
-// sum of bounding areas in that axis's frame; none when every cut leaves a part under min_cells.
+// sum of areas, each part's area that of its smallest bounding rectangle aligned with one of
+// `yaws`: the two halves of a hedge along a bend each lie along a hull edge of their own, not
+// along the whole's box. None when every cut leaves a part under min_cells.
 std::optional<Cut> best_cut(const Grid& grid, const std::vector<int>& members, const std::vector<double>& yaws,
                             int min_cells) {
   const double res = grid.resolution;
   const std::size_t count = members.size(), least = std::size_t(std::max(min_cells, 1));
   if (count < 2 * least) return std::nullopt;
+  std::vector<Eigen::Vector2d> frames;  // each rectangle frame's first axis (its normal is the second)
+  for (const double yaw : yaws) frames.emplace_back(std::cos(yaw), std::sin(yaw));
+  // The least bounding area over the frames of each prefix order[0..j] (or suffix order[j..]).
+  const auto sweep = [&](const std::vector<int>& order, bool from_end, std::vector<double>& best) {
+    best.assign(count, std::numeric_limits<double>::infinity());
+    for (const Eigen::Vector2d& e : frames) {
+      const Eigen::Vector2d n(-e.y(), e.x());
+      double lo_e = 1e300, hi_e = -1e300, lo_n = 1e300, hi_n = -1e300;
+      for (std::size_t k = 0; k < count; ++k) {
+        const std::size_t j = from_end ? count - 1 - k : k;
+        const Eigen::Vector2d c = grid.center(order[j]);
+        lo_e = std::min(lo_e, c.dot(e)), hi_e = std::max(hi_e, c.dot(e));
+        lo_n = std::min(lo_n, c.dot(n)), hi_n = std::max(hi_n, c.dot(n));
+        best[j] = std::min(best[j], (hi_e - lo_e + res) * (hi_n - lo_n + res));
+      }
+    }
+  };
   double best_area = std::numeric_limits<double>::infinity();
   std::vector<int> best_order;
   std::size_t best_at = 0;
   std::vector<int> order(count);
-  std::vector<double> lo(count), hi(count);
-  std::vector<double> axes;
-  for (const double yaw : yaws) axes.insert(axes.end(), {yaw, yaw + 0.5 * std::numbers::pi});
-  for (const double axis_yaw : axes) {
-    const Eigen::Vector2d axis(std::cos(axis_yaw), std::sin(axis_yaw)), other(-axis.y(), axis.x());
-    const auto a = [&](int i) { return grid.center(i).dot(axis); };
-    const auto b = [&](int i) { return grid.center(i).dot(other); };
-    order = members;
-    std::sort(order.begin(), order.end(), [&](int p, int q) { return a(p) < a(q) || (a(p) == a(q) && p < q); });
-    // lo/hi[j]: the extent across of order[0..j]; the suffix is swept from the far end.
-    for (std::size_t j = 0; j < count; ++j) {
-      lo[j] = std::min(j ? lo[j - 1] : b(order[j]), b(order[j]));
-      hi[j] = std::max(j ? hi[j - 1] : b(order[j]), b(order[j]));
-    }
-    double suffix_lo = b(order[count - 1]), suffix_hi = suffix_lo;
-    for (std::size_t j = count - 1; j >= least; --j) {
-      suffix_lo = std::min(suffix_lo, b(order[j]));
-      suffix_hi = std::max(suffix_hi, b(order[j]));
-      if (count - j < least || !(a(order[j]) > a(order[j - 1]))) continue;
-      const double area = (a(order[j - 1]) - a(order[0]) + res) * (hi[j - 1] - lo[j - 1] + res) +
-                          (a(order[count - 1]) - a(order[j]) + res) * (suffix_hi - suffix_lo + res);
-      if (area < best_area) {
-        best_area = area;
-        best_order = order;
-        best_at = j;
+  std::vector<double> prefix, suffix;
+  for (const double yaw : yaws)
+    for (const double axis_yaw : {yaw, yaw + 0.5 * std::numbers::pi}) {
+      const Eigen::Vector2d axis(std::cos(axis_yaw), std::sin(axis_yaw));
+      const auto a = [&](int i) { return grid.center(i).dot(axis); };
+      order = members;
+      std::sort(order.begin(), order.end(), [&](int p, int q) { return a(p) < a(q) || (a(p) == a(q) && p < q); });
+      sweep(order, false, prefix);
+      sweep(order, true, suffix);
+      for (std::size_t j = least; j + least <= count; ++j) {
+        if (!(a(order[j]) > a(order[j - 1]))) continue;
+        const double area = prefix[j - 1] + suffix[j];
+        if (area < best_area) {
+          best_area = area;
+          best_order = order;
+          best_at = j;
+        }
       }
     }
-  }
   if (best_order.empty()) return std::nullopt;
   Cut cut;
   cut.near.assign(best_order.begin(), best_order.begin() + std::ptrdiff_t(best_at));
@@ -200,10 +210,11 @@ std::optional<Cut> best_cut(const Grid& grid, const std::vector<int>& members, c
   return cut;
 }
 
-// A cut is made only where the parts' boxes take at most this share of the whole's: a convex shape
-// cut anywhere keeps more (a rectangle all of it, a triangle three quarters), so what is cut is
-// hollow (an L, a kerb beside a car), not a box whose rectangle was fitted askew on a partial view.
-constexpr double kHollow = 0.5;
+// A cut is made only where the parts' boxes take at most this share of the whole's: the best cut of
+// a convex shape keeps more (a rectangle all of it, a triangle three quarters), so what is cut is
+// hollow (an L, a kerb beside a car, a hedge along a bend: 0.5–0.7 cut at its middle), not a box
+// whose rectangle was fitted askew on a partial view.
+constexpr double kHollow = 0.7;
 
 struct Part {
   std::vector<int> members;  // increasing cell order; members.front() is the label

@@ -358,6 +358,34 @@ TEST(PositiveObstacles, AnLShapedWallIsTwoBoxesThatCoverNoOpenGround) {
   EXPECT_EQ(labelled, boxes[0].cells + boxes[1].cells);
 }
 
+TEST(PositiveObstacles, AHedgeAlongABendIsSeveralBoxesThatCoverNoOpenGround) {
+  // Planted as straight runs: five of 2 m, 0.6 m wide, each turned 0.2 rad from the last (0.8 rad
+  // in all, as the street scenes' hedges); one box around it is 9 x 1.9 m over open ground.
+  Blocks blocks;
+  Eigen::Vector2d start(-4.5, -1.0);
+  for (int run = 0; run < 5; ++run) {
+    const double yaw = 0.2 * run;
+    const Eigen::Vector2d along(std::cos(yaw), std::sin(yaw)), across(-along.y(), along.x());
+    for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
+      const Eigen::Vector2d d = c - start;
+      if (d.dot(along) < 0 || d.dot(along) >= 2.0 || std::abs(d.dot(across)) > 0.3) return;
+      blocks.frame.height[i] = 1.0f;
+      blocks.frame.cls[i] = CellClass::above;
+      blocks.member[i] = 1;
+    });
+    start += 2.0 * along;
+  }
+  std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  EXPECT_GE(boxes.size(), 2u);
+  int cells = 0;
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    EXPECT_LE(ground_under(blocks.frame, boxes[k]), 0.5) << k << ": " << boxes[k].length << " x " << boxes[k].width;
+    cells += boxes[k].cells;
+  }
+  EXPECT_EQ(cells, std::count(blocks.member.begin(), blocks.member.end(), 1));
+}
+
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
   Blocks blocks;
   blocks.add(-3.0, 2.0, 5.0, 2.2, 0.14);  // the kerb, 8 m
