@@ -137,6 +137,34 @@ TEST(FieldConditions, KerbsMakeNoHoleWhereTheRoadBesideThemIsHidden) {
   }
 }
 
+// A pole 0.2 m beyond a kerb and a car parked 0.3 m from one come within cluster.radius of the
+// kerb, and were one obstacle with it (street seed 1: a 19.5 m kerb 2 m tall, its poles lost;
+// road-body seed 3: a car and its kerb as one 4.7 x 2.2 m box). Split at the height step, each
+// pole and car is found, and each kerb with its own height.
+TEST(FieldConditions, APoleOrACarBesideAKerbIsAnObstacleOfItsOwn) {
+  // The kind's score, every truth of it found.
+  const auto expect_found = [](const cli::SceneScore& score, const std::string& kind) {
+    const auto k = score.by_kind.find(kind);
+    if (k == score.by_kind.end()) {
+      ADD_FAILURE() << "no " << kind << " in the scene";
+      return cli::KindScore{};
+    }
+    EXPECT_GT(k->second.truths, 0) << kind;
+    EXPECT_EQ(k->second.found, k->second.truths) << kind;
+    return k->second;
+  };
+  for (std::uint64_t seed : {1, 3}) {
+    SCOPED_TRACE("street seed " + std::to_string(seed));
+    const cli::SceneScore score = last_score(drive("street", seed, "hdl64", 1.73));
+    expect_found(score, "pole");
+    for (const double e : expect_found(score, "kerb").height_err) EXPECT_LT(e, 0.05);
+  }
+  SCOPED_TRACE("road-body seed 3");
+  const cli::SceneScore score = last_score(drive("cars", 3, "hdl64", 1.73, true, true));
+  expect_found(score, "car");
+  for (const double e : expect_found(score, "kerb").height_err) EXPECT_LT(e, 0.05);
+}
+
 // A pedestrian and a car cross the path. Where they were and are not any more, rays pass through
 // their old cells: no box stays on a mover's track once it has moved on (the last two seconds),
 // none is as tall as a person or a car's body anywhere off their final footprints, and none is
