@@ -208,13 +208,19 @@ inline bool min_area_rectangle_axis(__global real* p, int h, real* best_ex, real
 // Where a straight side with outward normal (mx, my) cuts a cell, from the mean `target` and the
 // variance `spread` of the cell's points along the normal (from the cell centre; spread NaN:
 // the mean alone): the cover t and noise spread sigma whose points have those two moments. As
-// SideModel and side_offset() in positive_obstacles.cpp, which say why.
-inline void side_moments(real t, real sigma, real a, real b, real reach, real* mean, real* var) {
+// SideModel and side_offset() in positive_obstacles.cpp, which say why; `face`: the points lie
+// about a face at t (SideModel::face).
+inline void side_moments(real t, real sigma, bool face, real a, real b, real reach, real* mean, real* var) {
   real mass = 0, m1 = 0, m2 = 0;
   for (int piece = 0; piece < 2; ++piece) {
     real lo, hi;
     bool noisy;
-    if (sigma > 0) {
+    if (face) {
+      if (piece == 1) break;
+      lo = fmax(-reach, t - 5 * sigma);
+      hi = fmin(reach, t + 5 * sigma);
+      noisy = true;
+    } else if (sigma > 0) {
       lo = piece == 0 ? -reach : fmax(-reach, t - 4 * sigma);
       hi = piece == 0 ? fmin(reach, t - 4 * sigma) : fmin(reach, t + 4 * sigma);
       noisy = piece == 1;
@@ -228,7 +234,10 @@ inline void side_moments(real t, real sigma, real a, real b, real reach, real* m
     for (int k = 0; k < SIDE_SAMPLES; ++k) {
       const real s = lo + ((real)k + (real)0.5) * (hi - lo) / (real)SIDE_SAMPLES;
       real density = fmax((real)0, fmin(a, s + b) - fmax(-a, s - b));
-      if (noisy) density *= (real)0.5 * erfc((s - t) / (sigma * (real)1.41421356237309504880));
+      if (face)
+        density *= exp((real)-0.5 * ((s - t) / sigma) * ((s - t) / sigma));
+      else if (noisy)
+        density *= (real)0.5 * erfc((s - t) / (sigma * (real)1.41421356237309504880));
       density *= hi - lo;
       mass += density;
       m1 += density * s;
@@ -246,13 +255,13 @@ inline void side_moments(real t, real sigma, real a, real b, real reach, real* m
 
 inline real side_cover(real target, real sigma, int iterations, real a, real b, real reach, real* var) {
   real mean, v;
-  side_moments(reach, sigma, a, b, reach, &mean, &v);
+  side_moments(reach, sigma, false, a, b, reach, &mean, &v);
   real t = reach;
   if (target < mean) {
     real lo = -reach - 4 * sigma, hi = reach;
     for (int it = 0; it < iterations; ++it) {
       const real mid = (real)0.5 * (lo + hi);
-      side_moments(mid, sigma, a, b, reach, &mean, &v);
+      side_moments(mid, sigma, false, a, b, reach, &mean, &v);
       if (mean < target)
         lo = mid;
       else
@@ -260,13 +269,42 @@ inline real side_cover(real target, real sigma, int iterations, real a, real b, 
     }
     t = (real)0.5 * (lo + hi);
   }
-  side_moments(t, sigma, a, b, reach, &mean, var);
+  side_moments(t, sigma, false, a, b, reach, &mean, var);
   return t;
 }
 
-inline real side_offset(real target, real spread, real mx, real my) {
+// SideModel::face_at.
+inline real face_at(real target, real sigma, int iterations, real a, real b, real reach, real* var) {
+  real lo = -reach - 5 * sigma, hi = reach + 5 * sigma, mean = 0;
+  for (int it = 0; it < iterations; ++it) {
+    const real mid = (real)0.5 * (lo + hi);
+    side_moments(mid, sigma, true, a, b, reach, &mean, var);
+    if (mean < target)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  const real t = (real)0.5 * (lo + hi);
+  side_moments(t, sigma, true, a, b, reach, &mean, var);
+  return t;
+}
+
+inline real side_offset(real target, real spread, real mx, real my, bool face) {
   const real a = (real)0.5 * RES * fabs(mx), b = fmax((real)0.5 * RES * fabs(my), (real)1e-9);
   const real reach = a + b;
+  if (face && isfinite(spread)) {
+    real lo = (real)1e-4 * RES, hi = reach, var = 0;
+    for (int it = 0; it < SIDE_OUTER; ++it) {
+      const real mid = (real)0.5 * (lo + hi);
+      const real t = face_at(target, mid, SIDE_INNER, a, b, reach, &var);
+      if (t >= -reach - mid && var < spread)
+        lo = mid;
+      else
+        hi = mid;
+    }
+    const real sigma = (real)0.5 * (lo + hi);
+    return fmax(face_at(target, sigma, SIDE_ITERATIONS, a, b, reach, &var), -reach - sigma);
+  }
   real uniform_var = 0;
   const real t0 = side_cover(target, 0, SIDE_ITERATIONS, a, b, reach, &uniform_var);
   if (!(spread > uniform_var)) return t0;
@@ -322,7 +360,8 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
   axis[4 * k + 3] = swapped;
 }
 
-// Pass 2, one work-item per cluster: trig[3k..] = (yaw, cos yaw, sin yaw) from the host. Each
+// Pass 2, one work-item per cluster: trig[3k..] = (yaw, cos yaw, sin yaw) from the host, and
+// after the clusters' the frame's (sensor x, sensor y, face band; FrameLayers::face_band). Each
 // side of the rectangle placed where the cells it cuts say their surface ends, then the box.
 __kernel void box_sides(int clusters, __global const int* roots, __global const int* member_count,
                         __global const int* member_start, __global const int* members, __global const int* label,
@@ -343,6 +382,7 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
     ground_sum += ground[i];
   }
   const real yaw = trig[3 * k], ex = trig[3 * k + 1], ey = trig[3 * k + 2], nx = -ey, ny = ex;
+  const real sensor_x = trig[3 * clusters], sensor_y = trig[3 * clusters + 1], face_band = trig[3 * clusters + 2];
   const real side_x[4] = {ex, -ex, nx, -nx}, side_y[4] = {ey, -ey, ny, -ny};
   real position[4];
   for (int side = 0; side < 4; ++side) {
@@ -367,7 +407,9 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
       const real target = (centroid[2 * c] - cx) * mx + (centroid[2 * c + 1] - cy) * my;
       const real spread = ((mx * mx) * (real)moment_xx[i] + 2 * (mx * my) * (real)moment_xy[i] +
                            (my * my) * (real)moment_yy[i]) - target * target;
-      estimate[estimates++] = along + side_offset(target, spread, mx, my);
+      const bool face = (sensor_x - cx) * mx + (sensor_y - cy) * my > 0 &&
+                        top - ((real)height[i] - (real)ground[i]) <= face_band;
+      estimate[estimates++] = along + side_offset(target, spread, mx, my, face);
     }
     if (estimates == 0) {
       position[side] = outermost + (real)0.5 * band;

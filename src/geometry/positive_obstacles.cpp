@@ -28,10 +28,20 @@ namespace {
 // tail starts, t <= -reach, inside its neighbour. Nothing is fitted to a scene: sigma comes from
 // each cell's own points, and is bounded by the cell's reach (a wider spread cannot be told from
 // the cell's own extent).
+//
+// A side that faces the sensor is mostly a vertical face the lidar saw (a box's, a car's, a
+// wall's), and its cells hold other points: the face's own, at the face's position t along m
+// and spread about it by range noise, with few of the top's (seen from below its height, a ring
+// falls on a top every rho^2 dtheta / (H - z) along it). Read as a cover, that spike puts t about
+// twice as far past the points' mean as the face is (docs/evaluation.md, "Box faces seen from the
+// front"). Such a cell is read as a face (`face`): its points fall with density
+//   rho(s) * exp(-(s - t)^2 / (2 sigma^2)),
+// truncated to the cell, and (t, sigma) are solved from the same two moments.
 struct SideModel {
   double a, b, reach;
-  // Mean and variance along m of the model's points for cover t and spread sigma; mass 0 (no
-  // point can fall in the cell) reads as mean -reach, variance 0.
+  bool face = false;  // the points lie about a face at t, not on a cover up to t
+  // Mean and variance along m of the model's points for cover (or face) t and spread sigma; mass
+  // 0 (no point can fall in the cell) reads as mean -reach, variance 0.
   void moments(double t, double sigma, double& mean, double& var) const {
     constexpr int kSamples = 16;  // midpoint rule on each piece: sub-mm at these cell sizes
     double mass = 0, m1 = 0, m2 = 0;
@@ -40,14 +50,18 @@ struct SideModel {
       for (int k = 0; k < kSamples; ++k) {
         const double s = lo + (k + 0.5) * (hi - lo) / kSamples;
         double density = std::max(0.0, std::min(a, s + b) - std::max(-a, s - b));
-        if (noisy) density *= 0.5 * std::erfc((s - t) / (sigma * std::numbers::sqrt2));
+        if (face) density *= std::exp(-0.5 * ((s - t) / sigma) * ((s - t) / sigma));
+        else if (noisy) density *= 0.5 * std::erfc((s - t) / (sigma * std::numbers::sqrt2));
         density *= (hi - lo);
         mass += density;
         m1 += density * s;
         m2 += density * (s * s);
       }
     };
-    if (sigma > 0) {
+    if (face) {
+      // The face's points within 5 sigma of it (exp(-12.5) < 4e-6 beyond).
+      piece(std::max(-reach, t - 5 * sigma), std::min(reach, t + 5 * sigma), true);
+    } else if (sigma > 0) {
       // Fully covered below t - 4 sigma (Phi > 1 - 4e-5), the noisy transition within 4 sigma of t.
       piece(-reach, std::min(reach, t - 4 * sigma), false);
       piece(std::max(-reach, t - 4 * sigma), std::min(reach, t + 4 * sigma), true);
@@ -61,6 +75,19 @@ struct SideModel {
     }
     mean = m1 / mass;
     var = std::max(0.0, m2 / mass - mean * mean);
+  }
+  // The face t whose model mean is `target`, for spread sigma > 0 (bisection: the mean rises
+  // with t), and the model's variance there.
+  double face_at(double target, double sigma, int iterations, double& var) const {
+    double lo = -reach - 5 * sigma, hi = reach + 5 * sigma, mean = 0;
+    for (int it = 0; it < iterations; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      moments(mid, sigma, mean, var);
+      (mean < target ? lo : hi) = mid;
+    }
+    const double t = 0.5 * (lo + hi);
+    moments(t, sigma, mean, var);
+    return t;
   }
   // The cover t whose model mean is `target`, for spread sigma (bisection: the mean rises with t).
   double cover(double target, double sigma, int iterations, double* var = nullptr) const {
@@ -82,14 +109,30 @@ struct SideModel {
 };
 
 // `target` and `spread` are the mean and the variance of the cell's points along m, from the
-// cell centre (spread NaN: unknown, the centroid alone). Returns t.
-double side_offset(double target, double spread, const Eigen::Vector2d& m, double resolution) {
+// cell centre (spread NaN: unknown, the centroid alone); `face`: the cell holds a face's points
+// (SideModel). Returns t.
+double side_offset(double target, double spread, const Eigen::Vector2d& m, double resolution, bool face = false) {
   SideModel model;
   model.a = 0.5 * resolution * std::abs(m.x());
   model.b = std::max(0.5 * resolution * std::abs(m.y()), 1e-9);
   model.reach = model.a + model.b;
   constexpr int kIterations = 16;  // 2^-16 of a cell
   constexpr int kInner = 12, kOuter = 10;
+  if (face && std::isfinite(spread)) {
+    // The variance rises with sigma (the face placed anew to keep the mean) up to a uniform
+    // cell's, while the face lies within about one sigma of the cell's inner edge: a face
+    // farther inside leaves the cell a tail whose shape no longer tells how far (as for a cover,
+    // below), and is reported at -reach - sigma.
+    model.face = true;
+    double lo = 1e-4 * resolution, hi = model.reach, var = 0;
+    for (int it = 0; it < kOuter; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const double t = model.face_at(target, mid, kInner, var);
+      (t >= -model.reach - mid && var < spread ? lo : hi) = mid;
+    }
+    const double sigma = 0.5 * (lo + hi);
+    return std::max(model.face_at(target, sigma, kIterations, var), -model.reach - sigma);
+  }
   double uniform_var = 0;
   const double t0 = model.cover(target, 0, kIterations, &uniform_var);
   // Points no wider than a uniform cover of their mean: no noise to undo.
@@ -157,6 +200,7 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
   // (sub-cell), the median over the open cells along the side.
   const Eigen::Vector2d e(std::cos(first.yaw), std::sin(first.yaw)), nrm(-e.y(), e.x());
   const Eigen::Vector2d sides[4] = {e, -e, nrm, -nrm};
+  const Eigen::Vector2d sensor = frame.sensor().head<2>();
   double position[4];
   for (int side = 0; side < 4; ++side) {
     const Eigen::Vector2d& m = sides[side];
@@ -173,7 +217,12 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
                         (m.y() > 0.3 && !in(ix, iy + 1)) || (m.y() < -0.3 && !in(ix, iy - 1));
       if (!open) continue;
       const double target = (centroids[c] - centre).dot(m);
-      estimates.push_back(centre.dot(m) + side_offset(target, spread_along(frame, i, m, target), m, res));
+      // A side facing the sensor whose cell stands within the top band of the obstacle's top
+      // holds a vertical face's top (SideModel); a flank rising from the ground (a rock's) stands
+      // lower at its outer cells.
+      const double below_top = top - (double(frame.height[i]) - frame.ground[i]);
+      const bool face = (sensor - centre).dot(m) > 0 && below_top <= frame.face_band;
+      estimates.push_back(centre.dot(m) + side_offset(target, spread_along(frame, i, m, target), m, res, face));
     }
     if (estimates.empty()) {
       position[side] = outermost + 0.5 * band;

@@ -124,6 +124,7 @@ struct Pipeline::Impl {
     auto t = Clock::now();
     backend->load_frame(frame);
     frame.place_robot(pose, config.robot.sensor_height);
+    frame.face_band = config.mapper.top_band_sigmas * config.sensor.range_sigma;
     result.timing_ms.load = ms_since(t);
 
     t = Clock::now();

@@ -25,6 +25,10 @@ struct FrameLayers {
   Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
   double base_height = 0;  // z of the ground under the robot
   double sensor_height = 0;
+  // m: a box side facing the sensor whose cell stands within this of the obstacle's top holds a
+  // vertical face's top, the band in which one scan's points are fused with a cell's highest
+  // (mapper.top_band_sigmas x sensor.range_sigma); negative: no side is read as a face.
+  double face_band = -1;
 
   // The sensor in the world: straight above the robot's ground by sensor_height.
   Eigen::Vector3d sensor() const { return {robot_xy.x(), robot_xy.y(), base_height + sensor_height}; }

@@ -272,6 +272,50 @@ TEST(PositiveObstacles, FacesSeenWithRangeNoiseArePlacedWhereTheBoxIs) {
   }
 }
 
+// A box's face towards the sensor (at the origin, below the top) is where its returns are: the
+// face's points, many rings of them on the face, spread along their beams by N(0, sigma), with
+// few of the top's. The cells along the face hold mostly that spike, which read as a cover
+// (face_band negative: no side is a face) puts the face 2.8-4.2 cm out; read as a face it comes
+// out within 0.5 cm of it. (A face within 0.03 m past a cell boundary spills a tail into the
+// cell before, whose shape no longer tells how far inside the face is: 1.9-2.7 cm out, against
+// 3.9-4.0 cm as a cover.)
+TEST(PositiveObstacles, AFaceTowardsTheSensorIsPlacedWhereItsReturnsAre) {
+  for (const double sigma : {0.02, 0.03}) {
+    for (const double x0 : {2.56, 2.58}) {
+      FrameLayers f = flat_frame();
+      const std::size_t cells = f.height.size();
+      const double x1 = 3.71, y0 = -0.33, y1 = 0.41, top = 0.6;
+      CellMoments moments(cells);
+      std::mt19937 rng(7);
+      std::normal_distribution<double> noise(0.0, sigma);
+      const auto seen = [&](const Eigen::Vector2d& truth) { moments.add(f, truth + truth.normalized() * noise(rng)); };
+      for (int b = 0; b < int((y1 - y0) * 400); ++b)
+        for (int ring = 0; ring < 10; ++ring) seen({x0, y0 + (b + 0.5) / 400});  // the face
+      for (int a = 0; a < int((x1 - x0) * 100); ++a)
+        for (int b = 0; b < int((y1 - y0) * 100); ++b) seen({x0 + (a + 0.5) / 100, y0 + (b + 0.5) / 100});  // the top
+      std::vector<std::uint8_t> member(cells, 0);
+      for (const int i : moments.write(f, 20)) {
+        f.height[i] = float(top);
+        f.cls[i] = CellClass::above;
+        member[i] = 1;
+      }
+      std::vector<std::int32_t> label;
+      const auto roots = cluster_cells(f.grid, member, 0.15, 3, label);
+      ASSERT_EQ(roots.size(), 1u);
+      const auto near_side = [&](const FrameLayers& frame) {
+        const auto boxes = fit_positive_obstacles(frame, label, roots);
+        double near = 1e9;
+        for (const Eigen::Vector2d& corner : boxes.at(0).footprint) near = std::min(near, corner.x());
+        return near;
+      };
+      f.face_band = 0.1;
+      EXPECT_NEAR(near_side(f), x0, 0.01) << "sigma " << sigma << ", face at " << x0;
+      f.face_band = -1;
+      EXPECT_LT(near_side(f), x0 - 0.8 * sigma) << "sigma " << sigma << ", face at " << x0;
+    }
+  }
+}
+
 // A rim seen with range noise (issue 12): ground points cover x <= rim and are seen displaced
 // along x by N(0, sigma), so some land past the rim. With the rim just past a cell boundary the
 // last cell the map knows holds little more than that spill; its mean and second moments must
