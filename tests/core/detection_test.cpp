@@ -223,6 +223,16 @@ struct CellMoments {
     }
     return written;
   }
+  // write(), each written cell made an obstacle cell `top` high; returns them as members.
+  std::vector<std::uint8_t> write_obstacle(FrameLayers& f, double min_points, double top) const {
+    std::vector<std::uint8_t> member(f.height.size(), 0);
+    for (const int i : write(f, min_points)) {
+      f.height[i] = float(top);
+      f.cls[i] = CellClass::above;
+      member[i] = 1;
+    }
+    return member;
+  }
 };
 
 // The box top seen with range noise, as a lidar at the origin sees it (issue 12): every point is
@@ -245,13 +255,8 @@ TEST(PositiveObstacles, FacesSeenWithRangeNoiseArePlacedWhereTheBoxIs) {
         const Eigen::Vector2d truth = centre + e * ((a + 0.5) / kLattice - length / 2) + n * ((b + 0.5) / kLattice - width / 2);
         moments.add(f, truth + truth.normalized() * noise(rng));
       }
-    std::vector<std::uint8_t> member(cells, 0);
     // A cell the map would know from a handful of returns at least.
-    for (const int i : moments.write(f, 20)) {
-      f.height[i] = float(top);
-      f.cls[i] = CellClass::above;
-      member[i] = 1;
-    }
+    const std::vector<std::uint8_t> member = moments.write_obstacle(f, 20, top);
     std::vector<std::int32_t> label;
     const auto roots = cluster_cells(f.grid, member, 0.15, 3, label);
     ASSERT_EQ(roots.size(), 1u);
@@ -293,12 +298,7 @@ TEST(PositiveObstacles, AFaceTowardsTheSensorIsPlacedWhereItsReturnsAre) {
         for (int ring = 0; ring < 10; ++ring) seen({x0, y0 + (b + 0.5) / 400});  // the face
       for (int a = 0; a < int((x1 - x0) * 100); ++a)
         for (int b = 0; b < int((y1 - y0) * 100); ++b) seen({x0 + (a + 0.5) / 100, y0 + (b + 0.5) / 100});  // the top
-      std::vector<std::uint8_t> member(cells, 0);
-      for (const int i : moments.write(f, 20)) {
-        f.height[i] = float(top);
-        f.cls[i] = CellClass::above;
-        member[i] = 1;
-      }
+      const std::vector<std::uint8_t> member = moments.write_obstacle(f, 20, top);
       std::vector<std::int32_t> label;
       const auto roots = cluster_cells(f.grid, member, 0.15, 3, label);
       ASSERT_EQ(roots.size(), 1u);
