@@ -258,11 +258,7 @@ CloudFile cloud_file(io::Cloud&& cloud) {
 nb::dict read_sequence(const std::filesystem::path& dir, std::size_t max_points) {
   io::ReadLimits limits;
   limits.max_points = max_points;
-  const auto files = io::list_sequence_clouds(dir);
-  const auto poses = io::read_poses(dir / "poses.txt");
-  if (poses.size() != files.size())
-    throw Error((dir / "poses.txt").string() + ": " + std::to_string(poses.size()) + " poses for " +
-                std::to_string(files.size()) + " clouds; poses.txt needs one line per cloud");
+  const auto [files, poses] = io::read_sequence_files(dir);
   nb::list clouds, pose_list, stamps, names, true_poses;
   for (std::size_t i = 0; i < files.size(); ++i) {
     clouds.append(cloud_file(io::read_cloud(files[i], limits)).points);

@@ -146,16 +146,11 @@ int run_detect(const DetectOptions& o) {
     poses.push_back(parse_pose(o.pose));
     poses.back().covariance = default_pose_covariance(config.pose);
   } else {
-    clouds = io::list_sequence_clouds(o.sequence);
-    const auto poses_path = std::filesystem::path(o.sequence) / "poses.txt";
-    const auto transforms = io::read_poses(poses_path);
-    // One pose a cloud: with more poses, which scan goes with which is a guess.
-    if (transforms.size() != clouds.size())
-      throw Error(poses_path.string() + ": " + std::to_string(transforms.size()) + " poses for " +
-                  std::to_string(clouds.size()) + " clouds; poses.txt needs one line per cloud");
+    const io::SequenceFiles sequence = io::read_sequence_files(o.sequence);
+    clouds = sequence.clouds;
     for (std::size_t i = 0; i < clouds.size(); ++i) {
       Pose pose;
-      pose.T_world_sensor = transforms[i];
+      pose.T_world_sensor = sequence.poses[i];
       pose.stamp = io::kSequenceFramePeriod * double(i);
       pose.covariance = default_pose_covariance(config.pose);
       poses.push_back(pose);

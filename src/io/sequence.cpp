@@ -40,4 +40,15 @@ std::vector<std::filesystem::path> list_sequence_clouds(const std::filesystem::p
   return files;
 }
 
+SequenceFiles read_sequence_files(const std::filesystem::path& dir) {
+  SequenceFiles out;
+  out.clouds = list_sequence_clouds(dir);
+  const auto poses_path = dir / "poses.txt";
+  out.poses = read_poses(poses_path);
+  if (out.poses.size() != out.clouds.size())
+    fail(poses_path.string(), std::to_string(out.poses.size()) + " poses for " + std::to_string(out.clouds.size()) +
+                                  " clouds; poses.txt needs one line per cloud");
+  return out;
+}
+
 }  // namespace relief::io

@@ -47,6 +47,21 @@ TEST(SequenceClouds, FlatFolderTakesBinPcdAndPlyInNameOrder) {
             (std::vector<std::string>{"a.ply", "b.pcd", "c.bin"}));
 }
 
+TEST(SequenceFiles, PairsEachCloudWithItsLineOfPosesTxtAndRefusesAnotherCount) {
+  ScratchDir dir;
+  for (const char* n : {"000001.bin", "000000.bin"}) write_bytes(dir / n, "");
+  Eigen::Isometry3d first = Eigen::Isometry3d::Identity(), second = first;
+  second.translation() << 1.5, -2, 0.25;
+  write_poses(dir / "poses.txt", {first, second});
+  const SequenceFiles files = read_sequence_files(dir.path());
+  EXPECT_EQ(names(files.clouds), (std::vector<std::string>{"000000.bin", "000001.bin"}));
+  ASSERT_EQ(files.poses.size(), 2u);
+  EXPECT_TRUE(files.poses[1].isApprox(second));
+  write_poses(dir / "poses.txt", {first, second, second});
+  EXPECT_TRUE(throws_error([&] { read_sequence_files(dir.path()); },
+                           {"poses.txt", "3 poses for 2 clouds", "one line per cloud"}));
+}
+
 TEST(SequenceClouds, ErrorsNameTheDirectory) {
   ScratchDir dir;
   EXPECT_TRUE(

@@ -25,4 +25,13 @@ inline constexpr double kSequenceFramePeriod = 0.1;
 // exists, else DIR/*.bin, *.pcd, *.ply. Throws relief::Error when there are none.
 std::vector<std::filesystem::path> list_sequence_clouds(const std::filesystem::path& dir);
 
+// A sequence folder's clouds (list_sequence_clouds) and their poses from DIR/poses.txt, one
+// line per cloud in the same order: a different count throws relief::Error naming poses.txt
+// (with more poses than clouds, which scan goes with which is a guess).
+struct SequenceFiles {
+  std::vector<std::filesystem::path> clouds;
+  std::vector<Eigen::Isometry3d> poses;
+};
+SequenceFiles read_sequence_files(const std::filesystem::path& dir);
+
 }  // namespace relief::io
