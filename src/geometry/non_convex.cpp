@@ -6,8 +6,9 @@
 // and each part is boxed and checked again.
 //
 // The cut runs across one axis of the box or of an edge of its hull, between two of its cells'
-// centres as projected on that axis, where the two parts' bounding rectangles in that axis's
-// frame add up to the least area: the corner of an L, the slot between a car and its kerb. A cut
+// centres as projected on that axis, where the two parts' bounding rectangles add up to the least
+// area, each part's the smallest aligned with one of those axes: the corner of an L, the slot
+// between a car and its kerb, the middle of a hedge along a bend. A cut
 // that leaves a part of fewer than min_cells cells, whose parts' boxes do not cover less ground
 // together, or that does not cut the area boxed to kHollow of it, is not made.
 #include <algorithm>

@@ -32,9 +32,10 @@ namespace {
 // A side that faces the sensor is mostly a vertical face the lidar saw (a box's, a car's, a
 // wall's), and its cells hold other points: the face's own, at the face's position t along m
 // and spread about it by range noise, with few of the top's (seen from below its height, a ring
-// falls on a top every rho^2 dtheta / (H - z) along it). Read as a cover, that spike puts t about
-// twice as far past the points' mean as the face is (docs/evaluation.md, "Box faces seen from the
-// front"). Such a cell is read as a face (`face`): its points fall with density
+// falls on a top every rho^2 dtheta / (H - z) along it). Read as a cover, whose mean lies half
+// way along it, that spike puts t past the face by about the face's distance from the cell's
+// inner side (docs/evaluation.md, "Box faces seen from the front"). Such a cell is read as a face
+// (`face`): its points fall with density
 //   rho(s) * exp(-(s - t)^2 / (2 sigma^2)),
 // truncated to the cell, and (t, sigma) are solved from the same two moments.
 struct SideModel {
