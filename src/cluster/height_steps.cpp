@@ -27,7 +27,7 @@
 namespace relief {
 
 void split_at_height_steps(const FrameLayers& frame, double radius, double ratio, int min_cells,
-                           std::vector<std::int32_t>& label) {
+                           std::vector<std::int32_t>& label, HeightStepScratch& scratch) {
   const Grid& grid = frame.grid;
   const int n = grid.size;
   const std::size_t cells = label.size();
@@ -40,9 +40,15 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
     return std::min(a, b) >= ratio * std::max(a, b);
   };
 
-  const std::vector<Eigen::Vector2i> half = neighbour_offsets(grid, radius, true);
-  const std::vector<Eigen::Vector2i> disc = neighbour_offsets(grid, radius, false);
-  std::vector<std::int32_t> part(cells);
+  if (scratch.offsets_for != radius / grid.resolution) {
+    scratch.half = neighbour_offsets(grid, radius, true);
+    scratch.disc = neighbour_offsets(grid, radius, false);
+    scratch.offsets_for = radius / grid.resolution;
+  }
+  const std::vector<Eigen::Vector2i>& half = scratch.half;
+  const std::vector<Eigen::Vector2i>& disc = scratch.disc;
+  std::vector<std::int32_t>& part = scratch.part;
+  part.resize(cells);
   std::iota(part.begin(), part.end(), 0);
   bool any_step = false;
   for (int iy = 0; iy < n; ++iy)
@@ -54,16 +60,22 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
         if (!grid.contains(jx, jy)) continue;
         const int j = grid.index(jx, jy);
         if (label[j] != label[i]) continue;
-        if (one_surface(i, j)) link_cells(part, i, j);
-        else any_step = true;
+        if (one_surface(i, j))
+          link_cells(part, i, j);
+        else
+          any_step = true;
       }
     }
   if (!any_step) return;  // the usual frame: no cluster holds a step
 
   // Per part (at its root): cells, cells that touch no other part, and whether it stands lower
   // than a part it touches. A touch is a link within the radius that one_surface refused.
-  std::vector<std::int32_t> size(cells, 0), own(cells, 0);
-  std::vector<std::uint8_t> below(cells, 0);
+  std::vector<std::int32_t>& size = scratch.size;
+  std::vector<std::int32_t>& own = scratch.own;
+  std::vector<std::uint8_t>& below = scratch.below;
+  size.assign(cells, 0);
+  own.assign(cells, 0);
+  below.assign(cells, 0);
   for (std::size_t c = 0; c < cells; ++c)
     if (label[c] >= 0) part[c] = find_root(part, std::int32_t(c));
   for (int iy = 0; iy < n; ++iy)
@@ -84,8 +96,10 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
     }
 
   // Parts of their own, counted per cluster (at the cluster's label).
-  std::vector<std::uint8_t> separate(cells, 0);
-  std::vector<std::int32_t> separate_count(cells, 0);
+  std::vector<std::uint8_t>& separate = scratch.separate;
+  std::vector<std::int32_t>& separate_count = scratch.separate_count;
+  separate.assign(cells, 0);
+  separate_count.assign(cells, 0);
   for (std::size_t c = 0; c < cells; ++c)
     if (label[c] >= 0 && part[c] == std::int32_t(c) &&
         ((!below[c] && size[c] >= min_cells) || own[c] >= min_cells)) {
@@ -95,7 +109,10 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
 
   // Every cell of a cluster that splits goes to a part of its own: the cells of those parts first,
   // then outwards over the cluster's links in increasing cell order (a breadth-first search).
-  std::vector<std::int32_t> owner(cells, -1), queue;
+  std::vector<std::int32_t>& owner = scratch.owner;
+  std::vector<std::int32_t>& queue = scratch.queue;
+  owner.assign(cells, -1);
+  queue.clear();
   for (std::size_t c = 0; c < cells; ++c)
     if (label[c] >= 0 && separate_count[label[c]] >= 2 && separate[part[c]]) {
       owner[c] = part[c];
@@ -114,7 +131,8 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
     }
   }
   // Canonical labels again: each new cluster's smallest cell.
-  std::vector<std::int32_t> smallest(cells, -1);
+  std::vector<std::int32_t>& smallest = scratch.smallest;
+  smallest.assign(cells, -1);
   for (std::size_t c = 0; c < cells; ++c)
     if (owner[c] >= 0) {
       if (smallest[owner[c]] < 0) smallest[owner[c]] = std::int32_t(c);

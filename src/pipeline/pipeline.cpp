@@ -104,6 +104,7 @@ struct Pipeline::Impl {
   std::unique_ptr<Backend> backend;
   FrameLayers frame;
   DetectionLayers layers;
+  HeightStepScratch height_steps;  // split_at_height_steps' buffers, kept from frame to frame
   std::optional<Pose> last_accepted;  // the motion check's reference
   detail::PoseHistory stamps;         // of the accepted poses
   int refused_in_a_row = 0;
@@ -139,7 +140,7 @@ struct Pipeline::Impl {
     every.min_cells = 1;
     backend->cluster_above(frame, every, layers.label);
     split_at_height_steps(frame, config.cluster.radius, config.cluster.step_ratio, config.cluster.min_cells,
-                          layers.label);
+                          layers.label, height_steps);
     std::vector<std::int32_t> roots = join_ring_gaps(frame, config.sensor.vertical_resolution,
                                                      config.mapper.mahalanobis_gate, config.cluster.min_cells, layers.label);
     const std::int64_t clusters = std::int64_t(roots.size());

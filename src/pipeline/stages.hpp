@@ -54,8 +54,15 @@ struct FrameLayers {
 // min_cells 1) where a low obstacle stands beside a tall one: cells within `radius` join only
 // where the lower's height above the ground is at least `ratio` times the higher's
 // (src/cluster/height_steps.cpp says which parts become clusters). Labels stay canonical.
+// `scratch` holds its buffers from frame to frame, so that a steady pipeline allocates nothing.
+struct HeightStepScratch {
+  std::vector<Eigen::Vector2i> half, disc;  // the neighbour offsets, for `offsets_for`
+  double offsets_for = -1;                  // the radius in cells they were made for
+  std::vector<std::int32_t> part, size, own, separate_count, owner, smallest, queue;
+  std::vector<std::uint8_t> below, separate;
+};
 void split_at_height_steps(const FrameLayers& frame, double radius, double ratio, int min_cells,
-                           std::vector<std::int32_t>& label);
+                           std::vector<std::int32_t>& label, HeightStepScratch& scratch);
 
 // Joins the clusters of `label` (every obstacle cell labelled with its cluster, as cluster_cells
 // labels with min_cells 1) whose cells lie on one surface with unknown cells between them that no

@@ -188,7 +188,8 @@ struct StepScene {
   std::pair<std::vector<std::int32_t>, std::size_t> split(double ratio = 0.25) const {
     std::vector<std::int32_t> label;
     cluster_cells(frame.grid, member, 0.25, 1, label);
-    split_at_height_steps(frame, 0.25, ratio, 3, label);
+    HeightStepScratch scratch;
+    split_at_height_steps(frame, 0.25, ratio, 3, label, scratch);
     std::vector<std::int32_t> roots;
     for (std::size_t i = 0; i < label.size(); ++i)
       if (label[i] == std::int32_t(i)) roots.push_back(std::int32_t(i));
