@@ -231,13 +231,21 @@ inline void side_moments(real t, real sigma, bool face, real a, real b, real rea
       noisy = false;
     }
     if (hi <= lo) continue;
+    // The face's Gaussian by recurrence, as SideModel::moments.
+    const real d = face ? (hi - lo) / (real)SIDE_SAMPLES / sigma : 0;
+    const real u0 = face ? (lo + (real)0.5 * (hi - lo) / (real)SIDE_SAMPLES - t) / sigma : 0;
+    real gauss = face ? exp((real)-0.5 * u0 * u0) : 0, step = face ? exp(-u0 * d - (real)0.5 * d * d) : 0;
+    const real step_ratio = face ? exp(-d * d) : 0;
     for (int k = 0; k < SIDE_SAMPLES; ++k) {
       const real s = lo + ((real)k + (real)0.5) * (hi - lo) / (real)SIDE_SAMPLES;
       real density = fmax((real)0, fmin(a, s + b) - fmax(-a, s - b));
-      if (face)
-        density *= exp((real)-0.5 * ((s - t) / sigma) * ((s - t) / sigma));
-      else if (noisy)
+      if (face) {
+        density *= gauss;
+        gauss *= step;
+        step *= step_ratio;
+      } else if (noisy) {
         density *= (real)0.5 * erfc((s - t) / (sigma * (real)1.41421356237309504880));
+      }
       density *= hi - lo;
       mass += density;
       m1 += density * s;

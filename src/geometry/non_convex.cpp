@@ -15,6 +15,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <optional>
 #include <tuple>
 
@@ -162,19 +163,30 @@ std::optional<Cut> best_cut(const Grid& grid, const std::vector<int>& members, c
   const double res = grid.resolution;
   const std::size_t count = members.size(), least = std::size_t(std::max(min_cells, 1));
   if (count < 2 * least) return std::nullopt;
-  std::vector<Eigen::Vector2d> frames;  // each rectangle frame's first axis (its normal is the second)
-  for (const double yaw : yaws) frames.emplace_back(std::cos(yaw), std::sin(yaw));
-  // The least bounding area over the frames of each prefix order[0..j] (or suffix order[j..]).
+  // The members' centres projected on each rectangle frame's two axes, once: [frame][member].
+  const std::size_t frames = yaws.size();
+  std::vector<double> along(frames * count), across(frames * count);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const Eigen::Vector2d e(std::cos(yaws[f]), std::sin(yaws[f])), n(-e.y(), e.x());
+    for (std::size_t q = 0; q < count; ++q) {
+      const Eigen::Vector2d c = grid.center(members[q]);
+      along[f * count + q] = c.dot(e);
+      across[f * count + q] = c.dot(n);
+    }
+  }
+  // The least bounding area over the frames of each prefix order[0..j] (or suffix order[j..]);
+  // order holds positions in members.
   const auto sweep = [&](const std::vector<int>& order, bool from_end, std::vector<double>& best) {
     best.assign(count, std::numeric_limits<double>::infinity());
-    for (const Eigen::Vector2d& e : frames) {
-      const Eigen::Vector2d n(-e.y(), e.x());
+    for (std::size_t f = 0; f < frames; ++f) {
+      const double* pe = along.data() + f * count;
+      const double* pn = across.data() + f * count;
       double lo_e = 1e300, hi_e = -1e300, lo_n = 1e300, hi_n = -1e300;
       for (std::size_t k = 0; k < count; ++k) {
         const std::size_t j = from_end ? count - 1 - k : k;
-        const Eigen::Vector2d c = grid.center(order[j]);
-        lo_e = std::min(lo_e, c.dot(e)), hi_e = std::max(hi_e, c.dot(e));
-        lo_n = std::min(lo_n, c.dot(n)), hi_n = std::max(hi_n, c.dot(n));
+        const int q = order[j];
+        lo_e = std::min(lo_e, pe[q]), hi_e = std::max(hi_e, pe[q]);
+        lo_n = std::min(lo_n, pn[q]), hi_n = std::max(hi_n, pn[q]);
         best[j] = std::min(best[j], (hi_e - lo_e + res) * (hi_n - lo_n + res));
       }
     }
@@ -183,17 +195,19 @@ std::optional<Cut> best_cut(const Grid& grid, const std::vector<int>& members, c
   std::vector<int> best_order;
   std::size_t best_at = 0;
   std::vector<int> order(count);
-  std::vector<double> prefix, suffix;
+  std::vector<double> prefix, suffix, key(count);
   for (const double yaw : yaws)
     for (const double axis_yaw : {yaw, yaw + 0.5 * std::numbers::pi}) {
       const Eigen::Vector2d axis(std::cos(axis_yaw), std::sin(axis_yaw));
-      const auto a = [&](int i) { return grid.center(i).dot(axis); };
-      order = members;
-      std::sort(order.begin(), order.end(), [&](int p, int q) { return a(p) < a(q) || (a(p) == a(q) && p < q); });
+      for (std::size_t q = 0; q < count; ++q) key[q] = grid.center(members[q]).dot(axis);
+      std::iota(order.begin(), order.end(), 0);
+      std::sort(order.begin(), order.end(), [&](int p, int q) {
+        return key[p] < key[q] || (key[p] == key[q] && members[p] < members[q]);
+      });
       sweep(order, false, prefix);
       sweep(order, true, suffix);
       for (std::size_t j = least; j + least <= count; ++j) {
-        if (!(a(order[j]) > a(order[j - 1]))) continue;
+        if (!(key[order[j]] > key[order[j - 1]])) continue;
         const double area = prefix[j - 1] + suffix[j];
         if (area < best_area) {
           best_area = area;
@@ -204,8 +218,8 @@ std::optional<Cut> best_cut(const Grid& grid, const std::vector<int>& members, c
     }
   if (best_order.empty()) return std::nullopt;
   Cut cut;
-  cut.near.assign(best_order.begin(), best_order.begin() + std::ptrdiff_t(best_at));
-  cut.far.assign(best_order.begin() + std::ptrdiff_t(best_at), best_order.end());
+  for (std::size_t j = 0; j < count; ++j)
+    (j < best_at ? cut.near : cut.far).push_back(members[best_order[j]]);
   std::sort(cut.near.begin(), cut.near.end());
   std::sort(cut.far.begin(), cut.far.end());
   return cut;

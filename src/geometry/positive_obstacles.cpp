@@ -48,11 +48,23 @@ struct SideModel {
     double mass = 0, m1 = 0, m2 = 0;
     const auto piece = [&](double lo, double hi, bool noisy) {
       if (hi <= lo) return;
+      // A face's Gaussian at the samples by recurrence, three exponentials a piece: at
+      // u_k = (s_k - t) / sigma, steps d apart, exp(-u_{k+1}^2 / 2) = exp(-u_k^2 / 2) * step_k
+      // with step_k = exp(-u_0 d - d^2 / 2) * exp(-d^2)^k.
+      const double d = face ? (hi - lo) / kSamples / sigma : 0;
+      const double u0 = face ? (lo + 0.5 * (hi - lo) / kSamples - t) / sigma : 0;
+      double gauss = face ? std::exp(-0.5 * u0 * u0) : 0, step = face ? std::exp(-u0 * d - 0.5 * d * d) : 0;
+      const double step_ratio = face ? std::exp(-d * d) : 0;
       for (int k = 0; k < kSamples; ++k) {
         const double s = lo + (k + 0.5) * (hi - lo) / kSamples;
         double density = std::max(0.0, std::min(a, s + b) - std::max(-a, s - b));
-        if (face) density *= std::exp(-0.5 * ((s - t) / sigma) * ((s - t) / sigma));
-        else if (noisy) density *= 0.5 * std::erfc((s - t) / (sigma * std::numbers::sqrt2));
+        if (face) {
+          density *= gauss;
+          gauss *= step;
+          step *= step_ratio;
+        } else if (noisy) {
+          density *= 0.5 * std::erfc((s - t) / (sigma * std::numbers::sqrt2));
+        }
         density *= (hi - lo);
         mass += density;
         m1 += density * s;
