@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <utility>
 
 #include "cli/json_output.hpp"
 #include "cli/render.hpp"
@@ -146,8 +147,8 @@ int run_detect(const DetectOptions& o) {
     poses.push_back(parse_pose(o.pose));
     poses.back().covariance = default_pose_covariance(config.pose);
   } else {
-    const io::SequenceFiles sequence = io::read_sequence_files(o.sequence);
-    clouds = sequence.clouds;
+    io::SequenceFiles sequence = io::read_sequence_files(o.sequence);
+    clouds = std::move(sequence.clouds);
     for (std::size_t i = 0; i < clouds.size(); ++i) {
       Pose pose;
       pose.T_world_sensor = sequence.poses[i];

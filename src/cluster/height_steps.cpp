@@ -47,6 +47,16 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
   }
   const std::vector<Eigen::Vector2i>& half = scratch.half;
   const std::vector<Eigen::Vector2i>& disc = scratch.disc;
+  // Calls fn(j) for each cell j of i's cluster at one of `offsets` from cell i = (ix, iy).
+  const auto each_neighbour = [&](int ix, int iy, const std::vector<Eigen::Vector2i>& offsets, auto&& fn) {
+    const int i = grid.index(ix, iy);
+    for (const Eigen::Vector2i& o : offsets) {
+      const int jx = ix + o.x(), jy = iy + o.y();
+      if (!grid.contains(jx, jy)) continue;
+      const int j = grid.index(jx, jy);
+      if (label[j] == label[i]) fn(j);
+    }
+  };
   std::vector<std::int32_t>& part = scratch.part;
   part.resize(cells);
   std::iota(part.begin(), part.end(), 0);
@@ -55,16 +65,12 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
     for (int ix = 0; ix < n; ++ix) {
       const int i = grid.index(ix, iy);
       if (label[i] < 0) continue;
-      for (const Eigen::Vector2i& o : half) {
-        const int jx = ix + o.x(), jy = iy + o.y();
-        if (!grid.contains(jx, jy)) continue;
-        const int j = grid.index(jx, jy);
-        if (label[j] != label[i]) continue;
+      each_neighbour(ix, iy, half, [&](int j) {
         if (one_surface(i, j))
           link_cells(part, i, j);
         else
           any_step = true;
-      }
+      });
     }
   if (!any_step) return;  // the usual frame: no cluster holds a step
 
@@ -84,14 +90,11 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
       if (label[i] < 0) continue;
       ++size[part[i]];
       bool touches = false;
-      for (const Eigen::Vector2i& o : disc) {
-        const int jx = ix + o.x(), jy = iy + o.y();
-        if (!grid.contains(jx, jy)) continue;
-        const int j = grid.index(jx, jy);
-        if (label[j] != label[i] || part[j] == part[i]) continue;
+      each_neighbour(ix, iy, disc, [&](int j) {
+        if (part[j] == part[i]) return;
         touches = true;
         if (stand(i) < stand(j)) below[part[i]] = 1;
-      }
+      });
       own[part[i]] += !touches;
     }
 
@@ -120,15 +123,12 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
     }
   if (queue.empty()) return;
   for (std::size_t q = 0; q < queue.size(); ++q) {
-    const int i = queue[q], ix = i % n, iy = i / n;
-    for (const Eigen::Vector2i& o : disc) {
-      const int jx = ix + o.x(), jy = iy + o.y();
-      if (!grid.contains(jx, jy)) continue;
-      const int j = grid.index(jx, jy);
-      if (label[j] != label[i] || owner[j] >= 0) continue;
+    const int i = queue[q];
+    each_neighbour(i % n, i / n, disc, [&](int j) {
+      if (owner[j] >= 0) return;
       owner[j] = owner[i];
       queue.push_back(j);
-    }
+    });
   }
   // Canonical labels again: each new cluster's smallest cell.
   std::vector<std::int32_t>& smallest = scratch.smallest;
