@@ -16,6 +16,8 @@ option(RELIEF_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(RELIEF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(RELIEF_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 option(RELIEF_PYTHON "Build the Python module (pip install . turns it on; docs/python.md)" OFF)
+set(RELIEF_ROS AUTO CACHE STRING "ROS 1 bags and relief_node: AUTO (when found), ON (required) or OFF (docs/ros.md)")
+set_property(CACHE RELIEF_ROS PROPERTY STRINGS AUTO ON OFF)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -81,6 +83,11 @@ endif()
 # ---- Embree simulator --------------------------------------------------------------------------
 if(RELIEF_BUILD_SIM AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/sim/CMakeLists.txt)
   add_subdirectory(src/sim)
+endif()
+
+# ---- ROS 1: bags, relief_node -------------------------------------------------------------------
+if(NOT RELIEF_ROS STREQUAL "OFF" AND TARGET relief_io)
+  add_subdirectory(src/ros)
 endif()
 
 # ---- command line ------------------------------------------------------------------------------

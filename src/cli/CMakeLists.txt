@@ -8,3 +8,8 @@ target_include_directories(relief_cli SYSTEM PRIVATE /usr/include/stb)
 target_link_libraries(relief_cli PRIVATE relief::relief relief::io relief::sim CLI11::CLI11
                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 relief_warnings(relief_cli)
+# `detect --bag`, `simulate --bag` when ROS 1 was found (src/ros).
+if(TARGET relief_ros)
+  target_link_libraries(relief_cli PRIVATE relief_ros)
+  target_compile_definitions(relief_cli PRIVATE RELIEF_HAS_ROS=1)
+endif()

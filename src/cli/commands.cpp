@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <functional>
+#include <optional>
 #include <utility>
 
 #include "cli/json_output.hpp"
@@ -15,6 +17,9 @@
 #include "relief/io/config_io.hpp"
 #include "relief/io/sequence_io.hpp"
 #include "relief/relief.hpp"
+#if RELIEF_HAS_ROS
+#include "ros/bag.hpp"
+#endif
 
 namespace relief::cli {
 
@@ -130,55 +135,147 @@ void write_stdout(const std::string& text) {
   if (!std::cout || c_failed) throw Error("standard output: write error (disk full or pipe closed?)");
 }
 
-int run_detect(const DetectOptions& o) {
-  if (o.cloud.empty() == o.sequence.empty()) throw Error("detect: give either --cloud (with --pose) or --sequence");
-  if (!o.cloud.empty() && o.pose.empty()) throw Error("detect: --cloud needs --pose x,y,z,roll,pitch,yaw");
-  if (!o.sequence.empty() && !o.pose.empty())
-    throw Error("detect: --pose goes with --cloud; a --sequence takes its poses from poses.txt");
-  const Config config = build_config(o.config);
-  Pipeline pipeline(config);
-  io::ReadLimits limits;
-  limits.max_points = std::size_t(config.input.max_points);
+namespace {
 
-  std::vector<std::filesystem::path> clouds;
-  std::vector<Pose> poses;
-  if (!o.cloud.empty()) {
-    clouds.push_back(o.cloud);
-    poses.push_back(parse_pose(o.pose));
-    poses.back().covariance = default_pose_covariance(config.pose);
-  } else {
-    io::SequenceFiles sequence = io::read_sequence_files(o.sequence);
-    clouds = std::move(sequence.clouds);
-    for (std::size_t i = 0; i < clouds.size(); ++i) {
+// One frame of `detect`'s input: the cloud (valid until the next frame is read), its pose, and
+// where both came from for messages and the JSON's "source".
+struct InputFrame {
+  std::string source, pose_source;
+  PointCloudView cloud;
+  Pose pose;
+};
+
+// The frames of --cloud with --pose, or of a --sequence folder, read one at a time.
+class FileFrames {
+ public:
+  FileFrames(const DetectOptions& o, const Config& config) : sequence_(o.sequence) {
+    limits_.max_points = std::size_t(config.input.max_points);
+    if (!o.cloud.empty()) {
+      clouds_.push_back(o.cloud);
+      poses_.push_back(parse_pose(o.pose));
+      poses_.back().covariance = default_pose_covariance(config.pose);
+      return;
+    }
+    io::SequenceFiles files = io::read_sequence_files(o.sequence);
+    clouds_ = std::move(files.clouds);
+    for (std::size_t i = 0; i < clouds_.size(); ++i) {
       Pose pose;
-      pose.T_world_sensor = sequence.poses[i];
+      pose.T_world_sensor = files.poses[i];
       pose.stamp = io::kSequenceFramePeriod * double(i);
       pose.covariance = default_pose_covariance(config.pose);
-      poses.push_back(pose);
+      poses_.push_back(pose);
     }
   }
-  const bool progress = clouds.size() > 1 && isatty(STDERR_FILENO);
+  std::size_t size() const { return clouds_.size(); }
+  bool next(InputFrame& frame) {
+    if (next_ == clouds_.size()) return false;
+    cloud_ = io::read_cloud(clouds_[next_], limits_);
+    frame.source = clouds_[next_].string();
+    // The pipeline knows neither the file nor the line of poses.txt that the pose came from.
+    frame.pose_source = sequence_.empty() ? "--pose"
+                                          : (std::filesystem::path(sequence_) / "poses.txt").string() + ":" +
+                                                std::to_string(next_ + 1);
+    frame.cloud = cloud_.view();
+    frame.pose = poses_[next_++];
+    return true;
+  }
+
+ private:
+  std::string sequence_;
+  io::ReadLimits limits_;
+  std::vector<std::filesystem::path> clouds_;
+  std::vector<Pose> poses_;
+  std::size_t next_ = 0;
+  io::Cloud cloud_;
+};
+
+#if RELIEF_HAS_ROS
+// The clouds of a --bag, each with its pose from --pose-topic or /tf (src/ros/bag.hpp).
+class BagFrames {
+ public:
+  BagFrames(const DetectOptions& o, const Config& config)
+      : reader_({o.bag, o.cloud_topic, o.pose_topic, o.tf_world}), default_covariance_(default_pose_covariance(config.pose)),
+        max_points_(std::size_t(config.input.max_points)) {}
+  bool next(InputFrame& frame) {
+    ros1::BagFrame message;
+    const bool more = reader_.next(message);
+    for (const std::string& warning : reader_.take_warnings()) std::cerr << "relief: " << warning << "\n";
+    if (!more) return false;
+    if (message.cloud.size() > max_points_)
+      throw Error(message.source + ": " + std::to_string(message.cloud.size()) + " points, more than input.max_points " +
+                  std::to_string(max_points_));
+    frame.source = message.source;
+    frame.pose_source = message.source;
+    frame.cloud = message.cloud;
+    frame.pose.T_world_sensor = message.T_world_sensor;
+    frame.pose.stamp = message.stamp;
+    frame.pose.covariance = message.covariance.value_or(default_covariance_);
+    return true;
+  }
+  std::size_t skipped() const { return reader_.clouds_skipped(); }
+
+ private:
+  ros1::BagReader reader_;
+  Eigen::Matrix<double, 6, 6> default_covariance_;
+  std::size_t max_points_;
+};
+#endif
+
+}  // namespace
+
+int run_detect(const DetectOptions& o) {
+  const int inputs = int(!o.cloud.empty()) + int(!o.sequence.empty()) + int(!o.bag.empty());
+  if (inputs != 1) throw Error("detect: give one of --cloud (with --pose), --sequence or --bag");
+  if (!o.cloud.empty() && o.pose.empty()) throw Error("detect: --cloud needs --pose x,y,z,roll,pitch,yaw");
+  if (o.cloud.empty() && !o.pose.empty())
+    throw Error("detect: --pose goes with --cloud; a --sequence takes its poses from poses.txt, a --bag from "
+                "--pose-topic or --tf");
+  if (o.bag.empty() && (!o.cloud_topic.empty() || !o.pose_topic.empty() || !o.tf_world.empty()))
+    throw Error("detect: --cloud-topic, --pose-topic and --tf go with --bag");
+  const Config config = build_config(o.config);
+  Pipeline pipeline(config);
+
+  std::function<bool(InputFrame&)> next;
+  std::size_t count = 0;  // 0: not known before reading
+  std::optional<FileFrames> files;
+#if RELIEF_HAS_ROS
+  std::optional<BagFrames> bag;
+  if (!o.bag.empty()) {
+    bag.emplace(o, config);
+    next = [&](InputFrame& frame) { return bag->next(frame); };
+  }
+#else
+  if (!o.bag.empty()) throw Error("detect: --bag needs ROS 1, and this relief was built without it (docs/ros.md)");
+#endif
+  if (o.bag.empty()) {
+    files.emplace(o, config);
+    count = files->size();
+    next = [&](InputFrame& frame) { return files->next(frame); };
+  }
+
+  const bool progress = count > 1 && isatty(STDERR_FILENO);
   nlohmann::json frames = nlohmann::json::array();
   FrameResult last;
-  for (std::size_t i = 0; i < clouds.size(); ++i) {
-    const io::Cloud cloud = io::read_cloud(clouds[i], limits);
+  Eigen::Vector2d robot_xy = Eigen::Vector2d::Zero();
+  InputFrame frame;
+  for (int i = 0; next(frame); ++i) {
     try {
-      last = pipeline.process(cloud.view(), poses[i]);
+      last = pipeline.process(frame.cloud, frame.pose);
     } catch (const Error& e) {
-      // The pipeline knows neither the file nor the line of poses.txt that the pose came from.
-      const std::string pose_source =
-          o.sequence.empty() ? "--pose" : (std::filesystem::path(o.sequence) / "poses.txt").string() + ":" +
-                                              std::to_string(i + 1);
-      throw Error("frame " + std::to_string(i) + " (" + clouds[i].string() + ", pose from " + pose_source +
-                  "): " + e.what());
+      throw Error("frame " + std::to_string(i) + " (" + frame.source + ", pose from " + frame.pose_source + "): " + e.what());
     }
     for (const std::string& warning : last.warnings)
-      std::cerr << (progress ? "\n" : "") << "relief: frame " << i << " (" << clouds[i].string() << "): " << warning
-                << "\n";
-    frames.push_back(frame_json(int(i), clouds[i].string(), last));
-    if (progress) std::cerr << "\rframe " << i + 1 << "/" << clouds.size() << std::flush;
+      std::cerr << (progress ? "\n" : "") << "relief: frame " << i << " (" << frame.source << "): " << warning << "\n";
+    frames.push_back(frame_json(i, frame.source, last));
+    robot_xy = frame.pose.T_world_sensor.translation().head<2>();
+    if (progress) std::cerr << "\rframe " << i + 1 << "/" << count << std::flush;
   }
   if (progress) std::cerr << "\n";
+#if RELIEF_HAS_ROS
+  if (bag && frames.empty())
+    throw Error("bag '" + o.bag + "': none of its " + std::to_string(bag->skipped()) + " clouds on " + o.cloud_topic +
+                " had a pose (see the warnings above)");
+#endif
   write_json(o.json_out, {{"frames", frames}});
   if (!o.map_out.empty()) write_map_pcd(o.map_out, pipeline.map());
   if (!o.grid_out.empty()) write_grid(o.grid_out, pipeline.layers(), pipeline.map().resolution());
@@ -189,7 +286,7 @@ int run_detect(const DetectOptions& o) {
     input.height = map.layer(Layer::height);
     input.height_origin = map.height_origin();
     input.obstacles = last;
-    input.robot_xy = poses.back().T_world_sensor.translation().head<2>();
+    input.robot_xy = robot_xy;
     render_png(o.png_out, input);
   }
   return 0;

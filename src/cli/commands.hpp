@@ -19,11 +19,12 @@ struct ConfigOptions {
 struct DetectOptions {
   ConfigOptions config;
   std::string cloud, pose, sequence;
+  std::string bag, cloud_topic, pose_topic, tf_world;  // --bag with --cloud-topic, --pose-topic | --tf
   std::string json_out, png_out, map_out, grid_out;
 };
 
 struct SimulateOptions {
-  std::string scene = "regular", sensor = "os1-64", out;
+  std::string scene = "regular", sensor = "os1-64", out, bag;
   std::uint64_t seed = 1;
   int frames = 10;
   double sensor_height = 0.8, speed = 0.2, range_sigma = 0.02, pose_sigma = 0.0, angle_sigma = 0.0;

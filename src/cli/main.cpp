@@ -26,10 +26,15 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   DetectOptions detect;
-  auto* d = app.add_subcommand("detect", "detect obstacles in one cloud or a KITTI-layout sequence");
+  auto* d = app.add_subcommand("detect", "detect obstacles in one cloud, a KITTI-layout sequence or a ROS bag");
   d->add_option("--cloud", detect.cloud, "one cloud file (.pcd, .ply, .bin), sensor frame");
   d->add_option("--pose", detect.pose, "x,y,z,roll,pitch,yaw of the sensor in the world (with --cloud)");
   d->add_option("--sequence", detect.sequence, "folder with velodyne/*.bin (or *.pcd / *.ply) and poses.txt");
+  d->add_option("--bag", detect.bag, "a ROS 1 bag: PointCloud2 clouds on --cloud-topic, poses from --pose-topic or --tf (docs/ros.md)");
+  d->add_option("--cloud-topic", detect.cloud_topic, "the bag's sensor_msgs/PointCloud2 topic (with --bag)");
+  d->add_option("--pose-topic", detect.pose_topic,
+                "the bag's PoseStamped, PoseWithCovarianceStamped or Odometry topic: the cloud frame's pose (with --bag)");
+  d->add_option("--tf", detect.tf_world, "WORLD_FRAME: the cloud frame's pose from the bag's /tf and /tf_static (with --bag)");
   d->add_option("--json", detect.json_out, "write the detections here (default: standard output)");
   d->add_option("--png", detect.png_out, "write a picture of the final map and its obstacles");
   d->add_option("--grid", detect.grid_out,
@@ -41,7 +46,7 @@ int main(int argc, char** argv) {
   add_config_options(d, detect.config);
 
   SimulateOptions sim;
-  auto* s = app.add_subcommand("simulate", "ray-cast a synthetic scene into a KITTI-layout sequence with truth.json");
+  auto* s = app.add_subcommand("simulate", "ray-cast a synthetic scene into a KITTI-layout sequence with truth.json, or a ROS bag");
   s->add_option("--scene", sim.scene, "preset name or 'random'")->capture_default_str();
   s->add_option("--seed", sim.seed, "random seed")->capture_default_str();
   s->add_option("--sensor", sim.sensor, "lidar: vlp16, hdl32, hdl64, os1-64, os1-64-512, os1-64-2048, os1-128")->capture_default_str();
@@ -53,7 +58,8 @@ int main(int argc, char** argv) {
   s->add_option("--angle-sigma", sim.angle_sigma, "rad, roll/pitch/yaw noise added to the poses (with matching covariance)")->capture_default_str();
   s->add_option("--glitch-frame", sim.glitch_frame, "frame whose reported pose is 5 m too high (-1: none)")->capture_default_str();
   s->add_flag("--body", sim.body, "the scans hold the ego vehicle's body (sim::vehicle_body for the sensor height)");
-  s->add_option("--out", sim.out, "output folder")->required();
+  s->add_option("--out", sim.out, "output folder (KITTI layout with truth.json)");
+  s->add_option("--bag", sim.bag, "also or instead: a ROS 1 bag with PointCloud2 scans, /tf, /tf_static and poses (docs/ros.md)");
 
   RenderOptions render;
   auto* r = app.add_subcommand("render", "draw an elevation map (PCD from detect --map) with detections");

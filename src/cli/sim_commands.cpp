@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -18,12 +19,19 @@
 #include "relief/sim/lidar.hpp"
 #include "relief/sim/scene.hpp"
 #include "relief/sim/sequence.hpp"
+#if RELIEF_HAS_ROS
+#include "ros/bag.hpp"
+#endif
 
 namespace relief::cli {
 
 Config build_config(const ConfigOptions& o);
 
 int run_simulate(const SimulateOptions& o) {
+  if (o.out.empty() && o.bag.empty()) throw Error("simulate: give --out FOLDER, --bag FILE or both");
+#if !RELIEF_HAS_ROS
+  if (!o.bag.empty()) throw Error("simulate: --bag needs ROS 1, and this relief was built without it (docs/ros.md)");
+#endif
   sim::SimulateOptions s;
   s.scene = o.scene;
   if (o.scene == "random") {
@@ -42,8 +50,23 @@ int run_simulate(const SimulateOptions& o) {
   s.trajectory.glitch_frame = o.glitch_frame;
   s.ego_body = o.body;
   s.trajectory.noise_seed = o.seed;
-  sim::simulate_sequence(o.out, s);
-  std::cerr << "relief: wrote " << o.frames << " frames of scene '" << s.scene << "' to " << o.out << "\n";
+  if (!o.out.empty()) {
+    sim::simulate_sequence(o.out, s);
+    std::cerr << "relief: wrote " << o.frames << " frames of scene '" << s.scene << "' to " << o.out << "\n";
+  }
+#if RELIEF_HAS_ROS
+  if (!o.bag.empty()) {
+    // The same frames again (the simulator is deterministic), a part of the drive at a time; the
+    // bag is created at the first, so that refused options leave no file.
+    std::optional<ros1::BagWriter> bag;
+    sim::simulate_frames(s, [&](const sim::Scan& scan, const Pose& reported, const Eigen::Isometry3d&) {
+      if (!bag) bag.emplace(o.bag, s.trajectory.sensor_height);
+      bag->write(scan.xyzi, reported);
+    });
+    if (bag) bag->close();
+    std::cerr << "relief: wrote " << o.frames << " frames of scene '" << s.scene << "' to " << o.bag << "\n";
+  }
+#endif
   return 0;
 }
 

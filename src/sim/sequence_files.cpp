@@ -43,31 +43,28 @@ class SequenceWriter {
     if (part.true_poses.size() != part.poses.size())
       throw Error("write_sequence: the trajectory has " + std::to_string(part.true_poses.size()) +
                   " true poses but " + std::to_string(part.poses.size()) + " reported poses");
-    io::Cloud cloud;
-    cloud.fields = {"x", "y", "z", "intensity"};
-    for (std::size_t k = 0; k < part.true_poses.size(); ++k, ++frames_) {
-      cloud.data = scanner.scan(part.true_poses[k], scan_seed, frames_).xyzi;
-      io::write_kitti_bin(velodyne_ / frame_name(frames_), cloud);
-    }
-    std::vector<Eigen::Isometry3d> reported;
-    for (const Pose& pose : part.poses) reported.push_back(pose.T_world_sensor);
-    write(poses_, "poses.txt", io::format_poses(reported));
-    write(true_poses_, "poses_true.txt", io::format_poses(part.true_poses));
-    if (!first_covariance_ && !part.poses.empty()) first_covariance_ = part.poses[0].covariance.diagonal();
-    sensor_height_ = part.sensor_height;
-    rate_hz_ = part.rate_hz;
+    for (std::size_t k = 0; k < part.true_poses.size(); ++k)
+      add(scanner.scan(part.true_poses[k], scan_seed, frames_), part.poses[k], part.true_poses[k]);
   }
 
-  void finish(const Scene& scene, const Scanner& scanner, std::uint64_t scan_seed) {
+  void add(const Scan& scan, const Pose& reported, const Eigen::Isometry3d& true_pose) {
+    io::Cloud cloud;
+    cloud.fields = {"x", "y", "z", "intensity"};
+    cloud.data = scan.xyzi;
+    io::write_kitti_bin(velodyne_ / frame_name(frames_++), cloud);
+    write(poses_, "poses.txt", io::format_poses({reported.T_world_sensor}));
+    write(true_poses_, "poses_true.txt", io::format_poses({true_pose}));
+  }
+
+  void finish(const TruthRecord& record) {
     for (auto [file, name] : {std::pair{&poses_, "poses.txt"}, std::pair{&true_poses_, "poses_true.txt"}}) {
       file->close();
       if (!*file) throw Error("write_sequence: " + (dir_ / name).string() + ": write error");
     }
-    const TruthRecord record = drive_truth(scene, scanner.model(), frames_, sensor_height_, rate_hz_, scan_seed,
-                                           first_covariance_);
     write_truth_json(dir_ / "truth.json", record);
   }
 
+ private:
  private:
   void open(std::ofstream& file, const char* name) {
     file.open(dir_ / name, std::ios::binary | std::ios::trunc);
@@ -81,8 +78,6 @@ class SequenceWriter {
   std::filesystem::path dir_, velodyne_;
   std::ofstream poses_, true_poses_;
   std::size_t frames_ = 0;
-  std::optional<Eigen::Matrix<double, 6, 1>> first_covariance_;
-  double sensor_height_ = 0.8, rate_hz_ = 10;
 };
 
 }  // namespace
@@ -91,7 +86,10 @@ void write_sequence(const std::filesystem::path& dir, const Scene& scene, const 
                     const Trajectory& trajectory, std::uint64_t scan_seed) {
   SequenceWriter writer(dir);
   writer.append(trajectory, scanner, scan_seed);
-  writer.finish(scene, scanner, scan_seed);
+  std::optional<Eigen::Matrix<double, 6, 1>> first_covariance;
+  if (!trajectory.poses.empty()) first_covariance = trajectory.poses[0].covariance.diagonal();
+  writer.finish(drive_truth(scene, scanner.model(), trajectory.poses.size(), trajectory.sensor_height,
+                            trajectory.rate_hz, scan_seed, first_covariance));
 }
 
 SequenceData read_sequence(const std::filesystem::path& dir) {
@@ -117,16 +115,15 @@ SequenceData read_sequence(const std::filesystem::path& dir) {
 }
 
 void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& options) {
-  const Scene scene = Scene::preset(options.scene, options.seed);
-  const Scanner scanner(scene, simulated_lidar(options));
-  // A part at a time: `relief simulate --frames 2000000000` made every pose before the first
-  // frame (8 GB in 60 s); now frames reach the disk from the start and memory stays flat.
-  constexpr int kPart = 256;
-  make_trajectory_part(scene, options.trajectory, 0, 0);  // checks the options before writing
-  SequenceWriter writer(dir);
-  for (int first = 0; first < options.trajectory.frames; first += kPart)
-    writer.append(make_trajectory_part(scene, options.trajectory, first, kPart), scanner, options.scan_seed);
-  writer.finish(scene, scanner, options.scan_seed);
+  // Created at the first frame: options that simulate_frames refuses leave no folder behind.
+  std::optional<SequenceWriter> writer;
+  const TruthRecord record = simulate_frames(options, [&](const Scan& scan, const Pose& reported,
+                                                          const Eigen::Isometry3d& true_pose) {
+    if (!writer) writer.emplace(dir);
+    writer->add(scan, reported, true_pose);
+  });
+  if (!writer) writer.emplace(dir);
+  writer->finish(record);
 }
 
 }  // namespace relief::sim

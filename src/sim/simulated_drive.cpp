@@ -26,6 +26,26 @@ TruthRecord drive_truth(const Scene& scene, const LidarModel& model, std::size_t
   return record;
 }
 
+TruthRecord simulate_frames(const SimulateOptions& options, const FrameSink& sink) {
+  const Scene scene = Scene::preset(options.scene, options.seed);
+  const Scanner scanner(scene, simulated_lidar(options));
+  // A part at a time: `relief simulate --frames 2000000000` made every pose before the first
+  // frame (8 GB in 60 s); now frames reach the sink from the start and memory stays flat.
+  constexpr int kPart = 256;
+  make_trajectory_part(scene, options.trajectory, 0, 0);  // checks the options before any frame
+  std::size_t frames = 0;
+  std::optional<Eigen::Matrix<double, 6, 1>> first_covariance;
+  for (int first = 0; first < options.trajectory.frames; first += kPart) {
+    const Trajectory part = make_trajectory_part(scene, options.trajectory, first, kPart);
+    for (std::size_t k = 0; k < part.poses.size(); ++k, ++frames) {
+      if (!first_covariance) first_covariance = part.poses[k].covariance.diagonal();
+      sink(scanner.scan(part.true_poses[k], options.scan_seed, frames), part.poses[k], part.true_poses[k]);
+    }
+  }
+  return drive_truth(scene, scanner.model(), frames, options.trajectory.sensor_height, options.trajectory.rate_hz,
+                     options.scan_seed, first_covariance);
+}
+
 SimulatedSequence simulate(const SimulateOptions& options) {
   const Scene scene = Scene::preset(options.scene, options.seed);
   const Scanner scanner(scene, simulated_lidar(options));

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -134,6 +135,13 @@ struct SimulateOptions {
 // options.trajectory.frames. Throws relief::Error as Scene::preset, LidarModel::preset,
 // make_trajectory and write_sequence do.
 void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& options);
+
+// The drive simulate_sequence writes, a frame at a time: `sink` gets each frame's scan, reported
+// pose and true pose in order while memory stays that of a part of the drive, and the truth record
+// (truth.json) is returned at the end. `relief simulate --bag` writes a bag through it. Throws
+// relief::Error as simulate_sequence does, before the first frame for bad options.
+using FrameSink = std::function<void(const Scan& scan, const Pose& reported, const Eigen::Isometry3d& true_pose)>;
+TruthRecord simulate_frames(const SimulateOptions& options, const FrameSink& sink);
 
 // What simulate_sequence writes, in memory (the Python module's relief.simulate): the same
 // scans, poses and truth bit for bit, with no files. Memory grows with the frames.
