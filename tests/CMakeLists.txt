@@ -53,3 +53,21 @@ endif()
 # The installed CMake package works for an outside project.
 add_test(NAME package_consumer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
+# ROS 1 bags (src/ros): built with relief_ros. C++17, as ROS 1's generated messages need.
+file(GLOB ROS_TESTS CONFIGURE_DEPENDS ros/*_test.cpp)
+if(ROS_TESTS AND TARGET relief_ros AND TARGET relief_sim)
+  relief_add_test(relief_test_ros SOURCES ${ROS_TESTS} LIBS relief_ros relief::sim)
+  set_target_properties(relief_test_ros PROPERTIES CXX_STANDARD 17)
+endif()
+if(TARGET relief_node AND TARGET relief_sim)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_executable(relief_node_check ros/node_check.cpp)
+  target_link_libraries(relief_node_check PRIVATE relief_ros relief::sim nlohmann_json::nlohmann_json GTest::gtest)
+  target_include_directories(relief_node_check PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  set_target_properties(relief_node_check PROPERTIES CXX_STANDARD 17)
+  relief_warnings(relief_node_check)
+  add_test(NAME ros_node COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros/node_test.sh $<TARGET_FILE:relief_node>
+                                 $<TARGET_FILE:relief_node_check>)
+  set_tests_properties(ros_node PROPERTIES TIMEOUT 300)
+endif()

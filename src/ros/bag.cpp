@@ -174,10 +174,9 @@ BagReader::BagReader(const BagInput& input) : impl_(std::make_unique<Impl>()) {
   if (!(input.max_pose_gap >= 0)) throw Error(impl.name + ": the largest pose gap must be 0 s or more");
   try {
     impl.bag.open(input.bag.string(), rosbag::bagmode::Read);
-  } catch (const rosbag::BagUnindexedException&) {
-    throw Error(impl.name + ": has no index (cut short while it was recorded? `rosbag reindex` mends that)");
   } catch (const rosbag::BagException& e) {
-    throw Error(impl.name + ": cannot be read: " + e.what());
+    throw Error(impl.name + ": cannot be read as a ROS 1 bag (" + e.what() +
+                "); a recording cut short has no index, which `rosbag reindex` writes");
   }
   try {
     rosbag::View all(impl.bag);
