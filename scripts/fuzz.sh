@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 build_dir=${RELIEF_FUZZ_BUILD_DIR:-build-fuzz}
 CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRELIEF_FUZZ=ON \
-  -DRELIEF_BUILD_SIM=OFF -DRELIEF_BUILD_CLI=OFF -DRELIEF_BUILD_TESTS=OFF -DRELIEF_BUILD_BENCH=OFF \
+  -DRELIEF_BUILD_SIM=OFF -DRELIEF_BUILD_CLI=OFF -DRELIEF_BUILD_TESTS=OFF -DRELIEF_BUILD_BENCH=OFF -DRELIEF_ROS=OFF \
   -DCMAKE_DISABLE_FIND_PACKAGE_OpenCL=ON > /dev/null
 cmake --build "$build_dir" --target relief_fuzz -j"$(nproc)"
 seconds=${RELIEF_FUZZ_SECONDS:-60}

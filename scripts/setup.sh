@@ -13,6 +13,10 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libstb-dev
   clang libclang-rt-14-dev
   python3-matplotlib python3-venv
+  # ROS 1 for bags and relief_node (docs/ros.md); catkin because the message packages' CMake
+  # configs load it, ros-core for rosmaster (the node's test starts one).
+  libroscpp-dev librosbag-dev libtf2-ros-dev libtf2-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
+  libnav-msgs-dev libvisualization-msgs-dev libstd-msgs-dev catkin ros-core
 )
 if [[ "${1:-}" == "--with-pcl" ]]; then
   packages+=(libpcl-dev)
