@@ -10,7 +10,7 @@ CXX=clang++ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInf
   -DCMAKE_DISABLE_FIND_PACKAGE_OpenCL=ON > /dev/null
 cmake --build "$build_dir" --target relief_fuzz -j"$(nproc)"
 seconds=${RELIEF_FUZZ_SECONDS:-60}
-for name in pcd ply kitti poses config render json; do
+for name in pcd ply kitti poses config render json point_cloud2; do
   corpus=$(mktemp -d)
   cp tests/fuzz/corpus/$name/* "$corpus"/
   dict=()

@@ -41,7 +41,7 @@ target_compile_options(relief_cli_fuzz PRIVATE -fsanitize=fuzzer-no-link ${RELIE
 target_link_libraries(relief_cli_fuzz PUBLIC relief_io_fuzz nlohmann_json::nlohmann_json)
 
 add_custom_target(relief_fuzz)
-foreach(name pcd ply kitti poses config render json)
+foreach(name pcd ply kitti poses config render json point_cloud2)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${RELIEF_FUZZ_SANITIZERS}
                          -Wall -Wextra -Wpedantic -Werror)
