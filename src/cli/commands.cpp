@@ -194,18 +194,16 @@ class FileFrames {
 class BagFrames {
  public:
   BagFrames(const DetectOptions& o, const Config& config)
-      : reader_({o.bag, o.cloud_topic, o.pose_topic, o.tf_world}), default_covariance_(default_pose_covariance(config.pose)),
-        max_points_(std::size_t(config.input.max_points)) {}
+      : reader_({o.bag, o.cloud_topic, o.pose_topic, o.tf_world}),
+        pose_source_(o.pose_topic.empty() ? "/tf from '" + o.tf_world + "'" : o.pose_topic),
+        default_covariance_(default_pose_covariance(config.pose)) {}
   bool next(InputFrame& frame) {
     ros1::BagFrame message;
     const bool more = reader_.next(message);
     for (const std::string& warning : reader_.take_warnings()) std::cerr << "relief: " << warning << "\n";
     if (!more) return false;
-    if (message.cloud.size() > max_points_)
-      throw Error(message.source + ": " + std::to_string(message.cloud.size()) + " points, more than input.max_points " +
-                  std::to_string(max_points_));
     frame.source = message.source;
-    frame.pose_source = message.source;
+    frame.pose_source = pose_source_;
     frame.cloud = message.cloud;
     frame.pose.T_world_sensor = message.T_world_sensor;
     frame.pose.stamp = message.stamp;
@@ -216,8 +214,8 @@ class BagFrames {
 
  private:
   ros1::BagReader reader_;
+  std::string pose_source_;
   Eigen::Matrix<double, 6, 6> default_covariance_;
-  std::size_t max_points_;
 };
 #endif
 

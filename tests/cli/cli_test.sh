@@ -108,7 +108,7 @@ expect_error "bad pose line names its line" ":3" detect --sequence "$work/badseq
 head -c 100 "$work/seq/velodyne/000000.bin" > "$work/badseq/velodyne/000001.bin"
 cp "$work/seq/poses.txt" "$work/badseq/poses.txt"
 expect_error "truncated cloud names the file" "000001.bin" detect --sequence "$work/badseq"
-expect_error "neither cloud nor sequence" "either" detect
+expect_error "no input" "give one of --cloud (with --pose), --sequence or --bag" detect
 expect_error "unknown scene lists the names" "regular" simulate --scene bogus --out "$work/x"
 
 # Device faults: an ICD loader that finds no platform (OCL_ICD_VENDORS names an empty folder).
