@@ -4,10 +4,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <iostream>
-#include <sstream>
 #include <functional>
+#include <iostream>
 #include <optional>
+#include <sstream>
 #include <utility>
 
 #include "cli/json_output.hpp"

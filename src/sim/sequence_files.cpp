@@ -65,7 +65,6 @@ class SequenceWriter {
   }
 
  private:
- private:
   void open(std::ofstream& file, const char* name) {
     file.open(dir_ / name, std::ios::binary | std::ios::trunc);
     if (!file) throw Error("write_sequence: " + (dir_ / name).string() + ": cannot open for writing");
