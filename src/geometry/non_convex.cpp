@@ -131,8 +131,14 @@ std::pair<PositiveObstacle, double> refit_off_the_ground(const FrameLayers& fram
   double least = std::numeric_limits<double>::infinity();
   for (const EdgeRectangle& c : candidates) least = std::min(least, c.area);
   // A refit must keep the cells the box held: sides placed by the median of the open cells along
-  // them can cut across a shape that the orientation does not fit.
-  const auto held = [&](const PositiveObstacle& b) {
+  // them can cut across a shape that the orientation does not fit. Held means within a cell of the
+  // box: the side placement itself leaves out the sparse cells of a face's noise tail, up to a cell
+  // outside the side, in every orientation, which proves no misfit (a car's side hit along 4.8 m,
+  // fitted 5 degrees askew, held three cells at its ends that the box along the side left a few
+  // centimetres out, and the askew box stayed, poking 0.2 m over the road in front of the side).
+  const auto held = [&](PositiveObstacle b) {
+    b.length += 2 * grid.resolution;
+    b.width += 2 * grid.resolution;
     int count = 0;
     for (const int i : members) count += covers(b, grid.center(i));
     return count;

@@ -201,6 +201,25 @@ TEST(FieldConditions, MovedObjectsLeaveNoBox) {
   }
 }
 
+// A car crossing 8 m ahead (seed 13), seen from its rear corner: the road it drove onto was seen
+// before it came, and its side's hits, fitted 5 degrees askew, gave a box over 0.5 m² of the road
+// in front of the side. The refit along the side held all but three cells of the side's noise
+// tail, a few centimetres outside it, and was refused; the car was then cut into its side and its
+// rear. Now it is one box of the car's size.
+TEST(FieldConditions, ACrossingCarSeenFromItsCornerIsOneBox) {
+  const FieldRun run = drive("moving", 13, "os1-64", 0.8);
+  const sim::MoverSpec& car = run.scene.spec().movers[1];
+  ASSERT_EQ(car.kind, sim::MoverKind::car);
+  const Eigen::Vector2d centre = sim::position_at(car, 1.9);
+  std::vector<PositiveObstacle> on_car;
+  for (const PositiveObstacle& b : run.frames.back().positives)
+    if ((b.center.head<2>() - centre).norm() < 0.5 * car.car.length + 0.5) on_car.push_back(b);
+  ASSERT_EQ(on_car.size(), 1u) << "the car is in " << on_car.size() << " pieces";
+  EXPECT_NEAR(on_car[0].length, car.car.length, 0.2);
+  EXPECT_NEAR(on_car[0].width, car.car.width, 0.15);
+  EXPECT_EQ(last_score(run).false_obstacles, 0);
+}
+
 // 2 cm and 0.2 deg of pose noise per frame, with the matching covariance: no hole or trench in
 // any frame, and no box on free ground in the last ten. Seed 2 made holes 0.1 m deep and 4-5 m
 // wide 6 m to the side in frames 2-5, proven by the rays of the frame whose pose erred lowest,
