@@ -91,6 +91,12 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
 void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, std::vector<std::int32_t>& label,
                       std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
+// Joins each box that lies inside the footprint of a larger one, its top no more than
+// above_threshold over that one's, to it: its cells take the covering root, and it leaves `roots`
+// and `positives`, which stay one box per root in order (src/geometry/covered_boxes.cpp says why).
+void merge_covered_boxes(double above_threshold, std::vector<std::int32_t>& label, std::vector<std::int32_t>& roots,
+                         std::vector<PositiveObstacle>& positives);
+
 // Drops the boxes whose cluster's top is less than above_threshold, or less than `gate` σ, over
 // the median height of the known ground beside it (the ground model sank under flat ground, or
 // pose noise), and unlabels their cells. `positives` holds one box per root, in order.

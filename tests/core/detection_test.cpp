@@ -669,3 +669,39 @@ TEST(PlannerGrid, CellsTakeTheCostOfTheObstacleOrHoleOverThem) {
   EXPECT_EQ(at(-5.5, 0.0), 100);
   EXPECT_EQ(at(3.4, 0.0), 30);  // the hole's cost, not the unknown's
 }
+
+namespace {
+// A box of length x width on the ground (z 0), turned by yaw.
+PositiveObstacle ground_box(double x, double y, double length, double width, double height, double yaw) {
+  PositiveObstacle box;
+  box.center = {x, y, 0.5 * height};
+  box.length = length, box.width = width, box.height = height, box.yaw = yaw;
+  const Eigen::Rotation2Dd turn(yaw);
+  const Eigen::Vector2d l = turn * Eigen::Vector2d(0.5 * length, 0), w = turn * Eigen::Vector2d(0, 0.5 * width);
+  const Eigen::Vector2d c(x, y);
+  box.footprint = {c - l - w, c + l - w, c + l + w, c - l + w};
+  return box;
+}
+}  // namespace
+
+// The pieces of a crossing car's trailing face inside its box join it; a pole on a kerb stands
+// out of the kerb's box and stays; a box that reaches past another's stays.
+TEST(PositiveObstacles, APieceInsideAnotherBoxJoinsIt) {
+  std::vector<PositiveObstacle> boxes = {
+      ground_box(8, 3.8, 4.6, 1.9, 1.5, 1.57),     // root 10: a car along y
+      ground_box(8.7, 1.75, 0.4, 0.05, 0.8, 0.1),  // root 20: its trailing face, inside
+      ground_box(5, 0, 24, 0.15, 0.14, 0),         // root 30: a kerb
+      ground_box(6, 0.02, 0.1, 0.1, 3.5, 0),       // root 40: a pole on it
+      ground_box(9.5, 3.8, 1.0, 0.3, 0.6, 0)};     // root 50: past the car's side
+  std::vector<std::int32_t> roots = {10, 20, 30, 40, 50};
+  std::vector<std::int32_t> label(60, -1);
+  for (int root : roots) label[std::size_t(root)] = label[std::size_t(root) + 1] = root;
+  merge_covered_boxes(0.1, label, roots, boxes);
+  EXPECT_EQ(roots, (std::vector<std::int32_t>{10, 30, 40, 50}));
+  ASSERT_EQ(boxes.size(), 4u);
+  EXPECT_DOUBLE_EQ(boxes[0].length, 4.6);  // the car's box as it was
+  EXPECT_DOUBLE_EQ(boxes[2].height, 3.5);  // the pole
+  EXPECT_EQ(label[20], 10);
+  EXPECT_EQ(label[21], 10);
+  EXPECT_EQ(label[40], 40);
+}

@@ -220,6 +220,15 @@ TEST(FieldConditions, ACrossingCarSeenFromItsCornerIsOneBox) {
   EXPECT_EQ(last_score(run).false_obstacles, 0);
 }
 
+// Seed 16: the crossing car's trailing face, hit once per lidar column at a grazing angle with
+// the road under its raised body seen between the hits, clustered into two pieces inside the
+// car's box (1.36 x 0.04 m and 0.38 x 0.09 m). They are part of the car's box now.
+TEST(FieldConditions, PiecesOfACrossingCarInsideItsBoxAreTheCar) {
+  const FieldRun run = drive("moving", 16, "os1-64", 0.8);
+  EXPECT_EQ(last_score(run).false_obstacles, 0);
+  EXPECT_EQ(last_score(run).found, last_score(run).truths);
+}
+
 // 2 cm and 0.2 deg of pose noise per frame, with the matching covariance: no hole or trench in
 // any frame, and no box on free ground in the last ten. Seed 2 made holes 0.1 m deep and 4-5 m
 // wide 6 m to the side in frames 2-5, proven by the rays of the frame whose pose erred lowest,
