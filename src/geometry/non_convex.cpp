@@ -3,7 +3,9 @@
 // ground the map has seen, and a planner would keep off ground it could drive on. So a box may
 // cover at most cluster.max_ground_area m² of cells classed as ground; a cluster whose box covers
 // more is first refitted along another edge of its hull (refit_off_the_ground), then cut in two,
-// and each part is boxed and checked again.
+// and each part is boxed and checked again. Any box over more seen ground than min_cells cells is
+// refitted so, split or not: two faces of a box seen from their corner, fitted along their
+// diagonal, cover a triangle of the ground in front of them, far less than the split's bound.
 //
 // The cut runs across one axis of the box or of an edge of its hull, between two of its cells'
 // centres as projected on that axis, where the two parts' bounding rectangles add up to the least
@@ -249,30 +251,48 @@ void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_
                       std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives) {
   if (positives.size() != roots.size()) return;  // one box per cluster, in the order of roots
   const int cells = frame.grid.size * frame.grid.size;
-  // Only clusters whose box covers too much ground are gathered and cut; usually none is.
-  std::vector<std::size_t> wide;
+  // Only the clusters whose box covers seen ground are gathered: each is refitted, and those that
+  // still cover too much are cut. Usually few are. Ground counts once it is more than the smallest
+  // obstacle (min_cells cells): a cell or two at a box's edge are the side's quantisation, and
+  // refits chosen by them flip between near-equal rectangles (a box 10 km from the origin moved
+  // 0.1 m from where it was at the origin).
+  const double evidence = min_cells * frame.grid.resolution * frame.grid.resolution;
   std::vector<double> ground(roots.size());
+  std::vector<std::pair<std::int32_t, std::size_t>> on_ground;  // (root, k), sorted by root
   for (std::size_t k = 0; k < roots.size(); ++k)
-    if ((ground[k] = ground_covered(frame, label, roots[k], positives[k])) > max_ground_area) wide.push_back(k);
+    if ((ground[k] = ground_covered(frame, label, roots[k], positives[k])) > evidence) on_ground.emplace_back(roots[k], k);
+  if (on_ground.empty()) return;
+  std::sort(on_ground.begin(), on_ground.end());
+  std::vector<std::vector<int>> members(roots.size());
+  for (int i = 0; i < cells; ++i) {
+    if (label[i] < 0) continue;
+    const auto it = std::lower_bound(on_ground.begin(), on_ground.end(), std::pair{label[i], std::size_t(0)});
+    if (it != on_ground.end() && it->first == label[i]) members[it->second].push_back(i);
+  }
+  // A box that covers ground the map has seen is fitted askew or to a partial view (two faces seen
+  // from their corner, a rectangle along their diagonal over the ground in front of them): it is
+  // refitted along the hull edge whose rectangle covers the least ground.
+  std::vector<std::size_t> wide;
+  for (const auto& [root, k] : on_ground) {
+    std::tie(positives[k], ground[k]) = refit_off_the_ground(frame, label, members[k], positives[k], ground[k]);
+    if (ground[k] > max_ground_area) wide.push_back(k);
+  }
   if (wide.empty()) return;
-  std::vector<std::vector<int>> members(wide.size());
-  for (int i = 0; i < cells; ++i)
-    if (label[i] >= 0)
-      for (std::size_t w = 0; w < wide.size(); ++w)
-        if (label[i] == roots[wide[w]]) members[w].push_back(i);
 
   std::vector<std::pair<std::int32_t, PositiveObstacle>> boxes;  // (root, box) of every cluster or part
   std::vector<bool> is_wide(roots.size(), false);
   for (const std::size_t k : wide) is_wide[k] = true;
   for (std::size_t k = 0; k < roots.size(); ++k)
     if (!is_wide[k]) boxes.emplace_back(roots[k], positives[k]);
-  for (std::size_t w = 0; w < wide.size(); ++w) {
-    std::vector<Part> open = {{std::move(members[w]), positives[wide[w]], ground[wide[w]]}};
+  for (const std::size_t k : wide) {
+    std::vector<Part> open = {{std::move(members[k]), positives[k], ground[k]}};
+    bool refitted = true;  // the whole cluster was, above; the parts of its cuts are not yet
     while (!open.empty()) {
       Part part = std::move(open.back());
       open.pop_back();
-      if (part.ground > max_ground_area)
+      if (!refitted && part.ground > evidence)
         std::tie(part.box, part.ground) = refit_off_the_ground(frame, label, part.members, part.box, part.ground);
+      refitted = false;
       std::optional<Cut> cut;
       if (part.ground > max_ground_area) {
         // Across the box's axes, or those of any edge of its hull: a kerb and a car beside it

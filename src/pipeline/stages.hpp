@@ -83,9 +83,11 @@ std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
 PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,
                          const std::vector<int>& members, std::optional<double> yaw = std::nullopt);
 
-// Splits each cluster whose box covers more than `max_ground_area` m² of cells seen as ground (an
-// L-shaped wall, a kerb beside a parked car, a hedge along a bend) into parts with boxes of their
-// own (src/geometry/non_convex.cpp says how); ground hidden behind the cluster's own cells where
+// Refits each box that covers more cells seen as ground than min_cells along the edge of its hull
+// that covers the least (a box fitted along the diagonal of two faces), then splits each cluster
+// whose box still covers more than `max_ground_area` m² of them (an L-shaped wall, a kerb beside a
+// parked car, a hedge along a bend) into parts with boxes of their own (src/geometry/non_convex.cpp
+// says how); ground hidden behind the cluster's own cells where
 // it moved in (a crossing car's road) does not count. A part's label is its smallest cell index; `roots`
 // and `positives` stay one box per root, in increasing order of root.
 void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, std::vector<std::int32_t>& label,

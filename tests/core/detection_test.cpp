@@ -471,6 +471,47 @@ TEST(PositiveObstacles, AnLOfFacesThatMovedOntoSeenGroundIsNotSplit) {
   EXPECT_EQ(blocks.boxes(label, roots).size(), 2u);
 }
 
+// Two faces of a 1.0 x 0.8 m box seen from their corner (the sensor at the origin), the box's
+// inside unseen. A rectangle along their diagonal is as small as one along the faces and was the
+// fit in the field: askew, over 0.15 m² of the ground seen in front of the faces, less than
+// cluster.max_ground_area, so nothing refitted it. Any seen ground under a box now asks for the
+// refit along its hull's edges, which puts the box on the faces.
+TEST(PositiveObstacles, ABoxFittedAlongTheDiagonalOfTwoFacesIsRefittedOntoThem) {
+  Blocks blocks;
+  blocks.add(3.0, 1.0, 3.1, 1.8, 0.6);  // the face towards the sensor across x
+  blocks.add(3.0, 1.0, 4.0, 1.1, 0.6);  // and across y
+  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
+    if (c.x() > 3.1 && c.x() < 4.0 && c.y() > 1.1 && c.y() < 1.8) {  // behind the faces
+      blocks.frame.height[i] = NAN;
+      blocks.frame.cls[i] = CellClass::unknown;
+    }
+  });
+  std::vector<std::int32_t> label, roots;
+  const Grid& grid = blocks.frame.grid;
+  roots = cluster_cells(grid, blocks.member, 0.25, 3, label);
+  ASSERT_EQ(roots.size(), 1u);
+  // The fit along the diagonal from (3.0, 1.8) to (4.0, 1.0): its length along it, its width
+  // towards the corner, the corner of the faces on its far side.
+  const double yaw = std::atan2(-0.8, 1.0), half_length = 0.5 * std::hypot(1.0, 0.8);
+  const Eigen::Vector2d along(std::cos(yaw), std::sin(yaw)), across(-along.y(), along.x());
+  const double width = 0.8 * 1.0 / std::hypot(1.0, 0.8);
+  PositiveObstacle askew;
+  askew.yaw = yaw, askew.length = 2 * half_length, askew.width = width, askew.height = 0.6;
+  const Eigen::Vector2d mid = Eigen::Vector2d(3.5, 1.4) - 0.5 * width * across;
+  askew.center = {mid.x(), mid.y(), 0.3};
+  askew.footprint = {mid - half_length * along - 0.5 * width * across, mid + half_length * along - 0.5 * width * across,
+                     mid + half_length * along + 0.5 * width * across, mid - half_length * along + 0.5 * width * across};
+  ASSERT_GT(ground_under(blocks.frame, askew), 0.1);
+  ASSERT_LT(ground_under(blocks.frame, askew), 0.5);
+  std::vector<PositiveObstacle> boxes = {askew};
+  split_non_convex(blocks.frame, 0.5, 3, label, roots, boxes);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_NEAR(std::abs(std::sin(2 * boxes[0].yaw)), 0.0, 0.05) << "yaw " << boxes[0].yaw;  // along the faces
+  EXPECT_NEAR(boxes[0].length, 1.0, 0.1);
+  EXPECT_NEAR(boxes[0].width, 0.8, 0.1);
+  EXPECT_LT(ground_under(blocks.frame, boxes[0]), 0.05);
+}
+
 TEST(PositiveObstacles, ABoxAndAnUnseenFootprintAreNotSplit) {
   // A convex box is one box; so is a U whose inside was never seen (unknown, not ground).
   Blocks blocks;
