@@ -4,23 +4,7 @@
 # topic; a bad bag ends with one message naming it. Usage: bag_cli_test.sh RELIEF
 set -uo pipefail
 relief=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0 passed=0
-check() {  # name, then a condition that must hold
-  local name=$1; shift
-  if "$@"; then passed=$((passed + 1)); else echo "FAIL: $name"; failures=$((failures + 1)); fi
-}
-expect_error() {  # name, text, args: exits non-zero with one message naming text
-  local name=$1 text=$2; shift 2
-  if "$relief" "$@" > "$work/out" 2> "$work/err"; then
-    echo "FAIL: $name: exit status 0"; failures=$((failures + 1)); return
-  fi
-  if ! grep -qF -- "$text" "$work/err" || [[ $(wc -l < "$work/err") -ne 1 ]]; then
-    echo "FAIL: $name: expected one message naming '$text':"; cat "$work/err"; failures=$((failures + 1)); return
-  fi
-  passed=$((passed + 1))
-}
+source "$(dirname "$0")/../cli/contract.sh"
 
 "$relief" simulate --scene complex --seed 3 --frames 8 --out "$work/seq" --bag "$work/drive.bag" 2> /dev/null
 check "simulate --bag writes a bag beside the folder" test -s "$work/drive.bag" -a -f "$work/seq/poses.txt"
