@@ -4,6 +4,7 @@
 // hits, and the pieces cluster apart inside the car's box. Reported alone they are obstacles that
 // are not there, and a planner keeps off them already; their cells join the box that covers them.
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "pipeline/stages.hpp"
