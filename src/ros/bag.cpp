@@ -85,7 +85,7 @@ struct BagReader::Impl {
       const bool is_static = m.getTopic() == "/tf_static";
       for (const geometry_msgs::TransformStamped& t : tf->transforms) {
         transforms->setTransform(t, "bag", is_static);
-        if (!is_static) dynamic_stamps[t.child_frame_id].push_back(seconds(t.header.stamp));
+        if (!is_static) dynamic_stamps[tf_frame(t.child_frame_id)].push_back(seconds(t.header.stamp));
       }
     }
     for (auto& [frame, stamps] : dynamic_stamps) std::sort(stamps.begin(), stamps.end());
@@ -107,7 +107,7 @@ struct BagReader::Impl {
         pose.stamp = seconds(p->header.stamp);
         pose.T_world_sensor = to_isometry(p->pose.pose);
         pose.covariance = covariance_of(p->pose.covariance);
-        pose_child_frame = p->child_frame_id;
+        pose_child_frame = tf_frame(p->child_frame_id);
       } else {
         continue;
       }
@@ -167,6 +167,7 @@ struct BagReader::Impl {
 BagReader::BagReader(const BagInput& input) : impl_(std::make_unique<Impl>()) {
   Impl& impl = *impl_;
   impl.input = input;
+  impl.input.world_frame = tf_frame(input.world_frame);
   impl.name = "bag '" + input.bag.string() + "'";
   if (input.cloud_topic.empty()) throw Error(impl.name + ": give the cloud topic (--cloud-topic)");
   if (input.pose_topic.empty() == input.world_frame.empty())
@@ -208,7 +209,7 @@ bool BagReader::next(BagFrame& frame) {
       frame.source = impl.input.cloud_topic + "@" + stamp_text(stamp);
       where = impl.name + ", " + frame.source;
       std::string why;
-      const std::optional<io::StampedPose> pose = impl.pose_at(impl.message->header.frame_id, stamp, where, why);
+      const std::optional<io::StampedPose> pose = impl.pose_at(tf_frame(impl.message->header.frame_id), stamp, where, why);
       if (!pose) {
         ++impl.skipped;
         impl.warnings.push_back(frame.source + ": skipped, " + why);

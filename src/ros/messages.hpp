@@ -25,6 +25,10 @@ inline double seconds(const ros::Time& stamp) { return stamp.toSec(); }
 // "SECONDS.NANOSECONDS", exactly as the message holds the stamp.
 std::string stamp_text(const ros::Time& stamp);
 
+// A frame id as tf2 stores it: without the leading '/' of ROS 1's older conventions ("/velodyne"),
+// which tf2 strips from the transforms it is given but refuses in a lookup.
+inline std::string tf_frame(const std::string& id) { return !id.empty() && id[0] == '/' ? id.substr(1) : id; }
+
 Eigen::Isometry3d to_isometry(const geometry_msgs::Pose& pose);
 Eigen::Isometry3d to_isometry(const geometry_msgs::Transform& transform);
 geometry_msgs::Pose to_pose_msg(const Eigen::Isometry3d& T);

@@ -61,6 +61,7 @@ class Node {
   Node(ros::NodeHandle& nh, ros::NodeHandle& private_nh)
       : pipeline_(node_config(private_nh)), listener_(tf_) {
     private_nh.param<std::string>("world_frame", world_frame_, "odom");
+    world_frame_ = tf_frame(world_frame_);
     private_nh.param("tf_timeout", tf_timeout_, 0.1);
     int queue = 1;
     private_nh.param("queue_size", queue, 1);
@@ -90,7 +91,8 @@ class Node {
     Pose pose;
     try {
       pose.T_world_sensor = to_isometry(
-          tf_.lookupTransform(world_frame_, message->header.frame_id, message->header.stamp, ros::Duration(tf_timeout_))
+          tf_.lookupTransform(world_frame_, tf_frame(message->header.frame_id), message->header.stamp,
+                              ros::Duration(tf_timeout_))
               .transform);
     } catch (const tf2::TransformException& e) {
       ++skipped_;

@@ -156,10 +156,10 @@ TEST(Bag, TfChainsAreJoinedAndInterpolatedAndGapsAreSkipped) {
   bag.transform(11.0, "odom", "base_link", xyz_yaw(2, 0, 0, 0.2));
   bag.transform(11.5, "odom", "base_link", xyz_yaw(3, 0, 0, 0.2));
   bag.cloud(11.25, "lidar");  // tf2 would interpolate across the 0.5 s gap; relief does not
-  bag.cloud(11.5, "lidar");   // on a sample
+  bag.cloud(11.5, "/lidar");  // on a sample; a frame id in ROS 1's old style
   bag.close();
 
-  BagReader reader({dir / "tf.bag", "/points", "", "map"});
+  BagReader reader({dir / "tf.bag", "/points", "", "/map"});
   const std::vector<BagFrame> frames = read_all(reader);
   ASSERT_EQ(frames.size(), 2u);
   EXPECT_TRUE(frames[0].T_world_sensor.isApprox(xyz_yaw(100.5, 0, 1, 0.1), 1e-9))
