@@ -3,6 +3,7 @@
 // publishes is checked against the same drive through relief::Pipeline here.
 #include <gtest/gtest.h>
 
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <nlohmann/json.hpp>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
@@ -46,6 +47,7 @@ bool wait_for(const std::function<bool()>& done) {
 TEST(Relief_node, PublishesWhatThePipelineFindsInTheSameDrive) {
   ros::NodeHandle nh;
   ros::Publisher points = nh.advertise<sensor_msgs::PointCloud2>("/points", 10);
+  ros::Publisher covariances = nh.advertise<geometry_msgs::PoseWithCovarianceStamped>("/pose", 100);
   tf2_ros::TransformBroadcaster tf;
   tf2_ros::StaticTransformBroadcaster tf_static;
   Latest<std_msgs::String> json;
@@ -58,7 +60,7 @@ TEST(Relief_node, PublishesWhatThePipelineFindsInTheSameDrive) {
       nh.subscribe("/relief_node/grid", 10, &Latest<nav_msgs::OccupancyGrid>::on, &grid),
       nh.subscribe("/relief_node/map", 10, &Latest<sensor_msgs::PointCloud2>::on, &map)};
   ASSERT_TRUE(wait_for([&] {
-    bool all = points.getNumSubscribers() > 0;
+    bool all = points.getNumSubscribers() > 0 && covariances.getNumSubscribers() > 0;
     for (const ros::Subscriber& s : subs) all = all && s.getNumPublishers() > 0;
     return all;
   })) << "relief_node did not connect";
@@ -77,6 +79,23 @@ TEST(Relief_node, PublishesWhatThePipelineFindsInTheSameDrive) {
   options.trajectory.speed = 2;
   options.trajectory.sensor_height = kSensorHeight;
   Pipeline pipeline(node_config());
+
+  // Each frame's covariance on ~pose_topic (node_test.sh gives /pose), all of them first: the node
+  // reads its topics in the order their messages arrive, which across two connections is not the
+  // order they were sent in. 5 cm and 0.5 degrees: the map's variances show which one was used.
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  covariance.diagonal() << 0.05 * 0.05, 0.05 * 0.05, 0.05 * 0.05, 7.6e-5, 7.6e-5, 7.6e-5;
+  const sim::Trajectory drive = sim::make_trajectory(sim::Scene::preset(options.scene, options.seed), options.trajectory);
+  for (const Pose& reported : drive.poses) {
+    geometry_msgs::PoseWithCovarianceStamped message;
+    message.header.stamp = ros::Time(kSimulatedBagStart) + ros::Duration(reported.stamp);
+    message.header.frame_id = "map";
+    message.pose.pose = to_pose_msg(reported.T_world_sensor);
+    message.pose.covariance = covariance_msg(covariance);
+    covariances.publish(message);
+  }
+  ros::WallDuration(0.5).sleep();
+
   int frame = 0;
   sim::simulate_frames(options, [&](const sim::Scan& scan, const Pose& reported, const Eigen::Isometry3d&) {
     const ros::Time stamp = ros::Time(kSimulatedBagStart) + ros::Duration(reported.stamp);
@@ -95,7 +114,7 @@ TEST(Relief_node, PublishesWhatThePipelineFindsInTheSameDrive) {
 
     Pose pose = reported;
     pose.stamp = stamp.toSec();
-    pose.covariance = default_pose_covariance(pipeline.config().pose);
+    pose.covariance = covariance;
     const FrameResult expected = pipeline.process(scan.view(), pose);
     const nlohmann::json got = nlohmann::json::parse(json.message->data);
     EXPECT_EQ(got["index"], frame);
@@ -140,6 +159,16 @@ TEST(Relief_node, PublishesWhatThePipelineFindsInTheSameDrive) {
   EXPECT_EQ(std::size_t(map.message->width), known);
   EXPECT_EQ(map.message->fields.size(), 4u);
   EXPECT_EQ(map.message->fields[3].name, "variance");
+  // The variances the pipeline has with the topic's covariance, not those of a pose without one
+  // (pose.position_sigma 0: 13 times smaller in sum on this drive).
+  double node_sum = 0, pipeline_sum = 0;
+  const std::vector<float> values(reinterpret_cast<const float*>(map.message->data.data()),
+                                  reinterpret_cast<const float*>(map.message->data.data() + map.message->data.size()));
+  for (std::size_t k = 3; k < values.size(); k += 4) node_sum += values[k];
+  for (int iy = 0; iy < pipeline.map().size(); ++iy)
+    for (int ix = 0; ix < pipeline.map().size(); ++ix)
+      if (pipeline.map().is_known(ix, iy)) pipeline_sum += pipeline.map().at(Layer::variance, ix, iy);
+  EXPECT_NEAR(node_sum, pipeline_sum, 1e-3 * pipeline_sum);
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 
-"$node" points:=/points _world_frame:=map _map/length:=30 _ground/th_dist:=0.06 > "$work/node.log" 2>&1 &
+"$node" points:=/points _world_frame:=map _pose_topic:=/pose _map/length:=30 _ground/th_dist:=0.06 > "$work/node.log" 2>&1 &
 pids+=($!)
 if ! "$check"; then
   echo "--- relief_node's log:"; cat "$work/node.log"
