@@ -4,28 +4,23 @@
 // hits, and the pieces cluster apart inside the car's box. Reported alone they are obstacles that
 // are not there, and a planner keeps off them already; their cells join the box that covers them.
 #include <algorithm>
-#include <cmath>
 #include <numeric>
 
+#include "geometry/box_cover.hpp"
 #include "pipeline/stages.hpp"
 
 namespace relief {
 
 namespace {
 
-// Whether `point` lies in the footprint of `box`, to a micrometre.
-bool in_footprint(const PositiveObstacle& box, const Eigen::Vector2d& point) {
-  const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
-  const Eigen::Vector2d d = point - box.center.head<2>();
-  constexpr double kSlack = 1e-6;
-  return std::abs(d.dot(along)) <= 0.5 * box.length + kSlack && std::abs(d.dot(across)) <= 0.5 * box.width + kSlack;
-}
+// A corner on the covering box's side is inside it, to a micrometre.
+constexpr double kSlack = 1e-6;
 
 bool inside(const PositiveObstacle& inner, const PositiveObstacle& outer, double above_threshold) {
   const double top = inner.ground_height + inner.height, outer_top = outer.ground_height + outer.height;
   if (top > outer_top + above_threshold) return false;  // a pole on a kerb stands out of it
   return std::all_of(inner.footprint.begin(), inner.footprint.end(),
-                     [&](const Eigen::Vector2d& corner) { return in_footprint(outer, corner); });
+                     [&](const Eigen::Vector2d& corner) { return covers(outer, corner, kSlack); });
 }
 
 }  // namespace

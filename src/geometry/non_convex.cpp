@@ -21,18 +21,13 @@
 #include <optional>
 #include <tuple>
 
+#include "geometry/box_cover.hpp"
 #include "geometry/convex_hull.hpp"
 #include "pipeline/stages.hpp"
 
 namespace relief {
 
 namespace {
-
-bool covers(const PositiveObstacle& box, const Eigen::Vector2d& point) {
-  const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
-  const Eigen::Vector2d d = point - box.center.head<2>();
-  return std::abs(d.dot(along)) <= 0.5 * box.length && std::abs(d.dot(across)) <= 0.5 * box.width;
-}
 
 // Whether the ground of cell (ix, iy) lies in the shadow of the cluster `root` from the sensor:
 // the line of sight from the sensor to its surface passes below the top of one of the cluster's
@@ -138,11 +133,9 @@ std::pair<PositiveObstacle, double> refit_off_the_ground(const FrameLayers& fram
   // outside the side, in every orientation, which proves no misfit (a car's side hit along 4.8 m,
   // fitted 5 degrees askew, held three cells at its ends that the box along the side left a few
   // centimetres out, and the askew box stayed, poking 0.2 m over the road in front of the side).
-  const auto held = [&](PositiveObstacle b) {
-    b.length += 2 * grid.resolution;
-    b.width += 2 * grid.resolution;
+  const auto held = [&](const PositiveObstacle& b) {
     int count = 0;
-    for (const int i : members) count += covers(b, grid.center(i));
+    for (const int i : members) count += covers(b, grid.center(i), grid.resolution);
     return count;
   };
   const int cells_held = held(box);

@@ -30,11 +30,11 @@ class PoseTrack {
   // Forgets the samples older than `stamp` (a node keeps a few seconds).
   void drop_before(double stamp);
   std::size_t size() const { return poses_.size(); }
-  const std::vector<double>& stamps() const { return stamps_; }
 
   // The pose at `stamp` between the samples around it: translation linear, rotation by slerp,
-  // covariance the same blend of theirs (or none when either has none). nullopt unless
-  // bracketed(stamps(), stamp, max_gap): no extrapolation, no bridging of a gap in the source.
+  // covariance the same blend of theirs (or none when either has none). nullopt unless the
+  // samples' stamps bracket it within max_gap (bracketed): no extrapolation, no bridging of a gap
+  // in the source.
   std::optional<StampedPose> at(double stamp, double max_gap) const;
 
  private:
