@@ -1,5 +1,7 @@
 #include "sim/simulated_drive.hpp"
 
+#include <utility>
+
 namespace relief::sim {
 
 LidarModel simulated_lidar(const SimulateOptions& options) {
@@ -47,16 +49,14 @@ TruthRecord simulate_frames(const SimulateOptions& options, const FrameSink& sin
 }
 
 SimulatedSequence simulate(const SimulateOptions& options) {
-  const Scene scene = Scene::preset(options.scene, options.seed);
-  const Scanner scanner(scene, simulated_lidar(options));
   SimulatedSequence out;
-  out.trajectory = make_trajectory(scene, options.trajectory);
-  for (std::size_t frame = 0; frame < out.trajectory.true_poses.size(); ++frame)
-    out.scans.push_back(scanner.scan(out.trajectory.true_poses[frame], options.scan_seed, frame));
-  std::optional<Eigen::Matrix<double, 6, 1>> first_covariance;
-  if (!out.trajectory.poses.empty()) first_covariance = out.trajectory.poses[0].covariance.diagonal();
-  out.truth = drive_truth(scene, scanner.model(), out.scans.size(), out.trajectory.sensor_height,
-                          out.trajectory.rate_hz, options.scan_seed, first_covariance);
+  out.trajectory.sensor_height = options.trajectory.sensor_height;
+  out.trajectory.rate_hz = options.trajectory.rate_hz;
+  out.truth = simulate_frames(options, [&](Scan&& scan, const Pose& reported, const Eigen::Isometry3d& true_pose) {
+    out.scans.push_back(std::move(scan));
+    out.trajectory.poses.push_back(reported);
+    out.trajectory.true_poses.push_back(true_pose);
+  });
   return out;
 }
 

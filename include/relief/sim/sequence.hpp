@@ -140,7 +140,7 @@ void simulate_sequence(const std::filesystem::path& dir, const SimulateOptions& 
 // pose and true pose in order while memory stays that of a part of the drive, and the truth record
 // (truth.json) is returned at the end. `relief simulate --bag` writes a bag through it. Throws
 // relief::Error as simulate_sequence does, before the first frame for bad options.
-using FrameSink = std::function<void(const Scan& scan, const Pose& reported, const Eigen::Isometry3d& true_pose)>;
+using FrameSink = std::function<void(Scan&& scan, const Pose& reported, const Eigen::Isometry3d& true_pose)>;
 TruthRecord simulate_frames(const SimulateOptions& options, const FrameSink& sink);
 
 // What simulate_sequence writes, in memory (the Python module's relief.simulate): the same
