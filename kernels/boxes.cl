@@ -2,7 +2,8 @@
 // the cells' surface centroids (monotone chain), the orientation of its minimum-area rectangle
 // (rotating calipers, eqs. 6-8), then every side placed where the cells it cuts say their
 // surface ends (sub-cell, the median over the open cells along the side), and the box height
-// over the local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp.
+// over the local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp; the
+// side placement itself is kernels/side_model.cl, which both include.
 // Between the two passes the host turns each rectangle's edge direction into a yaw and its
 // cosine and sine (three libm calls per cluster; see min_area_rectangle_axis).
 //
@@ -16,12 +17,6 @@
 #define REAL_LOWEST (-INFINITY)
 #define REAL_PI 3.14159265358979323846f
 #endif
-
-// side_offset()'s midpoint rule and bisection, as positive_obstacles.cpp has them.
-#define SIDE_SAMPLES 16
-#define SIDE_ITERATIONS 16
-#define SIDE_INNER 12
-#define SIDE_OUTER 10
 
 // Output: per cluster, center xyz, length, width, height, yaw, footprint (4 corners, xy),
 // ground_height, cells.
@@ -205,130 +200,6 @@ inline bool min_area_rectangle_axis(__global real* p, int h, real* best_ex, real
   return found;
 }
 
-// Where a straight side with outward normal (mx, my) cuts a cell, from the mean `target` and the
-// variance `spread` of the cell's points along the normal (from the cell centre; spread NaN:
-// the mean alone): the cover t and noise spread sigma whose points have those two moments. As
-// SideModel and side_offset() in positive_obstacles.cpp, which say why; `face`: the points lie
-// about a face at t (SideModel::face).
-inline void side_moments(real t, real sigma, bool face, real a, real b, real reach, real* mean, real* var) {
-  real mass = 0, m1 = 0, m2 = 0;
-  for (int piece = 0; piece < 2; ++piece) {
-    real lo, hi;
-    bool noisy;
-    if (face) {
-      if (piece == 1) break;
-      lo = fmax(-reach, t - 5 * sigma);
-      hi = fmin(reach, t + 5 * sigma);
-      noisy = true;
-    } else if (sigma > 0) {
-      lo = piece == 0 ? -reach : fmax(-reach, t - 4 * sigma);
-      hi = piece == 0 ? fmin(reach, t - 4 * sigma) : fmin(reach, t + 4 * sigma);
-      noisy = piece == 1;
-    } else {
-      if (piece == 1) break;
-      lo = -reach;
-      hi = fmin(reach, t);
-      noisy = false;
-    }
-    if (hi <= lo) continue;
-    // The face's Gaussian by recurrence, as SideModel::moments.
-    const real d = face ? (hi - lo) / (real)SIDE_SAMPLES / sigma : 0;
-    const real u0 = face ? (lo + (real)0.5 * (hi - lo) / (real)SIDE_SAMPLES - t) / sigma : 0;
-    real gauss = face ? exp((real)-0.5 * u0 * u0) : 0, step = face ? exp(-u0 * d - (real)0.5 * d * d) : 0;
-    const real step_ratio = face ? exp(-d * d) : 0;
-    for (int k = 0; k < SIDE_SAMPLES; ++k) {
-      const real s = lo + ((real)k + (real)0.5) * (hi - lo) / (real)SIDE_SAMPLES;
-      real density = fmax((real)0, fmin(a, s + b) - fmax(-a, s - b));
-      if (face) {
-        density *= gauss;
-        gauss *= step;
-        step *= step_ratio;
-      } else if (noisy) {
-        density *= (real)0.5 * erfc((s - t) / (sigma * (real)1.41421356237309504880));
-      }
-      density *= hi - lo;
-      mass += density;
-      m1 += density * s;
-      m2 += density * (s * s);
-    }
-  }
-  if (!(mass > 0)) {
-    *mean = -reach;
-    *var = 0;
-    return;
-  }
-  *mean = m1 / mass;
-  *var = fmax((real)0, m2 / mass - *mean * *mean);
-}
-
-inline real side_cover(real target, real sigma, int iterations, real a, real b, real reach, real* var) {
-  real mean, v;
-  side_moments(reach, sigma, false, a, b, reach, &mean, &v);
-  real t = reach;
-  if (target < mean) {
-    real lo = -reach - 4 * sigma, hi = reach;
-    for (int it = 0; it < iterations; ++it) {
-      const real mid = (real)0.5 * (lo + hi);
-      side_moments(mid, sigma, false, a, b, reach, &mean, &v);
-      if (mean < target)
-        lo = mid;
-      else
-        hi = mid;
-    }
-    t = (real)0.5 * (lo + hi);
-  }
-  side_moments(t, sigma, false, a, b, reach, &mean, var);
-  return t;
-}
-
-// SideModel::face_at.
-inline real face_at(real target, real sigma, int iterations, real a, real b, real reach, real* var) {
-  real lo = -reach - 5 * sigma, hi = reach + 5 * sigma, mean = 0;
-  for (int it = 0; it < iterations; ++it) {
-    const real mid = (real)0.5 * (lo + hi);
-    side_moments(mid, sigma, true, a, b, reach, &mean, var);
-    if (mean < target)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  const real t = (real)0.5 * (lo + hi);
-  side_moments(t, sigma, true, a, b, reach, &mean, var);
-  return t;
-}
-
-inline real side_offset(real target, real spread, real mx, real my, bool face) {
-  const real a = (real)0.5 * RES * fabs(mx), b = fmax((real)0.5 * RES * fabs(my), (real)1e-9);
-  const real reach = a + b;
-  if (face && isfinite(spread)) {
-    real lo = (real)1e-4 * RES, hi = reach, var = 0;
-    for (int it = 0; it < SIDE_OUTER; ++it) {
-      const real mid = (real)0.5 * (lo + hi);
-      const real t = face_at(target, mid, SIDE_INNER, a, b, reach, &var);
-      if (t >= -reach - mid && var < spread)
-        lo = mid;
-      else
-        hi = mid;
-    }
-    const real sigma = (real)0.5 * (lo + hi);
-    return fmax(face_at(target, sigma, SIDE_ITERATIONS, a, b, reach, &var), -reach - sigma);
-  }
-  real uniform_var = 0;
-  const real t0 = side_cover(target, 0, SIDE_ITERATIONS, a, b, reach, &uniform_var);
-  if (!(spread > uniform_var)) return t0;
-  real lo = 0, hi = reach, var = 0;
-  for (int it = 0; it < SIDE_OUTER; ++it) {
-    const real mid = (real)0.5 * (lo + hi);
-    const real t = side_cover(target, mid, SIDE_INNER, a, b, reach, &var);
-    if (t >= -reach - mid && var < spread)
-      lo = mid;
-    else
-      hi = mid;
-  }
-  const real sigma = (real)0.5 * (lo + hi);
-  return fmax(side_cover(target, sigma, SIDE_ITERATIONS, a, b, reach, &var), -reach - sigma);
-}
-
 inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
   return jx >= 0 && jy >= 0 && jx < N && jy < N && label[jy * N + jx] == root;
 }
@@ -417,7 +288,7 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
                            (my * my) * (real)moment_yy[i]) - target * target;
       const bool face = (sensor_x - cx) * mx + (sensor_y - cy) * my > 0 &&
                         top - ((real)height[i] - (real)ground[i]) <= face_band;
-      estimate[estimates++] = along + side_offset(target, spread, mx, my, face);
+      estimate[estimates++] = along + side_offset(target, spread, mx, my, RES, face);  // side_model.cl
     }
     if (estimates == 0) {
       position[side] = outermost + (real)0.5 * band;

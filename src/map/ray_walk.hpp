@@ -4,16 +4,16 @@
 #include <atomic>
 #include <cmath>
 
+#include "backend/common_subset.hpp"
+
 namespace relief::walk {
 
-using real = double;
+using common_subset::fmax;
+using common_subset::fmin;
+using common_subset::real;
 using std::fabs;
 using std::floor;
 using std::sqrt;
-// OpenCL's fmin/fmax are single instructions; std::fmin/fmax are calls into libm (for their NaN
-// rules, which the walk never needs: its operands are finite or infinite, never NaN).
-inline real fmin(real a, real b) { return b < a ? b : a; }
-inline real fmax(real a, real b) { return a < b ? b : a; }
 
 // The lowest of the stored and the new value; an unknown (NaN) one is always replaced. Rays run
 // on several threads, and a minimum does not depend on their order.

@@ -178,7 +178,7 @@ struct OpenClBackend::Impl {
     mapping_program = build_program(ctx(), choice.device, "mapping", source({"scan", "ray_walk", "mapping"}), options);
     ground_program = build_program(ctx(), choice.device, "ground", source({"ground_seed", "ground"}), options);
     cluster_program = build_program(ctx(), choice.device, "cluster", source({"cluster"}), options);
-    boxes_program = build_program(ctx(), choice.device, "boxes", source({"boxes"}), options);
+    boxes_program = build_program(ctx(), choice.device, "boxes", source({"side_model", "boxes"}), options);
     const cl_program m = mapping_program.get(), g = ground_program.get(), c = cluster_program.get(),
                      b = boxes_program.get();
     k_movement = create_kernel(m, "movement_update");
