@@ -34,7 +34,12 @@ Eigen::Vector2d FrameLayers::surface_end(int index, const Eigen::Vector2d& u) co
   // centroid's offset past the far side).
   const double spread = spread_along(*this, index, u, o);
   if (!std::isfinite(spread)) return centre + std::clamp(2.0 * o + half, -half, half) * u;
-  return centre + side::side_offset(o, spread, u.x(), u.y(), grid.resolution, false) * u;
+  // A boundary that faces the sensor is the top of a face the lidar saw from the front: a hole's
+  // far wall, whose top the rays into the hole hit ring after ring while the ground beyond it is
+  // crossed at a grazing angle. Its cell holds that wall's top spread along the beams, which the
+  // face model places (as a box's side towards the sensor).
+  const bool face = (sensor().head<2>() - centre).dot(u) > 0;
+  return centre + side::side_offset(o, spread, u.x(), u.y(), grid.resolution, face) * u;
 }
 
 PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,

@@ -35,9 +35,11 @@ struct FrameLayers {
 
   // Where the surface of a known cell ends towards its neighbour in direction `u` (a unit grid
   // axis): from the mean and the variance of its hits along u, the cover whose points, seen with
-  // range noise, have them (the box sides' model, positive_obstacles.cpp); without the moment
-  // layers, the covered part reaches twice the centroid's offset past the far side. Returns the
-  // point on that boundary (within about one noise spread inside the cell's near side).
+  // range noise, have them (the box sides' model, kernels/side_model.cl), or the face where u
+  // points towards the sensor (a hole's far rim: the top of its far wall, seen from the front);
+  // without the moment layers, the covered part reaches twice the centroid's offset past the far
+  // side. Returns the point on that boundary (within about one noise spread inside the cell's
+  // near side).
   Eigen::Vector2d surface_end(int index, const Eigen::Vector2d& u) const;
 
   // Puts the robot of `pose` on the loaded frame: robot_xy, base_height (from height_origin) and

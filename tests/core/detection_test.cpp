@@ -349,6 +349,33 @@ TEST(HoleRims, ARimSeenWithRangeNoiseEndsWhereTheGroundDoes) {
     }
 }
 
+// The far rim of a trench, seen from the front (issue 12): rays into the trench hit its far wall
+// near the top at close to normal incidence, ring after ring, while the ground beyond the rim is
+// crossed at a grazing angle, a ring every few decimetres. The rim's cell holds the wall's top,
+// spread along the beams by N(0, sigma), and a few ground points: read as a face (the boundary
+// faces the sensor) it ends where the wall is. Read as a cover it came out 2.7-4.2 cm short of it,
+// inside the trench, and so did every trench span of `relief eval`.
+TEST(HoleRims, AFarRimFacingTheSensorEndsAtItsWall) {
+  for (const double sigma : {0.02, 0.03})
+    for (const double rim : {3.06, 3.08}) {
+      FrameLayers f = flat_frame();
+      CellMoments moments(f.height.size());
+      std::mt19937 rng(9);
+      std::normal_distribution<double> noise(0.0, sigma);
+      constexpr int kAcross = 400;  // points per metre across the view
+      for (int b = 0; b < 160; ++b) {
+        const double y = -0.2 + (b + 0.5) / kAcross;
+        for (int ring = 0; ring < 10; ++ring) moments.add(f, {rim + noise(rng), y});  // the wall's top
+        for (double x = rim + 0.05; x < rim + 1; x += 0.3) moments.add(f, {x + noise(rng), y});  // the ground
+      }
+      moments.write(f, 20);
+      const Eigen::Vector2i cell = f.grid.cell_of({rim, 0.0});
+      const Eigen::Vector2d towards_sensor(-1, 0);
+      EXPECT_NEAR(f.surface_end(f.grid.index(cell.x(), cell.y()), towards_sensor).x(), rim, 0.01)
+          << "sigma " << sigma << ", rim " << rim;
+    }
+}
+
 // Axis-aligned blocks of obstacle cells on flat ground, clustered and boxed as the pipeline
 // does, then split where a box would cover open ground.
 struct Blocks {

@@ -99,7 +99,9 @@ TEST(SyntheticScenes, TrenchesAreFoundWithTheirSpan) {
   const Totals t = run("trench", 3);
   EXPECT_EQ(t.all.found, t.all.truths);
   EXPECT_EQ(t.all.false_obstacles, 0);
-  EXPECT_LT(mean(t.all.span_err), 0.08);
+  // The goal is 0.05 m. With the far rim read as the top of a wall seen from the front, these
+  // seeds' spans are 1-2 cm short; read as a cover they were 4-5 cm short.
+  EXPECT_LT(mean(t.all.span_err), 0.03);
 }
 
 TEST(SyntheticScenes, NoFalseObstaclesOnFreeGroundOrInShadows) {
