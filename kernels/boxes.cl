@@ -18,12 +18,7 @@
 #define REAL_PI 3.14159265358979323846f
 #endif
 
-// Output: per cluster, center xyz, length, width, height, yaw, footprint (4 corners, xy),
-// ground_height, cells.
-#define BOX_REALS 17
-
-// Scratch reals per cluster member (box_hull says what for).
-#define BOX_SCRATCH 9
+// BOX_AXIS_REALS, BOX_REALS and BOX_SCRATCH: kernels/layouts.cl.
 
 __kernel void box_slots(__global const int* roots, int clusters, __global int* slot_of) {
   const int k = get_global_id(0);
@@ -205,8 +200,8 @@ inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
 }
 
 // Pass 1, one work-item per cluster: the members in cell order, their surface centroids, the
-// hull of those and the axis of its minimum-area rectangle: axis[4k..] = (found, ex, ey,
-// swapped). scratch: BOX_SCRATCH reals per member: centroids (2), a sorted copy (2), the hull (4:
+// hull of those and the axis of its minimum-area rectangle, BOX_AXIS_REALS per cluster: (found,
+// ex, ey, swapped). scratch: BOX_SCRATCH reals per member: centroids (2), a sorted copy (2), the hull (4:
 // the monotone chain's stack, which holds the lower chain and a transient upper one) and the side
 // estimates (1).
 __kernel void box_hull(int clusters, __global const int* member_count, __global const int* member_start,
@@ -233,10 +228,11 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
   real ex = 1, ey = 0;
   int swapped = 0;
   const bool found = min_area_rectangle_axis(hull, h, &ex, &ey, &swapped);
-  axis[4 * k] = found ? 1 : 0;
-  axis[4 * k + 1] = ex;
-  axis[4 * k + 2] = ey;
-  axis[4 * k + 3] = swapped;
+  __global real* a = axis + BOX_AXIS_REALS * k;
+  a[0] = found ? 1 : 0;
+  a[1] = ex;
+  a[2] = ey;
+  a[3] = swapped;
 }
 
 // Pass 2, one work-item per cluster: trig[3k..] = (yaw, cos yaw, sin yaw) from the host, and

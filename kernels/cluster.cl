@@ -3,8 +3,6 @@
 // root of a component is its smallest index: the CPU's canonical label, whatever the order in
 // which work-items merge.
 
-#define CLASS_ABOVE 2
-
 // Root of i. Links only ever decrease (atomic_min), so reading a stale parent still leads to
 // an ancestor.
 inline int find_root(volatile __global int* parent, int i) {

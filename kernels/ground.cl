@@ -4,34 +4,11 @@
 // The twin of src/ground/ground_segmentation.cpp.
 #define GWG RELIEF_GROUND_WG
 
-// Per-call parameters, G[...] (real).
-#define G_TH_SEEDS G[0]
-#define G_TH_DIST G[1]
-#define G_SEED_BAND G[2]
-#define G_MAX_GRADE G[3]
-#define G_ROBOT_X G[4]
-#define G_ROBOT_Y G[5]
-#define G_PRIOR G[6]  // min_support * side^2 / 12: the slope prior's weight
-#define G_ROBOT_A G[7]
-#define G_ROBOT_B G[8]
-#define G_ROBOT_C G[9]
-#define G_ABOVE G[10]
-#define G_BELOW G[11]
-
-// Integer parameters, I[...].
-#define I_T I[0]  // cells per tile side
-#define I_NT I[1]  // tiles per side
-#define I_RTX I[2]
-#define I_RTY I[3]
-#define I_N_ITER I[4]
-#define I_N_LPR I[5]
-#define I_MIN_SUPPORT I[6]
-#define I_OX I[7]
-#define I_OY I[8]
+// G[...] and I[...]: kernels/layouts.cl.
 
 // z = a (x - robot_x) + b (y - robot_y) + c
 inline real plane_at(real a, real b, real c, real x, real y, __constant real* G) {
-  return a * (x - G_ROBOT_X) + b * (y - G_ROBOT_Y) + c;
+  return a * (x - G[G_ROBOT_X]) + b * (y - G[G_ROBOT_Y]) + c;
 }
 
 inline int reduce_int_sum(int v, __local int* tmp) {
@@ -78,8 +55,8 @@ inline void reduce_moments(real m[8], __local real* sums) {
 inline bool in_fit(int mode, real r, real h, real x, real y, real lpr, __local const real* plane,
                    __constant real* G) {
   if (r != r) return false;  // not a candidate
-  if (mode == 0) return fabs(r - lpr) < G_TH_SEEDS;
-  return fabs(h - plane_at(plane[0], plane[1], plane[2], x, y, G)) < G_TH_DIST;
+  if (mode == 0) return fabs(r - lpr) < G[G_TH_SEEDS];
+  return fabs(h - plane_at(plane[0], plane[1], plane[2], x, y, G)) < G[G_TH_DIST];
 }
 
 // The tiles of ring k (Chebyshev distance k from the robot's tile), one work-group each.
@@ -93,22 +70,22 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   __local real shared_value[1];
   __local int rings_shared[1];
   const int lid = get_local_id(0), g = get_group_id(0);
-  const int nt = I_NT, t = I_T, ox = I_OX, oy = I_OY;
-  int tx = I_RTX, ty = I_RTY;
+  const int nt = I[I_NT], t = I[I_T], ox = I[I_OX], oy = I[I_OY];
+  int tx = I[I_RTX], ty = I[I_RTY];
   if (k > 0) {
     const int side = g / (2 * k), o = g % (2 * k);
     if (side == 0) {
-      tx = I_RTX - k + o;
-      ty = I_RTY - k;
+      tx = I[I_RTX] - k + o;
+      ty = I[I_RTY] - k;
     } else if (side == 1) {
-      tx = I_RTX + k;
-      ty = I_RTY - k + o;
+      tx = I[I_RTX] + k;
+      ty = I[I_RTY] - k + o;
     } else if (side == 2) {
-      tx = I_RTX + k - o;
-      ty = I_RTY + k;
+      tx = I[I_RTX] + k - o;
+      ty = I[I_RTY] + k;
     } else {
-      tx = I_RTX - k;
-      ty = I_RTY + k - o;
+      tx = I[I_RTX] - k;
+      ty = I[I_RTY] + k - o;
     }
   }
   if (tx < 0 || ty < 0 || tx >= nt || ty >= nt) return;  // the whole work-group
@@ -117,9 +94,9 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   // The prediction: the mean plane of the neighbours one ring closer, supported ones first.
   if (lid == 0) {
     if (k == 0) {
-      plane[0] = G_ROBOT_A;
-      plane[1] = G_ROBOT_B;
-      plane[2] = G_ROBOT_C;
+      plane[0] = G[G_ROBOT_A];
+      plane[1] = G[G_ROBOT_B];
+      plane[2] = G[G_ROBOT_C];
       rings_shared[0] = 0;
     } else {
       real sa = 0, sb = 0, sc = 0, aa = 0, ab = 0, ac = 0;
@@ -128,7 +105,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
         for (int dx = -1; dx <= 1; ++dx) {
           const int nx = tx + dx, ny = ty + dy;
           if (nx < 0 || ny < 0 || nx >= nt || ny >= nt) continue;
-          if (max(abs(nx - I_RTX), abs(ny - I_RTY)) != k - 1) continue;
+          if (max(abs(nx - I[I_RTX]), abs(ny - I[I_RTY])) != k - 1) continue;
           const int nb = ny * nt + nx;
           const real pa = tile_plane[3 * nb], pb = tile_plane[3 * nb + 1], pc = tile_plane[3 * nb + 2];
           if (tile_flags[2 * nb]) {
@@ -165,7 +142,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   for (int c = lid, ix = lx, iy = ly; c < cells; c += GWG, ix += step_x, iy += step_y, \
            iy += ix >= x1 ? 1 : 0, ix -= ix >= x1 ? tw : 0)
   // As ground_segmentation.cpp: max_grade per metre beyond the first tile since ground was seen.
-  const real band = G_SEED_BAND + G_MAX_GRADE * ((real)t * RES) * (real)max(0, rings - 1);
+  const real band = G[G_SEED_BAND] + G[G_MAX_GRADE] * ((real)t * RES) * (real)max(0, rings - 1);
   __global real* res = residual + (long)tile * t * t;
 
   // Candidates: known cells within the band around the prediction; residual NaN otherwise.
@@ -184,7 +161,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   }
   barrier(CLK_GLOBAL_MEM_FENCE);
   candidates = reduce_int_sum(candidates, itmp);
-  bool supported = candidates >= I_MIN_SUPPORT;
+  bool supported = candidates >= I[I_MIN_SUPPORT];
 
   if (supported) {
     // The lowest point representative, at the level that continues the predicted ground
@@ -196,13 +173,13 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
       for (int c = 0; c < cells; ++c)
         if (res[c] == res[c]) sorted[m++] = res[c];
       sort_reals(sorted, m);
-      shared_value[0] = seed_lpr(sorted, m, G_TH_SEEDS, I_N_LPR, I_MIN_SUPPORT);
+      shared_value[0] = seed_lpr(sorted, m, G[G_TH_SEEDS], I[I_N_LPR], I[I_MIN_SUPPORT]);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
     const real lpr = shared_value[0];
 
     // Seeds, then n_iter refits on the cells within th_dist of the plane.
-    for (int it = 0; it <= I_N_ITER && supported; ++it) {
+    for (int it = 0; it <= I[I_N_ITER] && supported; ++it) {
       const int mode = it == 0 ? 0 : 1;
       int count = 0, first = cells;
       FOR_TILE_CELLS(c, ix, iy) {
@@ -214,7 +191,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
       }
       count = reduce_int_sum(count, itmp);
       first = reduce_int_min(first, itmp);
-      if (count < I_MIN_SUPPORT) {
+      if (count < I[I_MIN_SUPPORT]) {
         supported = false;
         break;
       }
@@ -239,9 +216,9 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
       reduce_moments(m, sums);
       if (lid == 0) {
         // LDL^T of the symmetric 3x3 normal matrix (positive definite with the prior).
-        const real a00 = sums[0] + G_PRIOR, a01 = sums[GWG], a02 = sums[2 * GWG];
-        const real a11 = sums[3 * GWG] + G_PRIOR, a12 = sums[4 * GWG], a22 = (real)count;
-        const real b0 = sums[5 * GWG] + G_PRIOR * pa, b1 = sums[6 * GWG] + G_PRIOR * pb, b2 = sums[7 * GWG];
+        const real a00 = sums[0] + G[G_PRIOR], a01 = sums[GWG], a02 = sums[2 * GWG];
+        const real a11 = sums[3 * GWG] + G[G_PRIOR], a12 = sums[4 * GWG], a22 = (real)count;
+        const real b0 = sums[5 * GWG] + G[G_PRIOR] * pa, b1 = sums[6 * GWG] + G[G_PRIOR] * pb, b2 = sums[7 * GWG];
         const real d0 = a00, l10 = a01 / d0, l20 = a02 / d0;
         const real d1 = a11 - l10 * l10 * d0;
         const real l21 = (a12 - l20 * l10 * d0) / d1;
@@ -250,7 +227,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
         const real x2 = y2v / d2, x1v = y1v / d1 - l21 * x2, x0v = y0v / d0 - l10 * x1v - l20 * x2;
         plane[0] = x0v;
         plane[1] = x1v;
-        plane[2] = x2 - (x0v * (rx - G_ROBOT_X) + x1v * (ry - G_ROBOT_Y));
+        plane[2] = x2 - (x0v * (rx - G[G_ROBOT_X]) + x1v * (ry - G[G_ROBOT_Y]));
       }
       barrier(CLK_LOCAL_MEM_FENCE);
     }
@@ -272,14 +249,14 @@ __kernel void ground_blend(__global const float* height, __constant real* G, __c
   const int i = get_global_id(0);
   if (i >= N * N) return;
   const int ix = i % N, iy = i / N;
-  const int t = I_T, nt = I_NT;
+  const int t = I[I_T], nt = I[I_NT];
   const real fy = clamp(((real)iy + (real)0.5) / (real)t - (real)0.5, (real)0, (real)(nt - 1));
   const int ty0 = min((int)fy, nt - 1), ty1 = min(ty0 + 1, nt - 1);
   const real wy = fy - (real)ty0;
   const real fx = clamp(((real)ix + (real)0.5) / (real)t - (real)0.5, (real)0, (real)(nt - 1));
   const int tx0 = min((int)fx, nt - 1), tx1 = min(tx0 + 1, nt - 1);
   const real wx = fx - (real)tx0;
-  const real x = cell_center_x(I_OX, ix), y = cell_center_x(I_OY, iy);
+  const real x = cell_center_x(I[I_OX], ix), y = cell_center_x(I[I_OY], iy);
 #define TILE_Z(TX, TY)                                                                          \
   plane_at(tile_plane[3 * ((TY) * nt + (TX))], tile_plane[3 * ((TY) * nt + (TX)) + 1],         \
            tile_plane[3 * ((TY) * nt + (TX)) + 2], x, y, G)
@@ -291,12 +268,12 @@ __kernel void ground_blend(__global const float* height, __constant real* G, __c
   const float h = height[i];
   uchar c;
   if (h != h)
-    c = 0;
-  else if (h - gf > (float)G_ABOVE)
-    c = 2;
-  else if (gf - h > (float)G_BELOW)
-    c = 3;
+    c = CLASS_UNKNOWN;
+  else if (h - gf > (float)G[G_ABOVE])
+    c = CLASS_ABOVE;
+  else if (gf - h > (float)G[G_BELOW])
+    c = CLASS_BELOW;
   else
-    c = 1;
+    c = CLASS_GROUND;
   cls[i] = c;
 }

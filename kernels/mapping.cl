@@ -8,39 +8,7 @@
 // then reduced in `real` (double where the device has cl_khr_fp64), in the canonical order the
 // CPU uses, whatever the order in which work-items run.
 
-// Per-scan parameters, P[...] (real): pose terms of eq. 4 and the mapper's configuration.
-#define P_ROT(i) P[(i)]  // row-major 3x3 rotation of T_world_sensor
-#define P_TRANS(i) P[9 + (i)]
-#define P_DZ_DROLL(i) P[12 + (i)]
-#define P_DZ_DPITCH(i) P[15 + (i)]
-#define P_SIGMA_RP(i) P[18 + (i)]  // row-major 2x2 roll/pitch covariance
-#define P_SIGMA_Z2 P[22]
-#define P_RANGE_SIGMA P[23]
-#define P_BEAM_DIVERGENCE P[24]
-#define P_MIN_R2 P[25]
-#define P_MAX_R2 P[26]
-#define P_TRACE_BELOW P[27]
-#define P_GATE2 P[28]
-#define P_BAND P[29]
-#define P_MIN_VAR P[30]
-#define P_MAX_VAR P[31]
-#define P_BODY(i) P[32 + (i)]  // robot.body: min corner, max corner (sensor frame)
-#define P_HAS_BODY P[38]       // 1 when robot.body is set
-#define P_CLEAR_MARGIN P[39]
-#define P_GATE P[40]
-#define P_TRACE_GRADE P[41]
-
-// counters[...] (int), read back after every scan.
-#define C_NONFINITE 0
-#define C_RANGE 1
-#define C_OUTSIDE 2
-#define C_FUSED 3
-#define C_RESET 4
-#define C_IGNORED 5
-#define C_TRACED 6
-#define C_CLEARED 7
-#define C_BODY 8
-#define C_SEEN_THROUGH 9
+// P[...] and counters[...]: kernels/layouts.cl.
 
 // Eq. 5: variances grow by the displacement times the position covariance, up to the cap.
 __kernel void movement_update(__global float* variance, float growth, float cap, int cells) {
@@ -87,33 +55,33 @@ __kernel void measure_points(__global const float* points, int count, __constant
     atomic_inc(&counters[C_NONFINITE]);
     return;
   }
-  if (P_HAS_BODY != 0 && p.x >= P_BODY(0) && p.y >= P_BODY(1) && p.z >= P_BODY(2) && p.x <= P_BODY(3) &&
-      p.y <= P_BODY(4) && p.z <= P_BODY(5)) {
+  if (P[P_HAS_BODY] != 0 && p.x >= P[P_BODY + 0] && p.y >= P[P_BODY + 1] && p.z >= P[P_BODY + 2] && p.x <= P[P_BODY + 3] &&
+      p.y <= P[P_BODY + 4] && p.z <= P[P_BODY + 5]) {
     atomic_inc(&counters[C_BODY]);
     return;
   }
   // The sums associate as Eigen's do in mapper.cpp (vectorised rows 0-1, scalar row 2).
   const real r2 = (p.x * p.x + p.y * p.y) + p.z * p.z;
-  if (r2 < P_MIN_R2 || r2 > P_MAX_R2) {
+  if (r2 < P[P_MIN_R2] || r2 > P[P_MAX_R2]) {
     atomic_inc(&counters[C_RANGE]);
     return;
   }
-  const real wx = ((P_ROT(0) * p.x + P_ROT(1) * p.y) + P_ROT(2) * p.z) + P_TRANS(0);
-  const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
+  const real wx = ((P[P_ROT + 0] * p.x + P[P_ROT + 1] * p.y) + P[P_ROT + 2] * p.z) + P[P_TRANS + 0];
+  const real wy = ((P[P_ROT + 3] * p.x + P[P_ROT + 4] * p.y) + P[P_ROT + 5] * p.z) + P[P_TRANS + 1];
   const real gx = floor(wx / RES), gy = floor(wy / RES);
   const real ix = gx - (real)ox, iy = gy - (real)oy;
   // Eq. 3 (P = [0 0 1]) and eq. 4: sensor term (range along the beam, divergence across it),
   // rotation term (roll and pitch; yaw does not move a height) and translation term.
-  const real zdot = P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z);
-  const real height = zdot + P_TRANS(2);
+  const real zdot = P[P_ROT + 6] * p.x + (P[P_ROT + 7] * p.y + P[P_ROT + 8] * p.z);
+  const real height = zdot + P[P_TRANS + 2];
   const real c = r2 > 0 ? zdot / sqrt(r2) : (real)0;
-  const real sensor_term = P_RANGE_SIGMA * P_RANGE_SIGMA * c * c +
-                           r2 * P_BEAM_DIVERGENCE * P_BEAM_DIVERGENCE * ((real)1 - c * c);
-  const real j0 = (P_DZ_DROLL(0) * p.x + P_DZ_DROLL(1) * p.y) + P_DZ_DROLL(2) * p.z;
-  const real j1 = (P_DZ_DPITCH(0) * p.x + P_DZ_DPITCH(1) * p.y) + P_DZ_DPITCH(2) * p.z;
-  const real s0 = P_SIGMA_RP(0) * j0 + P_SIGMA_RP(1) * j1, s1 = P_SIGMA_RP(2) * j0 + P_SIGMA_RP(3) * j1;
+  const real sensor_term = P[P_RANGE_SIGMA] * P[P_RANGE_SIGMA] * c * c +
+                           r2 * P[P_BEAM_DIVERGENCE] * P[P_BEAM_DIVERGENCE] * ((real)1 - c * c);
+  const real j0 = (P[P_DZ_DROLL + 0] * p.x + P[P_DZ_DROLL + 1] * p.y) + P[P_DZ_DROLL + 2] * p.z;
+  const real j1 = (P[P_DZ_DPITCH + 0] * p.x + P[P_DZ_DPITCH + 1] * p.y) + P[P_DZ_DPITCH + 2] * p.z;
+  const real s0 = P[P_SIGMA_RP + 0] * j0 + P[P_SIGMA_RP + 1] * j1, s1 = P[P_SIGMA_RP + 2] * j0 + P[P_SIGMA_RP + 3] * j1;
   const real rotation_term = j0 * s0 + j1 * s1;
-  const real variance = sensor_term + rotation_term + P_SIGMA_Z2;
+  const real variance = sensor_term + rotation_term + P[P_SIGMA_Z2];
 
   measured[i] = (float4)((float)height, (float)variance, (float)(wx - (gx + (real)0.5) * RES),
                          (float)(wy - (gy + (real)0.5) * RES));
@@ -211,7 +179,7 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
   for (int k = 0; k < n; ++k) {
     const float4 q = p[k];
     const real var = q.y;
-    if ((real)q.x < z_top - P_BAND * sqrt(var)) continue;
+    if ((real)q.x < z_top - P[P_BAND] * sqrt(var)) continue;
     const real w = (real)1 / fmax(var, (real)1e-12);
     const real dx = q.z, dy = q.w;
     w_sum += w;
@@ -223,7 +191,7 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
     yy_sum += w * (dy * dy);
   }
   // Fusing N Gaussian measurements at once: inverse-variance weighted mean, variance 1/sum(w).
-  const real h_m = z_sum / w_sum, var_m = fmax((real)1 / w_sum, P_MIN_VAR);
+  const real h_m = z_sum / w_sum, var_m = fmax((real)1 / w_sum, P[P_MIN_VAR]);
   const real dx_m = dx_sum / w_sum, dy_m = dy_sum / w_sum;
   const real xx_m = xx_sum / w_sum, xy_m = xy_sum / w_sum, yy_m = yy_sum / w_sum;
   const real h = height[c], var = variance[c];
@@ -236,7 +204,7 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
     atomic_inc(&counters[C_RESET]);
   } else {
     const real d2 = (h_m - h) * (h_m - h) / (var + var_m);
-    if (d2 <= P_GATE2) {
+    if (d2 <= P[P_GATE2]) {
       const real gain = var / (var + var_m);
       const real ox = offset_x[c], oy = offset_y[c];
       new_h = h + gain * (h_m - h);
@@ -269,7 +237,7 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
     }
   }
   height[c] = (float)new_h;
-  variance[c] = (float)clamp(new_var, P_MIN_VAR, P_MAX_VAR);
+  variance[c] = (float)clamp(new_var, P[P_MIN_VAR], P[P_MAX_VAR]);
   offset_x[c] = (float)new_dx;
   offset_y[c] = (float)new_dy;
   moment_xx[c] = (float)new_xx;
@@ -285,14 +253,14 @@ inline WalkParams walk_params(__constant real* P, int ox, int oy, int tiles) {
   w.oy = oy;
   w.tiles = tiles;
   w.resolution = RES;
-  w.trace_below = P_TRACE_BELOW;
-  w.trace_grade = P_TRACE_GRADE;
-  w.clear_margin = P_CLEAR_MARGIN;
-  w.gate = P_GATE;
-  w.sensor_x = P_TRANS(0) / RES - (real)ox;
-  w.sensor_y = P_TRANS(1) / RES - (real)oy;
-  w.sensor_variance = P_SIGMA_Z2;
-  w.tilt_variance = walk_tilt_variance(P_SIGMA_RP(0), P_SIGMA_RP(1), P_SIGMA_RP(3));
+  w.trace_below = P[P_TRACE_BELOW];
+  w.trace_grade = P[P_TRACE_GRADE];
+  w.clear_margin = P[P_CLEAR_MARGIN];
+  w.gate = P[P_GATE];
+  w.sensor_x = P[P_TRANS + 0] / RES - (real)ox;
+  w.sensor_y = P[P_TRANS + 1] / RES - (real)oy;
+  w.sensor_variance = P[P_SIGMA_Z2];
+  w.tilt_variance = walk_tilt_variance(P[P_SIGMA_RP + 0], P[P_SIGMA_RP + 1], P[P_SIGMA_RP + 3]);
   return w;
 }
 
@@ -331,13 +299,13 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   if (i >= count || cell[i] == -1) return;
   atomic_inc(&counters[C_TRACED]);
   const real3 p = convert_real3(vload3(i, points));
-  const real wx = ((P_ROT(0) * p.x + P_ROT(1) * p.y) + P_ROT(2) * p.z) + P_TRANS(0);
-  const real wy = ((P_ROT(3) * p.x + P_ROT(4) * p.y) + P_ROT(5) * p.z) + P_TRANS(1);
-  const real wz = (P_ROT(6) * p.x + (P_ROT(7) * p.y + P_ROT(8) * p.z)) + P_TRANS(2);
+  const real wx = ((P[P_ROT + 0] * p.x + P[P_ROT + 1] * p.y) + P[P_ROT + 2] * p.z) + P[P_TRANS + 0];
+  const real wy = ((P[P_ROT + 3] * p.x + P[P_ROT + 4] * p.y) + P[P_ROT + 5] * p.z) + P[P_TRANS + 1];
+  const real wz = (P[P_ROT + 6] * p.x + (P[P_ROT + 7] * p.y + P[P_ROT + 8] * p.z)) + P[P_TRANS + 2];
   const real range = sqrt((p.x * p.x + p.y * p.y) + p.z * p.z);
   const WalkParams w = walk_params(P, ox, oy, tiles);
-  const WalkRay ray = make_walk_ray(wx, wy, wz, P_TRANS(0), P_TRANS(1), P_TRANS(2), range, (real)measured[i].y,
-                                    P_RANGE_SIGMA, w);
+  const WalkRay ray = make_walk_ray(wx, wy, wz, P[P_TRANS + 0], P[P_TRANS + 1], P[P_TRANS + 2], range, (real)measured[i].y,
+                                    P[P_RANGE_SIGMA], w);
   walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x,
            offset_y, free_height, seen_through);
 }

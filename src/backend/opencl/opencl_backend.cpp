@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "backend/opencl/kernel_sources.hpp"
+#include "backend/opencl/layouts.hpp"
 #include "cluster/clustering.hpp"
 #include "map/ray_walk.hpp"
 #include "geometry/convex_hull.hpp"
@@ -25,23 +26,11 @@ namespace {
 constexpr std::size_t kWorkGroup = 64;       // plain per-point / per-cell kernels
 constexpr std::size_t kScanWorkGroup = 256;  // prefix sum
 constexpr std::size_t kGroundWorkGroup = 64; // one work-group per ground tile
-constexpr std::size_t kMappingParams = 42;    // P[...] of kernels/mapping.cl
 constexpr int kWalkTile = RELIEF_WALK_TILE;    // kernels/ray_walk.cl
 
-// Indices of counters[] (kernels/mapping.cl).
-enum Counter : int {
-  kNonfinite = 0,
-  kRange,
-  kOutside,
-  kFused,
-  kReset,
-  kIgnored,
-  kTraced,
-  kCleared,
-  kBody,
-  kSeenThrough,
-  kCounterCount = 16
-};
+static_assert(CLASS_UNKNOWN == int(CellClass::unknown) && CLASS_GROUND == int(CellClass::ground) &&
+                  CLASS_ABOVE == int(CellClass::above) && CLASS_BELOW == int(CellClass::below),
+              "kernels/layouts.cl's class codes are relief::CellClass's");
 
 // A device buffer that only ever grows; its contents do not survive growth.
 class Buffer {
@@ -164,7 +153,7 @@ struct OpenClBackend::Impl {
                           " -DRELIEF_SCAN_WG=" + std::to_string(scan_wg) +
                           " -DRELIEF_GROUND_WG=" + std::to_string(ground_wg);
     options += fp64 ? " -DRELIEF_FP64" : " -cl-single-precision-constant";
-    const std::string common(kernel_source("common"));
+    const std::string common = std::string(kernel_source("common")) + "\n" + std::string(kernel_source("layouts"));
     const auto source = [&](std::initializer_list<const char*> names) {
       std::string text = common;
       for (const char* name : names) {
@@ -219,17 +208,17 @@ struct OpenClBackend::Impl {
                       &members})
       b->ensure(ctx(), cells * sizeof(std::int32_t));
     block_sums.ensure(ctx(), (cells + scan_wg - 1) / scan_wg * sizeof(std::int32_t));
-    counters.ensure(ctx(), kCounterCount * sizeof(std::int32_t));
+    counters.ensure(ctx(), C_COUNT * sizeof(std::int32_t));
     roots_count.ensure(ctx(), sizeof(std::int32_t));
-    params.ensure(ctx(), kMappingParams * sizeof(double));
+    params.ensure(ctx(), P_COUNT * sizeof(double));
     tile_tops_count = (n + kWalkTile - 1) / kWalkTile;
     tile_top.ensure(ctx(), (std::size_t(tile_tops_count) * tile_tops_count + 1) * sizeof(float));
     tile_free.ensure(ctx(), std::size_t(tile_tops_count) * tile_tops_count * sizeof(float));
     seen_through.ensure(ctx(), cells * sizeof(std::int32_t));
     sector_table.ensure(ctx(), std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
     sector_free.ensure(ctx(), std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
-    ground_params.ensure(ctx(), 16 * sizeof(double));
-    ground_ints.ensure(ctx(), 16 * sizeof(std::int32_t));
+    ground_params.ensure(ctx(), G_COUNT * sizeof(double));
+    ground_ints.ensure(ctx(), I_COUNT * sizeof(std::int32_t));
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &moment_xx, &moment_xy, &moment_yy})
       fill(*b, nan, cells);
@@ -351,7 +340,7 @@ struct OpenClBackend::Impl {
     const Eigen::Vector2i old_origin = mirror.origin_index();
     mirror.move_to(pose.T_world_sensor.translation().head<2>());  // validates the position
     const Eigen::Vector2i origin = mirror.origin_index();
-    fill(counters, std::int32_t(0), kCounterCount);
+    fill(counters, std::int32_t(0), C_COUNT);
     recentre(old_origin, origin);
     const double height_origin = mirror.height_origin_near(pose.T_world_sensor.translation().z());
     if (height_origin != mirror.height_origin()) move_height_origin(height_origin);
@@ -366,34 +355,34 @@ struct OpenClBackend::Impl {
       const PoseTerms terms(pose, mirror.height_origin());  // every z below is from the height origin
       const SensorModel& sensor = config.sensor;
       const double base_z = terms.translation.z() - config.robot.sensor_height;
-      std::array<double, kMappingParams> p{};
+      std::array<double, P_COUNT> p{};
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) p[3 * r + c] = terms.rotation(r, c);
+        for (int c = 0; c < 3; ++c) p[P_ROT + 3 * r + c] = terms.rotation(r, c);
       for (int k = 0; k < 3; ++k) {
-        p[9 + k] = terms.translation(k);
-        p[12 + k] = terms.dz_droll(k);
-        p[15 + k] = terms.dz_dpitch(k);
+        p[P_TRANS + k] = terms.translation(k);
+        p[P_DZ_DROLL + k] = terms.dz_droll(k);
+        p[P_DZ_DPITCH + k] = terms.dz_dpitch(k);
       }
-      p[18] = terms.sigma_roll_pitch(0, 0);
-      p[19] = terms.sigma_roll_pitch(0, 1);
-      p[20] = terms.sigma_roll_pitch(1, 0);
-      p[21] = terms.sigma_roll_pitch(1, 1);
-      p[22] = terms.sigma_z2;
-      p[23] = sensor.range_sigma;
-      p[24] = sensor.beam_divergence;
-      p[25] = sensor.min_range * sensor.min_range;
-      p[26] = sensor.max_range * sensor.max_range;
-      p[27] = base_z - config.mapper.free_margin;
-      p[28] = config.mapper.mahalanobis_gate * config.mapper.mahalanobis_gate;
-      p[29] = config.mapper.top_band_sigmas;
-      p[30] = config.mapper.min_variance;
-      p[31] = config.mapper.max_variance;
+      p[P_SIGMA_RP + 0] = terms.sigma_roll_pitch(0, 0);
+      p[P_SIGMA_RP + 1] = terms.sigma_roll_pitch(0, 1);
+      p[P_SIGMA_RP + 2] = terms.sigma_roll_pitch(1, 0);
+      p[P_SIGMA_RP + 3] = terms.sigma_roll_pitch(1, 1);
+      p[P_SIGMA_Z2] = terms.sigma_z2;
+      p[P_RANGE_SIGMA] = sensor.range_sigma;
+      p[P_BEAM_DIVERGENCE] = sensor.beam_divergence;
+      p[P_MIN_R2] = sensor.min_range * sensor.min_range;
+      p[P_MAX_R2] = sensor.max_range * sensor.max_range;
+      p[P_TRACE_BELOW] = base_z - config.mapper.free_margin;
+      p[P_GATE2] = config.mapper.mahalanobis_gate * config.mapper.mahalanobis_gate;
+      p[P_BAND] = config.mapper.top_band_sigmas;
+      p[P_MIN_VAR] = config.mapper.min_variance;
+      p[P_MAX_VAR] = config.mapper.max_variance;
       const std::vector<double>& body = config.robot.body;
-      for (std::size_t k = 0; k < body.size(); ++k) p[32 + k] = body[k];
-      p[38] = body.empty() ? 0 : 1;
-      p[39] = config.mapper.clear_margin;
-      p[40] = config.mapper.mahalanobis_gate;
-      p[41] = config.mapper.free_grade;
+      for (std::size_t k = 0; k < body.size(); ++k) p[P_BODY + k] = body[k];
+      p[P_HAS_BODY] = body.empty() ? 0 : 1;
+      p[P_CLEAR_MARGIN] = config.mapper.clear_margin;
+      p[P_GATE] = config.mapper.mahalanobis_gate;
+      p[P_TRACE_GRADE] = config.mapper.free_grade;
       write_reals(params, p.data(), p.size());
       fill(bucket_count, std::int32_t(0), cells);
       fill(seen_through, std::int32_t(0), cells);
@@ -424,19 +413,19 @@ struct OpenClBackend::Impl {
                seen_through.get(), counters.get(), icells);
       launch(k_fuse.get(), cells, wg);
     }
-    std::array<std::int32_t, kCounterCount> c{};
+    std::array<std::int32_t, C_COUNT> c{};
     read(counters, c.data(), sizeof(c));
-    stats.rejected_nonfinite = c[kNonfinite];
-    stats.rejected_body = c[kBody];
-    stats.rejected_range = c[kRange];
-    stats.rejected_outside = c[kOutside];
-    stats.points_used = stats.points_in - c[kNonfinite] - c[kBody] - c[kRange] - c[kOutside];
-    stats.cells_fused = c[kFused];
-    stats.cells_reset = c[kReset];
-    stats.cells_ignored_below = c[kIgnored];
-    stats.cells_seen_through = c[kSeenThrough];
-    stats.rays_traced = c[kTraced];
-    stats.cells_cleared = c[kCleared];
+    stats.rejected_nonfinite = c[C_NONFINITE];
+    stats.rejected_body = c[C_BODY];
+    stats.rejected_range = c[C_RANGE];
+    stats.rejected_outside = c[C_OUTSIDE];
+    stats.points_used = stats.points_in - c[C_NONFINITE] - c[C_BODY] - c[C_RANGE] - c[C_OUTSIDE];
+    stats.cells_fused = c[C_FUSED];
+    stats.cells_reset = c[C_RESET];
+    stats.cells_ignored_below = c[C_IGNORED];
+    stats.cells_seen_through = c[C_SEEN_THROUGH];
+    stats.rays_traced = c[C_TRACED];
+    stats.cells_cleared = c[C_CLEARED];
     return stats;
   }
 
@@ -538,22 +527,31 @@ struct OpenClBackend::Impl {
     residual.ensure(ctx(), tiles * std::size_t(t) * std::size_t(t) * real_size);
     lowest.ensure(ctx(), tiles * std::size_t(t) * std::size_t(t) * real_size);
 
-    const double g[12] = {gc.th_seeds,
-                          gc.th_dist,
-                          gc.seed_band,
-                          gc.max_grade,
-                          prior.robot_xy.x(),
-                          prior.robot_xy.y(),
-                          gc.min_support * side * side / 12.0,
-                          -up.x() / up.z(),
-                          -up.y() / up.z(),
-                          prior.base_height,
-                          gc.above_threshold,
-                          gc.below_threshold};
-    write_reals(ground_params, g, 12);
-    const std::int32_t ints[9] = {t,         nt,       rtx, rty, gc.n_iter, gc.n_lpr, gc.min_support,
-                                  grid.origin.x(), grid.origin.y()};
-    write(ground_ints, ints, sizeof(ints));
+    std::array<double, G_COUNT> g{};
+    g[G_TH_SEEDS] = gc.th_seeds;
+    g[G_TH_DIST] = gc.th_dist;
+    g[G_SEED_BAND] = gc.seed_band;
+    g[G_MAX_GRADE] = gc.max_grade;
+    g[G_ROBOT_X] = prior.robot_xy.x();
+    g[G_ROBOT_Y] = prior.robot_xy.y();
+    g[G_PRIOR] = gc.min_support * side * side / 12.0;
+    g[G_ROBOT_A] = -up.x() / up.z();
+    g[G_ROBOT_B] = -up.y() / up.z();
+    g[G_ROBOT_C] = prior.base_height;
+    g[G_ABOVE] = gc.above_threshold;
+    g[G_BELOW] = gc.below_threshold;
+    write_reals(ground_params, g.data(), g.size());
+    std::array<std::int32_t, I_COUNT> ints{};
+    ints[I_T] = t;
+    ints[I_NT] = nt;
+    ints[I_RTX] = rtx;
+    ints[I_RTY] = rty;
+    ints[I_N_ITER] = gc.n_iter;
+    ints[I_N_LPR] = gc.n_lpr;
+    ints[I_MIN_SUPPORT] = gc.min_support;
+    ints[I_OX] = grid.origin.x();
+    ints[I_OY] = grid.origin.y();
+    write(ground_ints, ints.data(), sizeof(ints));
 
     for (int k = 0; k <= rings; ++k) {
       set_args(k_ground_tiles.get(), f_height.get(), ground_params.get(), ground_ints.get(), k, tile_plane.get(),
@@ -616,12 +614,10 @@ struct OpenClBackend::Impl {
     const std::size_t clusters = cluster_roots.size();
     if (clusters == 0) return {};
     const std::size_t real_size = fp64 ? sizeof(double) : sizeof(float);
-    constexpr std::size_t kBoxReals = 17;  // BOX_REALS in kernels/boxes.cl
     for (Buffer* b : {&box_roots, &member_count, &member_start}) b->ensure(ctx(), clusters * sizeof(std::int32_t));
-    constexpr std::size_t kBoxScratch = 9;  // BOX_SCRATCH in kernels/boxes.cl
-    box_scratch.ensure(ctx(), kBoxScratch * cells * real_size);
-    box_out.ensure(ctx(), kBoxReals * clusters * real_size);
-    box_axis.ensure(ctx(), 4 * clusters * real_size);
+    box_scratch.ensure(ctx(), BOX_SCRATCH * cells * real_size);
+    box_out.ensure(ctx(), BOX_REALS * clusters * real_size);
+    box_axis.ensure(ctx(), BOX_AXIS_REALS * clusters * real_size);
     box_trig.ensure(ctx(), (3 * clusters + 3) * real_size);
     write(box_roots, cluster_roots.data(), clusters * sizeof(std::int32_t));
     fill(member_count, std::int32_t(0), clusters);
@@ -639,10 +635,10 @@ struct OpenClBackend::Impl {
     // CPU device runs one work-group per thread.
     launch(k_box_hull.get(), clusters, 1);
     // The rectangles' yaws and their cosines and sines with the CPU's libm (see boxes.cl).
-    const std::vector<double> axis = read_reals(box_axis, 4 * clusters);
+    const std::vector<double> axis = read_reals(box_axis, BOX_AXIS_REALS * clusters);
     std::vector<double> trig(3 * clusters + 3);
     for (std::size_t c = 0; c < clusters; ++c) {
-      const double* a = axis.data() + 4 * c;
+      const double* a = axis.data() + BOX_AXIS_REALS * c;
       const double yaw = a[0] != 0 ? normalize_axis_yaw(std::atan2(a[2], a[1]) + (a[3] != 0 ? std::numbers::pi / 2 : 0.0)) : 0.0;
       trig[3 * c] = yaw;
       trig[3 * c + 1] = std::cos(yaw);
@@ -658,10 +654,10 @@ struct OpenClBackend::Impl {
              label.get(), f_height.get(), f_ground.get(), f_moment_xx.get(), f_moment_xy.get(), f_moment_yy.get(), ox,
              oy, box_scratch.get(), box_trig.get(), box_out.get());
     launch(k_box_sides.get(), clusters, 1);
-    const std::vector<double> out = read_reals(box_out, kBoxReals * clusters);
+    const std::vector<double> out = read_reals(box_out, BOX_REALS * clusters);
     std::vector<PositiveObstacle> boxes(clusters);
     for (std::size_t c = 0; c < clusters; ++c) {
-      const double* o = out.data() + kBoxReals * c;
+      const double* o = out.data() + BOX_REALS * c;
       PositiveObstacle& box = boxes[c];
       box.center = {o[0], o[1], o[2]};
       box.length = o[3];
