@@ -23,7 +23,8 @@ min_time=${RELIEF_BENCH_MIN_TIME:-0.2}
 
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DRELIEF_BUILD_BENCH=ON -DRELIEF_BENCH_PCL=ON "$@"
 targets=(relief_bench)
-if ninja -C "$build_dir" -t targets all 2>/dev/null | grep -q '^relief_bench_pcl:'; then targets+=(relief_bench_pcl); fi
+# Not grep -q: it would stop reading, and ninja's broken pipe fails the test under pipefail.
+if ninja -C "$build_dir" -t targets all 2>/dev/null | grep '^relief_bench_pcl:' >/dev/null; then targets+=(relief_bench_pcl); fi
 cmake --build "$build_dir" -j"$(nproc)" --target "${targets[@]}"
 
 mkdir -p "$out_dir"
