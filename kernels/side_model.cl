@@ -122,7 +122,8 @@ inline void side_moments(int kind, real t, real sigma, real a, real b, real reac
   const real p[3] = {reach + t, reach - c, reach - t}, q[3] = {1, 0, -1};
   SideCorner corner[4];
   // (No noise, no corners: SIDE_FAR stands in without calling exp or erfc.)
-  for (int k = 0; k < 4; ++k) corner[k] = side_corner(kind == SIDE_UNIFORM ? (real)SIDE_FAR : (corner_s[k] - t) / sigma);
+  for (int k = 0; k < 4; ++k)
+    corner[k] = side_corner(kind == SIDE_UNIFORM ? (real)SIDE_FAR : (corner_s[k] - t) / sigma);
   real m[3] = {0, 0, 0};
   for (int k = 0; k < 3; ++k) {
     const real hi = kind == SIDE_UNIFORM ? fmin(corner_s[k + 1], t) : corner_s[k + 1];

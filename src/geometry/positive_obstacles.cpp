@@ -87,7 +87,8 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
       // lower at its outer cells.
       const double below_top = top - (double(frame.height[i]) - frame.ground[i]);
       const bool face = (sensor - centre).dot(m) > 0 && below_top <= frame.face_band;
-      estimates.push_back(centre.dot(m) + side::side_offset(target, spread_along(frame, i, m, target), m.x(), m.y(), res, face));
+      const double spread = spread_along(frame, i, m, target);
+      estimates.push_back(centre.dot(m) + side::side_offset(target, spread, m.x(), m.y(), res, face));
     }
     if (estimates.empty()) {
       position[side] = outermost + 0.5 * band;
