@@ -35,14 +35,16 @@
 // (side_moments). Both parameters are found by false position with the Illinois rule, which
 // converges superlinearly where the bisection before it halved the bracket once per evaluation.
 //
-// The side that includes this file defines `real` and, for it, fabs, fmin, fmax, exp, erfc and
-// isfinite.
+// The side that includes this file defines `real` and, for it, fabs, fmin, fmax, exp, erfc, rint
+// and isfinite.
 
 #define SIDE_SQRT_HALF 0.70710678118654752440
 #define SIDE_SQRT_2PI 2.50662827463100050242
 // Beyond this many sigma from t, the Gaussian (exp(-50)) and its tail (1e-23) lie below what a
 // double resolves beside the terms they are added to: taken as 0 without calling exp or erfc.
 #define SIDE_FAR 10
+// The grid a side offset is reported on, m: 2^-28 (3.7 nm), far below anything a lidar resolves.
+#define SIDE_GRID 3.7252902984619140625e-9
 // Steps of a false-position search at most; it stops long before (a few steps) when its estimate
 // moves by less than the tolerance.
 #define SIDE_MAX_STEPS 60
@@ -193,10 +195,8 @@ inline real side_too_wide(int kind, real target, real spread, real sigma, real* 
   return fmax(var - spread, reach * (-reach - sigma - *t));
 }
 
-// The offset along the unit normal (mx, my), from the cell centre, at which a side cuts a cell of
-// `resolution` m whose points have mean `target` and variance `spread` along it (spread NaN:
-// unknown, the centroid alone); `face`: the points lie about a face (see the top of this file).
-inline real side_offset(real target, real spread, real mx, real my, real resolution, bool face) {
+// side_offset before it is put on its grid.
+inline real side_offset_solved(real target, real spread, real mx, real my, real resolution, bool face) {
   const real a = (real)0.5 * resolution * fabs(mx), b = fmax((real)0.5 * resolution * fabs(my), (real)1e-9);
   const real reach = a + b;
   const real tol = (real)1e-6 * resolution;
@@ -238,4 +238,15 @@ inline real side_offset(real target, real spread, real mx, real my, real resolut
   }
   side_too_wide(kind, target, spread, sigma, &t, a, b, reach, tol);
   return fmax(t, -reach - sigma);
+}
+
+// The offset along the unit normal (mx, my), from the cell centre, at which a side cuts a cell of
+// `resolution` m whose points have mean `target` and variance `spread` along it (spread NaN:
+// unknown, the centroid alone); `face`: the points lie about a face (see the top of this file).
+// Put on a grid of SIDE_GRID m: a device's exp and erfc may differ from the host's by an ulp, and
+// the solve carries that into the offset's last bits; on the grid it shows only where an offset
+// falls within such a difference of a grid boundary, so both backends give the same boxes.
+inline real side_offset(real target, real spread, real mx, real my, real resolution, bool face) {
+  const real scale = (real)1 / (real)SIDE_GRID;  // a power of two: both products are exact
+  return rint(side_offset_solved(target, spread, mx, my, resolution, face) * scale) * (real)SIDE_GRID;
 }

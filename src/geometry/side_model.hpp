@@ -14,6 +14,7 @@ using std::erfc;
 using std::exp;
 using std::fabs;
 using std::isfinite;
+using std::rint;
 
 #include "../../kernels/side_model.cl"
 
