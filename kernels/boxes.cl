@@ -235,8 +235,8 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
   a[3] = swapped;
 }
 
-// Pass 2, one work-item per cluster: trig[3k..] = (yaw, cos yaw, sin yaw) from the host, and
-// after the clusters' the frame's (sensor x, sensor y, face band; FrameLayers::face_band). Each
+// Pass 2, one work-item per cluster: trig, BOX_TRIG_REALS a cluster (yaw, cos yaw, sin yaw) from
+// the host, then BOX_FRAME_REALS of the frame's (sensor x, sensor y, face band). Each
 // side of the rectangle placed where the cells it cuts say their surface ends, then the box.
 __kernel void box_sides(int clusters, __global const int* roots, __global const int* member_count,
                         __global const int* member_start, __global const int* members, __global const int* label,
@@ -256,8 +256,10 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
     top = fmax(top, (real)height[i] - (real)ground[i]);
     ground_sum += ground[i];
   }
-  const real yaw = trig[3 * k], ex = trig[3 * k + 1], ey = trig[3 * k + 2], nx = -ey, ny = ex;
-  const real sensor_x = trig[3 * clusters], sensor_y = trig[3 * clusters + 1], face_band = trig[3 * clusters + 2];
+  __global const real* cluster_trig = trig + BOX_TRIG_REALS * k;
+  __global const real* frame_reals = trig + BOX_TRIG_REALS * clusters;
+  const real yaw = cluster_trig[0], ex = cluster_trig[1], ey = cluster_trig[2], nx = -ey, ny = ex;
+  const real sensor_x = frame_reals[0], sensor_y = frame_reals[1], face_band = frame_reals[2];
   const real side_x[4] = {ex, -ex, nx, -nx}, side_y[4] = {ey, -ey, ny, -ny};
   real position[4];
   for (int side = 0; side < 4; ++side) {

@@ -201,8 +201,8 @@ inline real side_offset_solved(real target, real spread, real mx, real my, real 
   const real reach = a + b;
   const real tol = (real)1e-6 * resolution;
   real lo = 0, hi = reach, t_lo = 0, t_hi = 0, h_lo = 0, h_hi = 0;
-  int kind = SIDE_FACE;
-  if (face && isfinite(spread)) {
+  const int kind = face && isfinite(spread) ? SIDE_FACE : SIDE_COVER;
+  if (kind == SIDE_FACE) {
     // The variance rises with sigma (the face placed anew to keep the mean) up to a uniform
     // cell's, while the face lies within about one sigma of the cell's inner edge: a face
     // farther inside leaves the cell a tail whose shape no longer tells how far (as for a cover,
@@ -220,7 +220,6 @@ inline real side_offset_solved(real target, real spread, real mx, real my, real 
     // flattens into an exponential, the variance falls again and the points no longer tell how
     // far inside the face is. So sigma is sought where t >= -reach - sigma, and a cell whose
     // points spread wider than that allows reports the face at -reach - sigma.
-    kind = SIDE_COVER;
     h_lo = fmax(uniform_var - spread, reach * (-reach - t_lo));
   }
   t_hi = t_lo;

@@ -1,6 +1,6 @@
 #pragma once
 // What the files written in the common subset of C++ and OpenCL C (kernels/ray_walk.cl,
-// kernels/side_model.cl) ask of the C++ side that includes them: `real` is double, as on an
+// kernels/side_model.cl, kernels/ground_seed.cl) ask of the C++ side that includes them: `real` is double, as on an
 // OpenCL device with cl_khr_fp64, and fmin/fmax without libm's NaN rules.
 #include <cmath>
 

@@ -3,9 +3,11 @@
 // itself, so that the CPU ground segmentation seeds its tiles with the very code the OpenCL
 // kernels run.
 
+#include "backend/common_subset.hpp"
+
 namespace relief::ground_seed {
 
-using real = double;
+using common_subset::real;
 
 #define RELIEF_GLOBAL
 #include "../../kernels/ground_seed.cl"

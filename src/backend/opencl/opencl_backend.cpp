@@ -618,7 +618,7 @@ struct OpenClBackend::Impl {
     box_scratch.ensure(ctx(), BOX_SCRATCH * cells * real_size);
     box_out.ensure(ctx(), BOX_REALS * clusters * real_size);
     box_axis.ensure(ctx(), BOX_AXIS_REALS * clusters * real_size);
-    box_trig.ensure(ctx(), (3 * clusters + 3) * real_size);
+    box_trig.ensure(ctx(), (BOX_TRIG_REALS * clusters + BOX_FRAME_REALS) * real_size);
     write(box_roots, cluster_roots.data(), clusters * sizeof(std::int32_t));
     fill(member_count, std::int32_t(0), clusters);
     const int k = int(clusters), ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
@@ -636,19 +636,21 @@ struct OpenClBackend::Impl {
     launch(k_box_hull.get(), clusters, 1);
     // The rectangles' yaws and their cosines and sines with the CPU's libm (see boxes.cl).
     const std::vector<double> axis = read_reals(box_axis, BOX_AXIS_REALS * clusters);
-    std::vector<double> trig(3 * clusters + 3);
+    std::vector<double> trig(BOX_TRIG_REALS * clusters + BOX_FRAME_REALS);
     for (std::size_t c = 0; c < clusters; ++c) {
       const double* a = axis.data() + BOX_AXIS_REALS * c;
       const double yaw = a[0] != 0 ? normalize_axis_yaw(std::atan2(a[2], a[1]) + (a[3] != 0 ? std::numbers::pi / 2 : 0.0)) : 0.0;
-      trig[3 * c] = yaw;
-      trig[3 * c + 1] = std::cos(yaw);
-      trig[3 * c + 2] = std::sin(yaw);
+      double* cluster_trig = trig.data() + BOX_TRIG_REALS * c;
+      cluster_trig[0] = yaw;
+      cluster_trig[1] = std::cos(yaw);
+      cluster_trig[2] = std::sin(yaw);
     }
     // Then what box_sides reads of the frame: where the sensor is, the face band.
     const Eigen::Vector3d sensor = frame.sensor();
-    trig[3 * clusters] = sensor.x();
-    trig[3 * clusters + 1] = sensor.y();
-    trig[3 * clusters + 2] = frame.face_band;
+    double* frame_reals = trig.data() + BOX_TRIG_REALS * clusters;
+    frame_reals[0] = sensor.x();
+    frame_reals[1] = sensor.y();
+    frame_reals[2] = frame.face_band;
     write_reals(box_trig, trig.data(), trig.size());
     set_args(k_box_sides.get(), k, box_roots.get(), member_count.get(), member_start.get(), members.get(),
              label.get(), f_height.get(), f_ground.get(), f_moment_xx.get(), f_moment_xy.get(), f_moment_yy.get(), ox,
