@@ -71,6 +71,23 @@ void check_height(const Pose& pose) {
   }
 }
 
+// Detection at a pose reads the map from the pose's cell, an int. ElevationMap::move_to refuses a
+// position more than 1e9 cells from the world origin; process() meets that refusal (or the motion
+// limits) before it maps, and detect(), which moves nothing, must refuse the same positions
+// itself: beyond them the cell index overflows, and each backend would read a different cell.
+void check_position(const Pose& pose, double resolution) {
+  const double limit = 1e9 * resolution;
+  for (int axis = 0; axis < 2; ++axis) {
+    const double v = pose.T_world_sensor.translation()[axis];
+    if (std::abs(v) > limit) {
+      char text[200];
+      std::snprintf(text, sizeof(text), "pose: %c = %.6g m is beyond the addressable range, ±%.6g m (1e9 cells of %.6g m)",
+                    "xy"[axis], v, limit, resolution);
+      throw Error(text);
+    }
+  }
+}
+
 // The stages measure heights from the map's height origin; the obstacles report world z. Depths,
 // spans and box heights are differences and stay as they are.
 void to_world_heights(double height_origin, FrameResult& result) {
@@ -266,6 +283,7 @@ FrameResult Pipeline::detect(const Pose& pose) {
   const OneCaller guard(impl.busy, "detect");
   validate(pose);
   check_height(pose);
+  check_position(pose, impl.config.map.resolution);
   const ThreadScope threads(impl.config.threads);
   try {
     return impl.detect(pose, FrameResult{}, Clock::now());

@@ -301,6 +301,73 @@ TEST(BadPoses, APositionBeyondTheAddressableRangeIsRefused) {
   EXPECT_EQ(without_counters(record_frame(later, refused)), without_counters(record_frame(later, before)));
 }
 
+// Issue 14: with a pose at x = 1e30, detect() gave 3 boxes on the CPU and 42 boxes 3e10 m tall on
+// OpenCL (the pose's cell index overflowed, and each backend read another cell). Extreme poses,
+// inside the addressable range and beyond it, must give the same on both: the same refusal or
+// the same frame, bit for bit.
+TEST(BadPoses, ExtremePosesGiveTheSameOnBothBackends) {
+  Drive drive = complex_drive();
+  drive.config.backend = "opencl";
+  try {
+    Pipeline probe(drive.config);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no opencl backend here: " << e.what();
+  }
+  Config cpu_config = drive.config;
+  cpu_config.backend = "cpu";
+  Pipeline cpu(cpu_config), device(drive.config);
+  for (int f = 0; f < 3; ++f) {
+    cpu.process(view(drive.clouds[f]), drive.poses[f]);
+    device.process(view(drive.clouds[f]), drive.poses[f]);
+  }
+  // What a call gave: the refusal's message, or the frame.
+  struct Outcome {
+    std::string refusal;
+    FrameRecord frame;
+    bool operator==(const Outcome&) const = default;
+  };
+  const auto outcome = [](Pipeline& pipeline, auto&& call) {
+    Outcome o;
+    try {
+      o.frame = record_frame(pipeline, call());
+    } catch (const Error& e) {
+      o.refusal = e.what();
+    }
+    return o;
+  };
+  struct Case {
+    const char* name;
+    std::function<void(Pose&)> spoil;
+    bool refused_by_detect;
+  };
+  const std::vector<Case> cases = {
+      {"x = 1e30", [](Pose& p) { p.T_world_sensor.translation().x() = 1e30; }, true},
+      {"x = -1e30", [](Pose& p) { p.T_world_sensor.translation().x() = -1e30; }, true},
+      {"y = 1e12", [](Pose& p) { p.T_world_sensor.translation().y() = 1e12; }, true},
+      {"x = 9.9e7, inside the range", [](Pose& p) { p.T_world_sensor.translation().x() = 9.9e7; }, false},
+      {"10 km off the map", [](Pose& p) { p.T_world_sensor.translation().x() += 1e4; }, false},
+      {"z = 5e8", [](Pose& p) { p.T_world_sensor.translation().z() = 5e8; }, false},
+      {"z = -1e30", [](Pose& p) { p.T_world_sensor.translation().z() = -1e30; }, true},
+      {"turned by 3 rad",
+       [](Pose& p) { p.T_world_sensor.linear() = p.T_world_sensor.linear() * Eigen::AngleAxisd(3, Eigen::Vector3d::UnitZ()).toRotationMatrix(); },
+       false},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Pose pose = drive.poses[3];
+    c.spoil(pose);
+    const Outcome on_cpu = outcome(cpu, [&] { return cpu.detect(pose); });
+    const Outcome on_device = outcome(device, [&] { return device.detect(pose); });
+    EXPECT_EQ(on_cpu.refusal, on_device.refusal);
+    EXPECT_TRUE(on_cpu == on_device) << "detect() differs between the backends";
+    EXPECT_EQ(!on_cpu.refusal.empty(), c.refused_by_detect) << on_cpu.refusal;
+    const Outcome mapped_cpu = outcome(cpu, [&] { return cpu.process(view(drive.clouds[3]), pose); });
+    const Outcome mapped_device = outcome(device, [&] { return device.process(view(drive.clouds[3]), pose); });
+    EXPECT_EQ(mapped_cpu.refusal, mapped_device.refusal);
+    EXPECT_TRUE(mapped_cpu == mapped_device) << "process() differs between the backends";
+  }
+}
+
 // Large but addressable coordinates: the same drive 10 km and 10,000 km from the origin finds the
 // same obstacles, moved by the offset (heights are floats, positions doubles).
 TEST(FarFromTheOrigin, TheSameDriveFindsTheSameObstacles) {

@@ -32,15 +32,29 @@ static_assert(CLASS_UNKNOWN == int(CellClass::unknown) && CLASS_GROUND == int(Ce
                   CLASS_ABOVE == int(CellClass::above) && CLASS_BELOW == int(CellClass::below),
               "kernels/layouts.cl's class codes are relief::CellClass's");
 
+// Where buffers are made. On a device that shares the host's memory (a CPU device such as PoCL's,
+// an integrated GPU) they are asked for with CL_MEM_ALLOC_HOST_PTR, which makes the runtime
+// allocate them at once and report a failure; without it PoCL allocates on first use and aborts
+// the process on an assertion when memory has run out (issue 14, "Faults"). A discrete GPU
+// reports its failure from the first command that touches the buffer, which the constructor
+// waits for (allocate_map).
+struct BufferHome {
+  cl_context context = nullptr;
+  cl_mem_flags flags = CL_MEM_READ_WRITE;
+  const std::string* device = nullptr;  // DeviceChoice::description, for the error
+};
+
 // A device buffer that only ever grows; its contents do not survive growth.
 class Buffer {
  public:
-  void ensure(cl_context context, std::size_t bytes) {
+  void ensure(const BufferHome& home, std::size_t bytes) {
     if (bytes <= bytes_ && mem_) return;
     const std::size_t size = std::max<std::size_t>({bytes, bytes_ + bytes_ / 2, 64});
     cl_int status = CL_SUCCESS;
-    MemHandle mem(clCreateBuffer(context, CL_MEM_READ_WRITE, size, nullptr, &status));
-    check(status, "clCreateBuffer");
+    MemHandle mem(clCreateBuffer(home.context, home.flags, size, nullptr, &status));
+    if (status != CL_SUCCESS)
+      throw Error("OpenCL: allocating a buffer of " + std::to_string(size) + " bytes on " + *home.device +
+                  " failed: " + status_name(status) + " (" + std::to_string(status) + ")");
     mem_ = std::move(mem);
     bytes_ = size;
   }
@@ -126,6 +140,11 @@ struct OpenClBackend::Impl {
     queue = QueueHandle(clCreateCommandQueue(context.get(), choice.device, 0, &status));
     check(status, "clCreateCommandQueue");
     fp64 = !options.force_fp32 && has_extension(choice.device, "cl_khr_fp64");
+    cl_bool unified = CL_FALSE;
+    check(clGetDeviceInfo(choice.device, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof(unified), &unified, nullptr),
+          "clGetDeviceInfo");
+    home = {context.get(), cl_mem_flags(unified ? CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR : CL_MEM_READ_WRITE),
+            &choice.description};
 
     n = mirror.size();
     cells = std::size_t(n) * std::size_t(n);
@@ -136,6 +155,7 @@ struct OpenClBackend::Impl {
   }
 
   cl_context ctx() const { return context.get(); }
+  BufferHome home;
 
   void build_programs() {
     std::size_t max_group = 0;
@@ -202,26 +222,27 @@ struct OpenClBackend::Impl {
     for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &moment_xx, &moment_xy, &moment_yy,
                       &f_height, &f_variance, &f_free, &f_offset_x, &f_offset_y, &f_moment_xx, &f_moment_xy,
                       &f_moment_yy, &f_ground})
-      b->ensure(ctx(), bytes);
-    f_cls.ensure(ctx(), cells);
+      b->ensure(home, bytes);
+    f_cls.ensure(home, cells);
     for (Buffer* b : {&bucket_count, &bucket_start, &parent, &root, &size, &label, &roots, &slot_of, &member_rank,
                       &members})
-      b->ensure(ctx(), cells * sizeof(std::int32_t));
-    block_sums.ensure(ctx(), (cells + scan_wg - 1) / scan_wg * sizeof(std::int32_t));
-    counters.ensure(ctx(), C_COUNT * sizeof(std::int32_t));
-    roots_count.ensure(ctx(), sizeof(std::int32_t));
-    params.ensure(ctx(), P_COUNT * sizeof(double));
+      b->ensure(home, cells * sizeof(std::int32_t));
+    block_sums.ensure(home, (cells + scan_wg - 1) / scan_wg * sizeof(std::int32_t));
+    counters.ensure(home, C_COUNT * sizeof(std::int32_t));
+    roots_count.ensure(home, sizeof(std::int32_t));
+    params.ensure(home, P_COUNT * sizeof(double));
     tile_tops_count = (n + kWalkTile - 1) / kWalkTile;
-    tile_top.ensure(ctx(), (std::size_t(tile_tops_count) * tile_tops_count + 1) * sizeof(float));
-    tile_free.ensure(ctx(), std::size_t(tile_tops_count) * tile_tops_count * sizeof(float));
-    seen_through.ensure(ctx(), cells * sizeof(std::int32_t));
-    sector_table.ensure(ctx(), std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
-    sector_free.ensure(ctx(), std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
-    ground_params.ensure(ctx(), G_COUNT * sizeof(double));
-    ground_ints.ensure(ctx(), I_COUNT * sizeof(std::int32_t));
+    tile_top.ensure(home, (std::size_t(tile_tops_count) * tile_tops_count + 1) * sizeof(float));
+    tile_free.ensure(home, std::size_t(tile_tops_count) * tile_tops_count * sizeof(float));
+    seen_through.ensure(home, cells * sizeof(std::int32_t));
+    sector_table.ensure(home, std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
+    sector_free.ensure(home, std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n) * sizeof(float));
+    ground_params.ensure(home, G_COUNT * sizeof(double));
+    ground_ints.ensure(home, I_COUNT * sizeof(std::int32_t));
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &moment_xx, &moment_xy, &moment_yy})
       fill(*b, nan, cells);
+    check(clFinish(queue.get()), "clFinish (the map's first fill, where a device that allocates late fails)");
   }
 
   template <class T>
@@ -271,11 +292,11 @@ struct OpenClBackend::Impl {
   void ensure_points(std::size_t count) {
     if (count <= point_capacity) return;
     const std::size_t capacity = std::max(count, point_capacity + point_capacity / 2);
-    points.ensure(ctx(), capacity * 3 * sizeof(float));
-    point_cell.ensure(ctx(), capacity * sizeof(std::int32_t));
-    measured.ensure(ctx(), capacity * 4 * sizeof(float));
-    rank.ensure(ctx(), capacity * sizeof(std::int32_t));
-    bucketed.ensure(ctx(), capacity * 4 * sizeof(float));
+    points.ensure(home, capacity * 3 * sizeof(float));
+    point_cell.ensure(home, capacity * sizeof(std::int32_t));
+    measured.ensure(home, capacity * 4 * sizeof(float));
+    rank.ensure(home, capacity * sizeof(std::int32_t));
+    bucketed.ensure(home, capacity * 4 * sizeof(float));
     point_capacity = capacity;
   }
 
@@ -522,10 +543,10 @@ struct OpenClBackend::Impl {
 
     const std::size_t tiles = std::size_t(nt) * std::size_t(nt);
     const std::size_t real_size = fp64 ? sizeof(double) : sizeof(float);
-    tile_plane.ensure(ctx(), 3 * tiles * real_size);
-    tile_flags.ensure(ctx(), 2 * tiles * sizeof(std::int32_t));
-    residual.ensure(ctx(), tiles * std::size_t(t) * std::size_t(t) * real_size);
-    lowest.ensure(ctx(), tiles * std::size_t(t) * std::size_t(t) * real_size);
+    tile_plane.ensure(home, 3 * tiles * real_size);
+    tile_flags.ensure(home, 2 * tiles * sizeof(std::int32_t));
+    residual.ensure(home, tiles * std::size_t(t) * std::size_t(t) * real_size);
+    lowest.ensure(home, tiles * std::size_t(t) * std::size_t(t) * real_size);
 
     std::array<double, G_COUNT> g{};
     g[G_TH_SEEDS] = gc.th_seeds;
@@ -577,7 +598,7 @@ struct OpenClBackend::Impl {
     grid.resolution = resolution;
     std::vector<cl_int2> list;
     for (const Eigen::Vector2i& o : neighbour_offsets(grid, radius, true)) list.push_back({{o.x(), o.y()}});
-    offsets.ensure(ctx(), std::max<std::size_t>(1, list.size()) * sizeof(cl_int2));
+    offsets.ensure(home, std::max<std::size_t>(1, list.size()) * sizeof(cl_int2));
     write(offsets, list.data(), list.size() * sizeof(cl_int2));
     offset_count = int(list.size());
     offsets_radius = radius;
@@ -614,11 +635,11 @@ struct OpenClBackend::Impl {
     const std::size_t clusters = cluster_roots.size();
     if (clusters == 0) return {};
     const std::size_t real_size = fp64 ? sizeof(double) : sizeof(float);
-    for (Buffer* b : {&box_roots, &member_count, &member_start}) b->ensure(ctx(), clusters * sizeof(std::int32_t));
-    box_scratch.ensure(ctx(), BOX_SCRATCH * cells * real_size);
-    box_out.ensure(ctx(), BOX_REALS * clusters * real_size);
-    box_axis.ensure(ctx(), BOX_AXIS_REALS * clusters * real_size);
-    box_trig.ensure(ctx(), (BOX_TRIG_REALS * clusters + BOX_FRAME_REALS) * real_size);
+    for (Buffer* b : {&box_roots, &member_count, &member_start}) b->ensure(home, clusters * sizeof(std::int32_t));
+    box_scratch.ensure(home, BOX_SCRATCH * cells * real_size);
+    box_out.ensure(home, BOX_REALS * clusters * real_size);
+    box_axis.ensure(home, BOX_AXIS_REALS * clusters * real_size);
+    box_trig.ensure(home, (BOX_TRIG_REALS * clusters + BOX_FRAME_REALS) * real_size);
     write(box_roots, cluster_roots.data(), clusters * sizeof(std::int32_t));
     fill(member_count, std::int32_t(0), clusters);
     const int k = int(clusters), ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
