@@ -10,19 +10,26 @@
 // Names:
 //   contention/frame/cpu/os1-64/<quiet|loaded>/<back_to_back|10hz>/threads:<default|0|1|2>
 //   first_frame/cpu/os1-64/threads:<default|0|1|2>
+//   new_pipeline/<backend>/map:<metres>/threads:1
 // (threads:0 is OpenMP's own choice, one thread per core: relief's behaviour before the
 // `threads` key.)
 // Counters: median_ms, p90_ms and max_ms of the frames; first_frame additionally first_ms (the
 // first Pipeline::process of a freshly constructed Pipeline), steady_ms (the median of the frames
-// after the warm-up drive) and first_over_steady.
+// after the warm-up drive) and first_over_steady. new_pipeline: each iteration constructs a
+// Pipeline and runs its first frame (the OS1-64 drive's first scan), and keeps it, as a process
+// with many robots' or many sensors' pipelines does; counter resident_mb_per_pipeline (the
+// growth of the process's resident memory over the iterations, per pipeline).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <fstream>
+#include <memory>
 #include <thread>
 
 #include <omp.h>
+#include <unistd.h>
 
 #include "bench_inputs.hpp"
 #include "relief/pipeline.hpp"
@@ -124,6 +131,33 @@ void run_first_frame(benchmark::State& state, int threads) {
   state.counters["first_over_steady"] = quantile(first, 0.5) / std::max(1e-9, quantile(steady, 0.5));
 }
 
+// The process's resident memory (Linux: /proc/self/statm), MiB.
+double resident_mb() {
+  std::ifstream statm("/proc/self/statm");
+  double size = 0, resident = 0;
+  statm >> size >> resident;
+  return resident * double(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+void run_new_pipeline(benchmark::State& state, const std::string& backend, double map_length) {
+  const Drive& d = drive("os1-64");
+  Config config = make_config("os1-64", backend, map_length);
+  config.threads = 1;
+  std::vector<std::unique_ptr<Pipeline>> kept;
+  const double before = resident_mb();
+  for (auto _ : state) {
+    try {
+      kept.push_back(std::make_unique<Pipeline>(config));
+    } catch (const std::exception& e) {
+      state.SkipWithError(e.what());
+      return;
+    }
+    kept.back()->process(d.scans[0].view(), pose_at(d, 0));
+  }
+  const double pipelines = double(std::max<std::size_t>(1, kept.size()));
+  state.counters["resident_mb_per_pipeline"] = (resident_mb() - before) / pipelines;
+}
+
 std::string threads_name(int threads) { return threads < 0 ? "default" : std::to_string(threads); }
 
 const bool registered = [] {
@@ -143,6 +177,14 @@ const bool registered = [] {
         ->Iterations(10)
         ->Unit(benchmark::kMillisecond);
   }
+  for (const std::string backend : {"cpu", "opencl"})
+    for (int length : {10, 20})
+      benchmark::RegisterBenchmark(
+          ("new_pipeline/" + backend + "/map:" + std::to_string(length) + "/threads:1").c_str(),
+          [=](benchmark::State& state) { run_new_pipeline(state, backend, length); })
+          ->UseRealTime()
+          ->Iterations(100)
+          ->Unit(benchmark::kMillisecond);
   return true;
 }();
 

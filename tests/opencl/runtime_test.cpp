@@ -1,6 +1,8 @@
 // Device selection, program building and the documented errors of the OpenCL backend.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -112,6 +114,45 @@ TEST(OpenClRuntime, AKernelThatDoesNotBuildThrowsWithTheBuildLog) {
   // And a program that builds does not throw.
   const std::string fine = "__kernel void fine(__global int* out) { out[0] = X; }\n";
   EXPECT_NO_THROW(build_program(context.get(), d.device, "fine", fine, "-DX=1"));
+}
+
+// Issue 14: each backend made its own context and built the four programs again (14.8 MB and
+// 108 ms a pipeline on PoCL). Now the device is the process's: backends with the same map size
+// share its context and programs, and each keeps its own queue, kernels and map.
+TEST(OpenClRuntime, BackendsOnOneDeviceShareItsContextAndPrograms) {
+  Config config;
+  config.map.length = 13.7;  // a size no other test uses, so that its programs are built here
+  OpenClBackend first(config);
+  const SharedDevice& device = first.device();
+  const int built = device.programs_built();
+  OpenClBackend second(config);
+  EXPECT_EQ(&second.device(), &device);
+  EXPECT_EQ(device.programs_built(), built) << "the second backend built programs again";
+  Config other = config;
+  other.map.length = 13.9;
+  OpenClBackend third(other);
+  EXPECT_EQ(&third.device(), &device);
+  EXPECT_EQ(device.programs_built(), built + 4) << "another map size builds its own four programs";
+  // Shared programs, separate maps: a scan integrated by one backend is in its map only.
+  std::vector<float> scan;
+  for (int i = 0; i < 400; ++i) scan.insert(scan.end(), {1.0f + 0.01f * float(i), 0.2f, -0.8f});
+  Pose pose;
+  first.integrate(PointCloudView(scan.data(), scan.size() / 3, 3 * sizeof(float)), pose);
+  const std::vector<float> mapped = first.map().layer(Layer::height);
+  EXPECT_GT(std::count_if(mapped.begin(), mapped.end(), [](float h) { return !std::isnan(h); }), 0);
+  const std::vector<float> untouched = second.map().layer(Layer::height);
+  EXPECT_EQ(std::count_if(untouched.begin(), untouched.end(), [](float h) { return !std::isnan(h); }), 0);
+  second.integrate(PointCloudView(scan.data(), scan.size() / 3, 3 * sizeof(float)), pose);
+  EXPECT_LAYERS_NEAR(second.map().layer(Layer::height), mapped, 0.0);
+}
+
+TEST(OpenClRuntime, AProgramThatFailsToBuildOnTheSharedDeviceIsTriedAgainNextTime) {
+  SharedDevice& device = shared_device("");
+  const int built = device.programs_built();
+  const std::string broken = "__kernel void broken(__global int* out) { out[0] = undeclared_name; }\n";
+  for (int attempt = 0; attempt < 2; ++attempt)
+    EXPECT_NE(error_of([&] { device.program("broken", broken, "-DX=2"); }).find("undeclared_name"), std::string::npos);
+  EXPECT_EQ(device.programs_built(), built);
 }
 
 TEST(OpenClRuntime, StatusNamesAreSpelledOut) {

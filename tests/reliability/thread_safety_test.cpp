@@ -1,6 +1,7 @@
-// relief's threading contract (docs/reliability.md): Pipelines share no state, so one Pipeline
-// per thread runs concurrently with others; const access to one ElevationMap from many threads is
-// safe while nothing writes to it.
+// relief's threading contract (docs/reliability.md): Pipelines share no state but the OpenCL
+// device's context and programs, which are thread-safe, so one Pipeline per thread runs
+// concurrently with others; const access to one ElevationMap from many threads is safe while
+// nothing writes to it.
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -10,10 +11,20 @@
 using namespace relief;
 using namespace relief::test;
 
-TEST(ThreadSafety, OnePipelinePerThreadGivesTheSerialResults) {
+class ThreadSafetyOnBackend : public testing::TestWithParam<const char*> {};
+
+// On OpenCL the threads' pipelines share one device (opencl::shared_device): the first of them
+// builds the programs while the others wait for them.
+TEST_P(ThreadSafetyOnBackend, OnePipelinePerThreadGivesTheSerialResults) {
   // Different scenes per thread, and two threads on the same one.
-  const std::vector<Drive> drives = {simulate_drive("complex", 1, 8), simulate_drive("trench", 2, 8),
-                                     simulate_drive("inclined", 3, 8), simulate_drive("complex", 1, 8)};
+  std::vector<Drive> drives = {simulate_drive("complex", 1, 8), simulate_drive("trench", 2, 8),
+                               simulate_drive("inclined", 3, 8), simulate_drive("complex", 1, 8)};
+  for (Drive& d : drives) d.config.backend = GetParam();
+  try {
+    Pipeline probe(drives[0].config);
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no " << GetParam() << " backend here: " << e.what();
+  }
   std::vector<std::vector<FrameRecord>> serial;
   for (const Drive& d : drives) serial.push_back(run_drive(d));
 
@@ -29,6 +40,9 @@ TEST(ThreadSafety, OnePipelinePerThreadGivesTheSerialResults) {
       EXPECT_TRUE(concurrent[k][f] == serial[k][f]) << "pipeline " << k << " frame " << f;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, ThreadSafetyOnBackend, testing::Values("cpu", "opencl"),
+                         [](const testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
 
 TEST(ThreadSafety, ConcurrentConstAccessToOneMapIsSafe) {
   const Drive drive = simulate_drive("complex", 4, 3);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <memory>
 
 #include "relief/error.hpp"
 
@@ -245,6 +246,43 @@ KernelHandle create_kernel(cl_program program, const char* name) {
   KernelHandle kernel(clCreateKernel(program, name, &status));
   check(status, (std::string("clCreateKernel ") + name).c_str());
   return kernel;
+}
+
+SharedDevice::SharedDevice(DeviceChoice choice) : choice_(std::move(choice)) {
+  cl_int status = CL_SUCCESS;
+  context_ = ContextHandle(clCreateContext(nullptr, 1, &choice_.device, nullptr, nullptr, &status));
+  check(status, "clCreateContext");
+  has_fp64_ = has_extension(choice_.device, "cl_khr_fp64");
+  cl_bool unified = CL_FALSE;
+  check(clGetDeviceInfo(choice_.device, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof(unified), &unified, nullptr),
+        "clGetDeviceInfo");
+  host_unified_ = unified == CL_TRUE;
+}
+
+cl_program SharedDevice::program(const std::string& name, const std::string& source, const std::string& options) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ProgramHandle& built = programs_[options + '\n' + source];
+  // A build that throws leaves the entry empty, and the next call tries again.
+  if (!built) built = build_program(context(), choice_.device, name, source, options);
+  return built.get();
+}
+
+int SharedDevice::programs_built() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return int(std::count_if(programs_.begin(), programs_.end(), [](const auto& p) { return bool(p.second); }));
+}
+
+SharedDevice& shared_device(const std::string& selector) {
+  static std::mutex mutex;
+  // Never destroyed: a context released while the process exits, after the OpenCL runtime may
+  // have torn itself down, could crash the exit (and a pointer held in a static is reachable, so
+  // no leak checker reports it).
+  static auto* devices = new std::map<cl_device_id, std::unique_ptr<SharedDevice>>;
+  const DeviceChoice choice = select_device(selector);
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<SharedDevice>& device = (*devices)[choice.device];
+  if (!device) device = std::make_unique<SharedDevice>(choice);
+  return *device;
 }
 
 }  // namespace relief::opencl

@@ -7,6 +7,8 @@
 #include <CL/cl.h>
 
 #include <cstddef>
+#include <map>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -79,6 +81,41 @@ ProgramHandle build_program(cl_context context, cl_device_id device, const std::
                             const std::string& source, const std::string& options);
 
 KernelHandle create_kernel(cl_program program, const char* name);
+
+// One device's context and the programs built on it, shared by every OpenCL backend of the
+// process that runs on the device (issue 14: each Pipeline made its own context and built four
+// programs, 14.8 MB and 108 ms a pipeline on PoCL). Like Embree's RTCDevice, it is made once;
+// unlike it, relief makes it itself, on first use, and keeps it until the process ends. Each
+// backend keeps its own queue, kernels and buffers: a kernel holds its arguments, and a queue of
+// its own keeps one pipeline's waits off another's work. Thread-safe.
+class SharedDevice {
+ public:
+  explicit SharedDevice(DeviceChoice choice);
+  SharedDevice(const SharedDevice&) = delete;
+  SharedDevice& operator=(const SharedDevice&) = delete;
+
+  const DeviceChoice& choice() const { return choice_; }
+  cl_context context() const { return context_.get(); }
+  bool has_fp64() const { return has_fp64_; }
+  // CL_DEVICE_HOST_UNIFIED_MEMORY: the device's buffers are the host's memory (a CPU device).
+  bool host_unified() const { return host_unified_; }
+  // The program built from `source` with `options` (build_program, which names it `name` in an
+  // error), built on the first call with that source and those options and kept: backends with
+  // the same map size and resolution share their programs.
+  cl_program program(const std::string& name, const std::string& source, const std::string& options);
+  // How many programs have been built on this device so far.
+  int programs_built() const;
+
+ private:
+  DeviceChoice choice_;
+  ContextHandle context_;
+  bool has_fp64_ = false, host_unified_ = false;
+  mutable std::mutex mutex_;
+  std::map<std::string, ProgramHandle> programs_;  // by options, then source
+};
+
+// The process's SharedDevice for the device that `selector` picks (select_device).
+SharedDevice& shared_device(const std::string& selector);
 
 // Sets the arguments of `kernel` in order. cl_mem handles, scalars and LocalBytes.
 struct LocalBytes {

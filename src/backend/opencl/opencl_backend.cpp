@@ -87,14 +87,12 @@ std::string number(double v) {
 
 struct OpenClBackend::Impl {
   Config config;
-  DeviceChoice choice;
-  ContextHandle context;
+  SharedDevice* device = nullptr;  // the context and the programs, shared (cl_runtime.hpp)
   QueueHandle queue;
   bool fp64 = false;
   int n = 0;
   std::size_t cells = 0;
 
-  ProgramHandle mapping_program, ground_program, cluster_program, boxes_program;
   KernelHandle k_movement, k_clear, k_measure, k_scan_blocks, k_scan_sums, k_scan_add, k_scatter, k_fuse,
       k_tile_tops, k_tile_top_all, k_walk, k_unwrap;
   KernelHandle k_ground_tiles, k_ground_blend;
@@ -133,18 +131,13 @@ struct OpenClBackend::Impl {
     } else if (const char* env = std::getenv("RELIEF_OPENCL_DEVICE")) {
       selector = env;
     }
-    choice = select_device(selector);
+    device = &shared_device(selector);
     cl_int status = CL_SUCCESS;
-    context = ContextHandle(clCreateContext(nullptr, 1, &choice.device, nullptr, nullptr, &status));
-    check(status, "clCreateContext");
-    queue = QueueHandle(clCreateCommandQueue(context.get(), choice.device, 0, &status));
+    queue = QueueHandle(clCreateCommandQueue(ctx(), device->choice().device, 0, &status));
     check(status, "clCreateCommandQueue");
-    fp64 = !options.force_fp32 && has_extension(choice.device, "cl_khr_fp64");
-    cl_bool unified = CL_FALSE;
-    check(clGetDeviceInfo(choice.device, CL_DEVICE_HOST_UNIFIED_MEMORY, sizeof(unified), &unified, nullptr),
-          "clGetDeviceInfo");
-    home = {context.get(), cl_mem_flags(unified ? CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR : CL_MEM_READ_WRITE),
-            &choice.description};
+    fp64 = !options.force_fp32 && device->has_fp64();
+    home = {ctx(), cl_mem_flags(device->host_unified() ? CL_MEM_READ_WRITE | CL_MEM_ALLOC_HOST_PTR : CL_MEM_READ_WRITE),
+            &device->choice().description};
 
     n = mirror.size();
     cells = std::size_t(n) * std::size_t(n);
@@ -154,19 +147,20 @@ struct OpenClBackend::Impl {
     allocate_map();
   }
 
-  cl_context ctx() const { return context.get(); }
+  cl_context ctx() const { return device->context(); }
   BufferHome home;
 
   void build_programs() {
     std::size_t max_group = 0;
-    check(clGetDeviceInfo(choice.device, CL_DEVICE_MAX_WORK_GROUP_SIZE, sizeof(max_group), &max_group, nullptr),
+    const cl_device_id id = device->choice().device;
+    check(clGetDeviceInfo(id, CL_DEVICE_MAX_WORK_GROUP_SIZE, sizeof(max_group), &max_group, nullptr),
           "clGetDeviceInfo");
     wg = pow2_at_most(max_group, kWorkGroup);
     scan_wg = pow2_at_most(max_group, kScanWorkGroup);
     // A CPU device runs a work-group on one thread, so the barriers of a wide tile work-group
     // only cost it; one work-item per tile is fastest there (measured on PoCL, docs/opencl.md).
     cl_device_type type = 0;
-    check(clGetDeviceInfo(choice.device, CL_DEVICE_TYPE, sizeof(type), &type, nullptr), "clGetDeviceInfo");
+    check(clGetDeviceInfo(id, CL_DEVICE_TYPE, sizeof(type), &type, nullptr), "clGetDeviceInfo");
     ground_wg = (type & CL_DEVICE_TYPE_CPU) ? 1 : pow2_at_most(max_group, kGroundWorkGroup);
     std::string options = "-cl-std=CL1.2 -DRELIEF_N=" + std::to_string(n) +
                           " -DRELIEF_RES=" + number(mirror.resolution()) + " -DRELIEF_WG=" + std::to_string(wg) +
@@ -184,12 +178,10 @@ struct OpenClBackend::Impl {
       }
       return text;
     };
-    mapping_program = build_program(ctx(), choice.device, "mapping", source({"scan", "ray_walk", "mapping"}), options);
-    ground_program = build_program(ctx(), choice.device, "ground", source({"ground_seed", "ground"}), options);
-    cluster_program = build_program(ctx(), choice.device, "cluster", source({"cluster"}), options);
-    boxes_program = build_program(ctx(), choice.device, "boxes", source({"side_model", "boxes"}), options);
-    const cl_program m = mapping_program.get(), g = ground_program.get(), c = cluster_program.get(),
-                     b = boxes_program.get();
+    const cl_program m = device->program("mapping", source({"scan", "ray_walk", "mapping"}), options);
+    const cl_program g = device->program("ground", source({"ground_seed", "ground"}), options);
+    const cl_program c = device->program("cluster", source({"cluster"}), options);
+    const cl_program b = device->program("boxes", source({"side_model", "boxes"}), options);
     k_movement = create_kernel(m, "movement_update");
     k_clear = create_kernel(m, "clear_cells");
     k_measure = create_kernel(m, "measure_points");
@@ -718,7 +710,8 @@ std::vector<PositiveObstacle> OpenClBackend::fit_positive(const FrameLayers& fra
   upload_labels(label);
   return impl_->fit_positive(frame, roots);
 }
-const std::string& OpenClBackend::device_description() const { return impl_->choice.description; }
+const std::string& OpenClBackend::device_description() const { return impl_->device->choice().description; }
+const SharedDevice& OpenClBackend::device() const { return *impl_->device; }
 bool OpenClBackend::double_precision() const { return impl_->fp64; }
 void OpenClBackend::upload_frame(const FrameLayers& frame) { impl_->upload_frame(frame); }
 void OpenClBackend::upload_labels(const std::vector<std::int32_t>& label) {

@@ -40,6 +40,9 @@ class OpenClBackend final : public Backend {
 
   // "0:0 Portable Computing Language / pthread-... (CPU)"
   const std::string& device_description() const;
+  // The device, its context and programs: the same object for every backend of the process on
+  // that device.
+  const SharedDevice& device() const;
   // Whether the kernels run in double precision where the CPU code does (cl_khr_fp64).
   bool double_precision() const;
 
