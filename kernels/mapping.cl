@@ -172,77 +172,29 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
   }
   __global float4* p = bucketed + bucket_start[c];
   sort_bucket(p, n);
-  // The top surface wins within a scan: points far below the highest one are box sides or
-  // ground beside an edge, not this cell's surface.
+  // The scan's measurement of the cell, then its fusion (cell_fusion.cl).
   const real z_top = p[n - 1].x;
-  real w_sum = 0, z_sum = 0, dx_sum = 0, dy_sum = 0, xx_sum = 0, xy_sum = 0, yy_sum = 0;
+  CellSums sums = cell_sums_none();
   for (int k = 0; k < n; ++k) {
     const float4 q = p[k];
-    const real var = q.y;
-    if ((real)q.x < z_top - P[P_BAND] * sqrt(var)) continue;
-    const real w = (real)1 / fmax(var, (real)1e-12);
-    const real dx = q.z, dy = q.w;
-    w_sum += w;
-    z_sum += w * q.x;
-    dx_sum += w * dx;
-    dy_sum += w * dy;
-    xx_sum += w * (dx * dx);
-    xy_sum += w * (dx * dy);
-    yy_sum += w * (dy * dy);
+    cell_sums_add(&sums, q.x, q.y, q.z, q.w, z_top, P[P_BAND]);
   }
-  // Fusing N Gaussian measurements at once: inverse-variance weighted mean, variance 1/sum(w).
-  const real h_m = z_sum / w_sum, var_m = fmax((real)1 / w_sum, P[P_MIN_VAR]);
-  const real dx_m = dx_sum / w_sum, dy_m = dy_sum / w_sum;
-  const real xx_m = xx_sum / w_sum, xy_m = xy_sum / w_sum, yy_m = yy_sum / w_sum;
-  const real h = height[c], var = variance[c];
-  real new_h, new_var, new_dx, new_dy, new_xx = xx_m, new_xy = xy_m, new_yy = yy_m;
-  if (h != h) {
-    new_h = h_m;
-    new_var = var_m;
-    new_dx = dx_m;
-    new_dy = dy_m;
-    atomic_inc(&counters[C_RESET]);
-  } else {
-    const real d2 = (h_m - h) * (h_m - h) / (var + var_m);
-    if (d2 <= P[P_GATE2]) {
-      const real gain = var / (var + var_m);
-      const real ox = offset_x[c], oy = offset_y[c];
-      new_h = h + gain * (h_m - h);
-      new_var = var * var_m / (var + var_m);
-      new_dx = ox + gain * (dx_m - ox);
-      new_dy = oy + gain * (dy_m - oy);
-      const real mxx = moment_xx[c], mxy = moment_xy[c], myy = moment_yy[c];
-      new_xx = mxx + gain * (xx_m - mxx);
-      new_xy = mxy + gain * (xy_m - mxy);
-      new_yy = myy + gain * (yy_m - myy);
-      atomic_inc(&counters[C_FUSED]);
-    } else if (h_m > h) {
-      // A surface above the estimate (an obstacle appeared) replaces it at once.
-      new_h = h_m;
-      new_var = var_m;
-      new_dx = dx_m;
-      new_dy = dy_m;
-      atomic_inc(&counters[C_RESET]);
-    } else if (seen_through[c]) {
-      // Below the estimate, and a ray passed below it too: the lower surface is what is there.
-      new_h = h_m;
-      new_var = var_m;
-      new_dx = dx_m;
-      new_dy = dy_m;
-      atomic_inc(&counters[C_SEEN_THROUGH]);
-    } else {
-      // A surface below a confident estimate: the side of what stands here.
-      atomic_inc(&counters[C_IGNORED]);
-      return;
-    }
-  }
-  height[c] = (float)new_h;
-  variance[c] = (float)clamp(new_var, P[P_MIN_VAR], P[P_MAX_VAR]);
-  offset_x[c] = (float)new_dx;
-  offset_y[c] = (float)new_dy;
-  moment_xx[c] = (float)new_xx;
-  moment_xy[c] = (float)new_xy;
-  moment_yy[c] = (float)new_yy;
+  const CellState measured = cell_measurement(sums, P[P_MIN_VAR]);
+  const CellState old = {height[c], variance[c], offset_x[c], offset_y[c], moment_xx[c], moment_xy[c], moment_yy[c]};
+  CellState next;
+  const int outcome = fuse_cell(old, measured, seen_through[c], P[P_GATE2], &next);
+  atomic_inc(&counters[outcome == FUSE_RESET ? C_RESET
+                       : outcome == FUSE_FUSED ? C_FUSED
+                       : outcome == FUSE_SEEN_THROUGH ? C_SEEN_THROUGH
+                                                      : C_IGNORED]);
+  if (outcome == FUSE_IGNORED) return;
+  height[c] = (float)next.height;
+  variance[c] = (float)clamp(next.variance, P[P_MIN_VAR], P[P_MAX_VAR]);
+  offset_x[c] = (float)next.dx;
+  offset_y[c] = (float)next.dy;
+  moment_xx[c] = (float)next.xx;
+  moment_xy[c] = (float)next.xy;
+  moment_yy[c] = (float)next.yy;
 }
 
 // The walk's parameters for this frame (src/map/mapper.cpp fills the same).

@@ -13,6 +13,7 @@
 #include <limits>
 
 #include "map/pose_terms.hpp"
+#include "map/cell_fusion.hpp"
 #include "map/ray_walk.hpp"
 #include "parallel/thread_scope.hpp"
 #include "relief/error.hpp"
@@ -270,67 +271,28 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     CellPoint* begin = s.bucketed.data() + (c == 0 ? 0 : s.start[c - 1]);
     CellPoint* end = s.bucketed.data() + s.start[c];
     std::sort(begin, end, [](const CellPoint& a, const CellPoint& b) { return a.key() < b.key(); });
-    // The top surface wins within a scan: points far below the highest one are box sides or
-    // ground beside an edge, not this cell's surface.
+    // The scan's measurement of the cell, then its fusion (kernels/cell_fusion.cl).
     const double z_top = (end - 1)->z;
-    double w_sum = 0, z_sum = 0, dx_sum = 0, dy_sum = 0, xx_sum = 0, xy_sum = 0, yy_sum = 0;
-    for (const CellPoint* p = begin; p != end; ++p) {
-      if (p->z < z_top - band * std::sqrt(double(p->variance))) continue;
-      const double w = 1.0 / std::max(double(p->variance), 1e-12);
-      const double dx = p->dx, dy = p->dy;
-      w_sum += w;
-      z_sum += w * p->z;
-      dx_sum += w * dx;
-      dy_sum += w * dy;
-      xx_sum += w * (dx * dx);
-      xy_sum += w * (dx * dy);
-      yy_sum += w * (dy * dy);
+    fusion::CellSums sums = fusion::cell_sums_none();
+    for (const CellPoint* p = begin; p != end; ++p)
+      fusion::cell_sums_add(&sums, p->z, p->variance, p->dx, p->dy, z_top, band);
+    const fusion::CellState measured = fusion::cell_measurement(sums, min_var);
+    const fusion::CellState old = {height[c],    variance[c],  offset_x[c], offset_y[c],
+                                   moment_xx[c], moment_xy[c], moment_yy[c]};
+    fusion::CellState next;
+    switch (fusion::fuse_cell(old, measured, s.seen_through[c], gate2, &next)) {
+      case fusion::FUSE_RESET: ++reset; break;
+      case fusion::FUSE_FUSED: ++fused; break;
+      case fusion::FUSE_SEEN_THROUGH: ++seen_through; break;
+      default: ++ignored; continue;
     }
-    // Fusing N Gaussian measurements at once: inverse-variance weighted mean, variance 1/Σw.
-    const double h_m = z_sum / w_sum, var_m = std::max(1.0 / w_sum, min_var);
-    const double dx_m = dx_sum / w_sum, dy_m = dy_sum / w_sum;
-    // The second moments of the offsets, weighted and fused as the offsets are: what the side
-    // placement needs to tell a covered part of the cell from a noise tail (positive_obstacles.cpp).
-    const double xx_m = xx_sum / w_sum, xy_m = xy_sum / w_sum, yy_m = yy_sum / w_sum;
-    const double h = height[c], var = variance[c];
-    const auto assign = [&](double new_h, double new_var, double new_dx, double new_dy, double new_xx, double new_xy,
-                            double new_yy) {
-      height[c] = float(new_h);
-      variance[c] = float(std::clamp(new_var, min_var, max_var));
-      offset_x[c] = float(new_dx);
-      offset_y[c] = float(new_dy);
-      moment_xx[c] = float(new_xx);
-      moment_xy[c] = float(new_xy);
-      moment_yy[c] = float(new_yy);
-    };
-    if (h != h) {
-      assign(h_m, var_m, dx_m, dy_m, xx_m, xy_m, yy_m);
-      ++reset;
-      continue;
-    }
-    const double d2 = (h_m - h) * (h_m - h) / (var + var_m);
-    if (d2 <= gate2) {
-      // 1-D Kalman update. Also where a ray passed below the surface: this scan's own returns
-      // say it is still there (a ray under a car's body while its side is hit).
-      const double gain = var / (var + var_m);
-      assign(h + gain * (h_m - h), var * var_m / (var + var_m), offset_x[c] + gain * (dx_m - offset_x[c]),
-             offset_y[c] + gain * (dy_m - offset_y[c]), moment_xx[c] + gain * (xx_m - moment_xx[c]),
-             moment_xy[c] + gain * (xy_m - moment_xy[c]), moment_yy[c] + gain * (yy_m - moment_yy[c]));
-      ++fused;
-    } else if (h_m > h) {
-      // A surface above the estimate (an obstacle appeared, or the top of one came into view)
-      // replaces it at once.
-      assign(h_m, var_m, dx_m, dy_m, xx_m, xy_m, yy_m);
-      ++reset;
-    } else if (s.seen_through[c]) {
-      // A surface below the estimate, and a ray passed below the estimate too: what stood here
-      // has gone, and the lower surface is what is there now.
-      assign(h_m, var_m, dx_m, dy_m, xx_m, xy_m, yy_m);
-      ++seen_through;
-    } else {
-      // A surface below a confident estimate: the side of what stands here. Ignored, counted.
-      ++ignored;
-    }
+    height[c] = float(next.height);
+    variance[c] = float(std::clamp(next.variance, min_var, max_var));
+    offset_x[c] = float(next.dx);
+    offset_y[c] = float(next.dy);
+    moment_xx[c] = float(next.xx);
+    moment_xy[c] = float(next.xy);
+    moment_yy[c] = float(next.yy);
   }
   // Cells seen through that this scan did not hit: nothing is known to be there any more.
   const std::int64_t all_cells = std::int64_t(cells);

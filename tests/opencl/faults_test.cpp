@@ -33,14 +33,19 @@ TEST(OpenClFaults, AnAllocationThatFailsIsAnErrorAndNotAnAbort) {
 #else
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const auto capped_run = [] {
+    Config config;
+    config.backend = "opencl";
+    config.map.length = 400;
+    config.map.max_cells = 1e9;
+    // The programs for this map size are built first, without the cap: PoCL compiling under it
+    // runs out of memory inside LLVM and then hangs on a lock of its own (PoCL 3.1), which no
+    // caller can turn into an error. Built once, they are the process's (SharedDevice), and what
+    // the capped pipeline below allocates is its buffers only.
+    { const Pipeline uncapped(config); }
     const rlimit limit{rlim_t(1) << 30, rlim_t(1) << 30};
     setrlimit(RLIMIT_AS, &limit);
     std::string message = "no error";
     try {
-      Config config;
-      config.backend = "opencl";
-      config.map.length = 400;
-      config.map.max_cells = 1e9;
       Pipeline pipeline(config);
       const std::vector<float> one{1, 0, -0.8f, 0};
       Pose pose;

@@ -178,7 +178,7 @@ struct OpenClBackend::Impl {
       }
       return text;
     };
-    const cl_program m = device->program("mapping", source({"scan", "ray_walk", "mapping"}), options);
+    const cl_program m = device->program("mapping", source({"scan", "ray_walk", "cell_fusion", "mapping"}), options);
     const cl_program g = device->program("ground", source({"ground_seed", "ground"}), options);
     const cl_program c = device->program("cluster", source({"cluster"}), options);
     const cl_program b = device->program("boxes", source({"side_model", "boxes"}), options);
