@@ -74,7 +74,9 @@ inline void atomic_min_float(volatile __global float* address, float value) {
 RELIEF_HEAP_SORT(sort_ints, int)
 RELIEF_HEAP_SORT(sort_reals, real)
 
-// What kernels/ray_walk.cl (shared with the C++ mapper) asks of the side that includes it.
+// What the files shared with the C++ code (ray_walk.cl, point_measure.cl, ground_seed.cl) ask of
+// the side that includes them.
 #define RELIEF_GLOBAL __global
+#define RELIEF_PARAMS __constant
 // Many rays may mark one cell; they all write the same 1.
 inline void mark_seen_through(__global int* flag) { *flag = 1; }

@@ -1,7 +1,8 @@
 // The mapping stage (paper section 3.1) on the device: movement update (eq. 5), recentring,
 // measurement update (eqs. 3-4 and the gated 1-D Kalman fusion) and the ray walk (free space and
 // seeing through, kernels/ray_walk.cl, the very code the CPU runs).
-// The twin of src/map/mapper.cpp, operation for operation, so that the map is the same.
+// The twin of src/map/mapper.cpp, operation for operation, so that the map is the same; the
+// arithmetic per point and per cell is the CPU's own (point_measure.cl, cell_fusion.cl).
 //
 // Order independence: points are bucketed per cell by a counting sort (the atomic increment
 // only decides where in its bucket a point lands), every bucket is sorted by value, and only
@@ -60,29 +61,17 @@ __kernel void measure_points(__global const float* points, int count, __constant
     atomic_inc(&counters[C_BODY]);
     return;
   }
-  // The sums associate as Eigen's do in mapper.cpp (vectorised rows 0-1, scalar row 2).
-  const real r2 = (p.x * p.x + p.y * p.y) + p.z * p.z;
+  // Eq. 3 and 4 (point_measure.cl).
+  const real r2 = measure_range2(p.x, p.y, p.z);
   if (r2 < P[P_MIN_R2] || r2 > P[P_MAX_R2]) {
     atomic_inc(&counters[C_RANGE]);
     return;
   }
-  const real wx = ((P[P_ROT + 0] * p.x + P[P_ROT + 1] * p.y) + P[P_ROT + 2] * p.z) + P[P_TRANS + 0];
-  const real wy = ((P[P_ROT + 3] * p.x + P[P_ROT + 4] * p.y) + P[P_ROT + 5] * p.z) + P[P_TRANS + 1];
+  real wx, wy, height;
+  measure_world(P, p.x, p.y, p.z, &wx, &wy, &height);
   const real gx = floor(wx / RES), gy = floor(wy / RES);
   const real ix = gx - (real)ox, iy = gy - (real)oy;
-  // Eq. 3 (P = [0 0 1]) and eq. 4: sensor term (range along the beam, divergence across it),
-  // rotation term (roll and pitch; yaw does not move a height) and translation term.
-  const real zdot = P[P_ROT + 6] * p.x + (P[P_ROT + 7] * p.y + P[P_ROT + 8] * p.z);
-  const real height = zdot + P[P_TRANS + 2];
-  const real c = r2 > 0 ? zdot / sqrt(r2) : (real)0;
-  const real sensor_term = P[P_RANGE_SIGMA] * P[P_RANGE_SIGMA] * c * c +
-                           r2 * P[P_BEAM_DIVERGENCE] * P[P_BEAM_DIVERGENCE] * ((real)1 - c * c);
-  const real j0 = (P[P_DZ_DROLL + 0] * p.x + P[P_DZ_DROLL + 1] * p.y) + P[P_DZ_DROLL + 2] * p.z;
-  const real j1 = (P[P_DZ_DPITCH + 0] * p.x + P[P_DZ_DPITCH + 1] * p.y) + P[P_DZ_DPITCH + 2] * p.z;
-  const real s0 = P[P_SIGMA_RP + 0] * j0 + P[P_SIGMA_RP + 1] * j1, s1 = P[P_SIGMA_RP + 2] * j0 + P[P_SIGMA_RP + 3] * j1;
-  const real rotation_term = j0 * s0 + j1 * s1;
-  const real variance = sensor_term + rotation_term + P[P_SIGMA_Z2];
-
+  const real variance = measure_variance(P, p.x, p.y, p.z, r2);
   measured[i] = (float4)((float)height, (float)variance, (float)(wx - (gx + (real)0.5) * RES),
                          (float)(wy - (gy + (real)0.5) * RES));
   if (ix < 0 || iy < 0 || ix >= N || iy >= N) {
@@ -251,10 +240,9 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   if (i >= count || cell[i] == -1) return;
   atomic_inc(&counters[C_TRACED]);
   const real3 p = convert_real3(vload3(i, points));
-  const real wx = ((P[P_ROT + 0] * p.x + P[P_ROT + 1] * p.y) + P[P_ROT + 2] * p.z) + P[P_TRANS + 0];
-  const real wy = ((P[P_ROT + 3] * p.x + P[P_ROT + 4] * p.y) + P[P_ROT + 5] * p.z) + P[P_TRANS + 1];
-  const real wz = (P[P_ROT + 6] * p.x + (P[P_ROT + 7] * p.y + P[P_ROT + 8] * p.z)) + P[P_TRANS + 2];
-  const real range = sqrt((p.x * p.x + p.y * p.y) + p.z * p.z);
+  real wx, wy, wz;
+  measure_world(P, p.x, p.y, p.z, &wx, &wy, &wz);
+  const real range = sqrt(measure_range2(p.x, p.y, p.z));
   const WalkParams w = walk_params(P, ox, oy, tiles);
   const WalkRay ray = make_walk_ray(wx, wy, wz, P[P_TRANS + 0], P[P_TRANS + 1], P[P_TRANS + 2], range, (real)measured[i].y,
                                     P[P_RANGE_SIGMA], w);

@@ -14,6 +14,7 @@
 
 #include "map/pose_terms.hpp"
 #include "map/cell_fusion.hpp"
+#include "map/point_measure.hpp"
 #include "map/ray_walk.hpp"
 #include "parallel/thread_scope.hpp"
 #include "relief/error.hpp"
@@ -31,7 +32,12 @@ struct CellPoint {
 
 PointMeasurement measure_point(const Eigen::Vector3d& p_sensor, const Pose& pose,
                                const SensorModel& sensor) {
-  return PoseTerms(pose).measure(p_sensor, sensor);
+  measure::real P[measure::P_COUNT] = {};
+  measure::write_measure_terms(PoseTerms(pose), sensor, P);
+  const double x = p_sensor.x(), y = p_sensor.y(), z = p_sensor.z();
+  double wx, wy, wz;
+  measure::measure_world(P, x, y, z, &wx, &wy, &wz);
+  return {wz, measure::measure_variance(P, x, y, z, measure::measure_range2(x, y, z))};
 }
 
 struct Mapper::Scratch {
@@ -136,6 +142,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   s.reserve(cloud.size(), cells);
   const PoseTerms terms(pose, map_.height_origin());  // every z below is from the height origin
   const SensorModel& sensor = config_.sensor;
+  measure::real params[measure::P_COUNT] = {};  // the pose's terms of eq. 4, as the kernels get them
+  measure::write_measure_terms(terms, sensor, params);
   const double res = map_.resolution();
   const double min_r2 = sensor.min_range * sensor.min_range;
   const double max_r2 = sensor.max_range * sensor.max_range;
@@ -166,17 +174,18 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
       ++in_body;
       continue;
     }
-    const double r2 = p.squaredNorm();
+    // Eq. 3 and 4 (kernels/point_measure.cl).
+    const double r2 = measure::measure_range2(p.x(), p.y(), p.z());
     if (r2 < min_r2 || r2 > max_r2) {
       ++out_of_range;
       continue;
     }
-    const Eigen::Vector3d w = terms.rotation * p + terms.translation;
-    const double gx = std::floor(w.x() / res), gy = std::floor(w.y() / res);
+    double wx, wy, wz;
+    measure::measure_world(params, p.x(), p.y(), p.z(), &wx, &wy, &wz);
+    const double gx = std::floor(wx / res), gy = std::floor(wy / res);
     const double ix = gx - origin.x(), iy = gy - origin.y();
-    const PointMeasurement m = terms.measure(p, sensor);
-    s.point[i] = {float(m.height), float(m.variance), float(w.x() - (gx + 0.5) * res),
-                  float(w.y() - (gy + 0.5) * res)};
+    const double variance = measure::measure_variance(params, p.x(), p.y(), p.z(), r2);
+    s.point[i] = {float(wz), float(variance), float(wx - (gx + 0.5) * res), float(wy - (gy + 0.5) * res)};
     if (ix < 0 || iy < 0 || ix >= n || iy >= n) {
       ++outside;
       s.cell[i] = kOutside;
@@ -248,11 +257,12 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   for (std::int64_t i = 0; i < count; ++i) {
     if (s.cell[i] == kRejected) continue;
     const Eigen::Vector3d p = cloud[std::size_t(i)].cast<double>();
-    const Eigen::Vector3d w = terms.rotation * p + terms.translation;
+    double wx, wy, wz;
+    measure::measure_world(params, p.x(), p.y(), p.z(), &wx, &wy, &wz);
     const walk::WalkRay ray =
-        walk::make_walk_ray(w.x(), w.y(), w.z(), sensor_w.x(), sensor_w.y(), sensor_w.z(),
-                            std::sqrt((p.x() * p.x() + p.y() * p.y()) + p.z() * p.z()),
-                            s.point[i].variance, sensor.range_sigma, walk_params);
+        walk::make_walk_ray(wx, wy, wz, sensor_w.x(), sensor_w.y(), sensor_w.z(),
+                            std::sqrt(measure::measure_range2(p.x(), p.y(), p.z())), s.point[i].variance,
+                            sensor.range_sigma, walk_params);
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
                    height, variance, offset_x, offset_y, free_height, s.seen_through.data());
     ++walked;

@@ -1,13 +1,12 @@
 #pragma once
 // The parts of eq. 4 that depend on the pose only, shared by the CPU mapper and the OpenCL
-// backend (which uploads them for its kernels).
+// backend: both put them into the mapping parameter block that kernels/point_measure.cl reads
+// (src/map/point_measure.hpp).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
-#include "relief/mapper.hpp"
 #include "relief/pose.hpp"
-#include "relief/sensor_model.hpp"
 
 namespace relief {
 
@@ -32,21 +31,6 @@ struct PoseTerms {
     dz_dpitch = {-cp, -sp * sr, -sp * cr};
     sigma_roll_pitch = pose.covariance.block<2, 2>(3, 3);
     sigma_z2 = pose.covariance(2, 2);
-  }
-
-  PointMeasurement measure(const Eigen::Vector3d& p, const SensorModel& sensor) const {
-    const double height = rotation.row(2).dot(p) + translation.z();  // eq. 3, P = [0 0 1]
-    // Sensor term J_S Σ_S J_S^T with J_S = P R and Σ_S = σ_r² u uᵀ + (r σ_θ)² (I - u uᵀ):
-    // range noise along the beam direction u, divergence across it.
-    const double r2 = p.squaredNorm();
-    const double c = r2 > 0 ? rotation.row(2).dot(p) / std::sqrt(r2) : 0.0;  // z of u in the map
-    const double sensor_term = sensor.range_sigma * sensor.range_sigma * c * c +
-                               r2 * sensor.beam_divergence * sensor.beam_divergence * (1.0 - c * c);
-    // Rotation term J_R Σ_R J_R^T; yaw does not move a height.
-    const Eigen::Vector2d j_r(dz_droll.dot(p), dz_dpitch.dot(p));
-    const double rotation_term = j_r.dot(sigma_roll_pitch * j_r);
-    // Translation term J_r Σ_r J_r^T with J_r = P.
-    return {height, sensor_term + rotation_term + sigma_z2};
   }
 };
 

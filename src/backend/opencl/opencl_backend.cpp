@@ -16,6 +16,7 @@
 #include "cluster/clustering.hpp"
 #include "map/ray_walk.hpp"
 #include "geometry/convex_hull.hpp"
+#include "map/point_measure.hpp"
 #include "map/pose_terms.hpp"
 #include "relief/error.hpp"
 
@@ -178,7 +179,7 @@ struct OpenClBackend::Impl {
       }
       return text;
     };
-    const cl_program m = device->program("mapping", source({"scan", "ray_walk", "cell_fusion", "mapping"}), options);
+    const cl_program m = device->program("mapping", source({"scan", "ray_walk", "cell_fusion", "point_measure", "mapping"}), options);
     const cl_program g = device->program("ground", source({"ground_seed", "ground"}), options);
     const cl_program c = device->program("cluster", source({"cluster"}), options);
     const cl_program b = device->program("boxes", source({"side_model", "boxes"}), options);
@@ -369,20 +370,7 @@ struct OpenClBackend::Impl {
       const SensorModel& sensor = config.sensor;
       const double base_z = terms.translation.z() - config.robot.sensor_height;
       std::array<double, P_COUNT> p{};
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) p[P_ROT + 3 * r + c] = terms.rotation(r, c);
-      for (int k = 0; k < 3; ++k) {
-        p[P_TRANS + k] = terms.translation(k);
-        p[P_DZ_DROLL + k] = terms.dz_droll(k);
-        p[P_DZ_DPITCH + k] = terms.dz_dpitch(k);
-      }
-      p[P_SIGMA_RP + 0] = terms.sigma_roll_pitch(0, 0);
-      p[P_SIGMA_RP + 1] = terms.sigma_roll_pitch(0, 1);
-      p[P_SIGMA_RP + 2] = terms.sigma_roll_pitch(1, 0);
-      p[P_SIGMA_RP + 3] = terms.sigma_roll_pitch(1, 1);
-      p[P_SIGMA_Z2] = terms.sigma_z2;
-      p[P_RANGE_SIGMA] = sensor.range_sigma;
-      p[P_BEAM_DIVERGENCE] = sensor.beam_divergence;
+      measure::write_measure_terms(terms, sensor, p.data());
       p[P_MIN_R2] = sensor.min_range * sensor.min_range;
       p[P_MAX_R2] = sensor.max_range * sensor.max_range;
       p[P_TRACE_BELOW] = base_z - config.mapper.free_margin;

@@ -1,0 +1,37 @@
+// Eq. 3 and eq. 4 for one lidar return, written once in the common subset of C++ and OpenCL C:
+// src/map/point_measure.hpp includes it for the CPU mapper and the mapping program is built with
+// it, so both backends place and weigh every point alike. The pose's terms come in the mapping
+// parameter block P (kernels/layouts.cl: P_ROT, P_TRANS, P_DZ_DROLL, P_DZ_DPITCH, P_SIGMA_RP,
+// P_SIGMA_Z2, P_RANGE_SIGMA, P_BEAM_DIVERGENCE), which the host fills from one pose
+// (write_measure_terms in src/map/point_measure.hpp).
+//
+// The side that includes this file defines `real`, sqrt for it, and RELIEF_PARAMS (the address
+// space of P).
+
+// The squared range of the return (x y z in the sensor frame, m).
+inline real measure_range2(real x, real y, real z) { return (x * x + y * y) + z * z; }
+
+// The return in the world frame, m (z from the map's height origin): R p + t.
+inline void measure_world(RELIEF_PARAMS const real* P, real x, real y, real z, real* wx, real* wy, real* wz) {
+  *wx = ((P[P_ROT + 0] * x + P[P_ROT + 1] * y) + P[P_ROT + 2] * z) + P[P_TRANS + 0];
+  *wy = ((P[P_ROT + 3] * x + P[P_ROT + 4] * y) + P[P_ROT + 5] * z) + P[P_TRANS + 1];
+  *wz = (P[P_ROT + 6] * x + (P[P_ROT + 7] * y + P[P_ROT + 8] * z)) + P[P_TRANS + 2];
+}
+
+// Eq. 4: the variance of the return's height, with r2 its squared range. Three terms:
+//  - the sensor, J_S Σ_S J_Sᵀ with J_S = P R and Σ_S = σ_r² u uᵀ + (r σ_θ)² (I − u uᵀ): range
+//    noise along the beam direction u, divergence across it; c is the z of u in the map;
+//  - the rotation, J_R Σ_R J_Rᵀ over roll and pitch (yaw does not move a height);
+//  - the translation, J_r Σ_r J_rᵀ with J_r = P = [0 0 1]: Σ_r(z, z).
+inline real measure_variance(RELIEF_PARAMS const real* P, real x, real y, real z, real r2) {
+  const real zdot = P[P_ROT + 6] * x + (P[P_ROT + 7] * y + P[P_ROT + 8] * z);
+  const real c = r2 > 0 ? zdot / sqrt(r2) : (real)0;
+  const real sensor_term = P[P_RANGE_SIGMA] * P[P_RANGE_SIGMA] * c * c +
+                           r2 * P[P_BEAM_DIVERGENCE] * P[P_BEAM_DIVERGENCE] * ((real)1 - c * c);
+  const real j0 = (P[P_DZ_DROLL + 0] * x + P[P_DZ_DROLL + 1] * y) + P[P_DZ_DROLL + 2] * z;
+  const real j1 = (P[P_DZ_DPITCH + 0] * x + P[P_DZ_DPITCH + 1] * y) + P[P_DZ_DPITCH + 2] * z;
+  const real s0 = P[P_SIGMA_RP + 0] * j0 + P[P_SIGMA_RP + 1] * j1;
+  const real s1 = P[P_SIGMA_RP + 2] * j0 + P[P_SIGMA_RP + 3] * j1;
+  const real rotation_term = j0 * s0 + j1 * s1;
+  return sensor_term + rotation_term + P[P_SIGMA_Z2];
+}
