@@ -1,0 +1,93 @@
+// The box stage on the device (kernels/side_model.cl, kernels/boxes.cl): the twin of
+// fit_positive_obstacles.
+#include <cmath>
+#include <numbers>
+
+#include "backend/opencl/layouts.hpp"
+#include "backend/opencl/stages.hpp"
+#include "geometry/convex_hull.hpp"
+
+namespace relief::opencl {
+
+BoxStage::BoxStage(const DeviceQueue& queue, PrefixSum& prefix_sum) : q_(queue), prefix_sum_(prefix_sum) {
+  const cl_program b = queue.program("boxes");
+  k_slots_ = create_kernel(b, "box_slots");
+  k_count_ = create_kernel(b, "box_count");
+  k_scatter_ = create_kernel(b, "box_scatter");
+  k_hull_ = create_kernel(b, "box_hull");
+  k_sides_ = create_kernel(b, "box_sides");
+  for (Buffer* buffer : {&label_, &slot_of_, &member_rank_, &members_})
+    buffer->ensure(queue.home(), queue.cells() * sizeof(std::int32_t));
+}
+
+void BoxStage::upload_labels(const std::vector<std::int32_t>& label) {
+  q_.write(label_, label.data(), std::min(label.size(), q_.cells()) * sizeof(std::int32_t));
+}
+
+std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const FrameLayers& frame,
+                                            const std::vector<std::int32_t>& cluster_roots) {
+  const std::size_t clusters = cluster_roots.size(), cells = q_.cells(), wg = q_.wg();
+  if (clusters == 0) return {};
+  const std::size_t real_size = q_.real_size();
+  const BufferHome& home = q_.home();
+  for (Buffer* b : {&box_roots_, &member_count_, &member_start_}) b->ensure(home, clusters * sizeof(std::int32_t));
+  scratch_.ensure(home, BOX_SCRATCH * cells * real_size);
+  out_.ensure(home, BOX_REALS * clusters * real_size);
+  axis_.ensure(home, BOX_AXIS_REALS * clusters * real_size);
+  trig_.ensure(home, (BOX_TRIG_REALS * clusters + BOX_FRAME_REALS) * real_size);
+  q_.write(box_roots_, cluster_roots.data(), clusters * sizeof(std::int32_t));
+  q_.fill(member_count_, std::int32_t(0), clusters);
+  const int k = int(clusters), ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
+  set_args(k_slots_.get(), box_roots_.get(), k, slot_of_.get());
+  q_.launch(k_slots_.get(), clusters, wg);
+  set_args(k_count_.get(), label_.get(), slot_of_.get(), member_count_.get(), member_rank_.get());
+  q_.launch(k_count_.get(), cells, wg);
+  prefix_sum_.run(member_count_, member_start_, k);
+  set_args(k_scatter_.get(), label_.get(), slot_of_.get(), member_rank_.get(), member_start_.get(), members_.get());
+  q_.launch(k_scatter_.get(), cells, wg);
+  set_args(k_hull_.get(), k, member_count_.get(), member_start_.get(), members_.get(), buffers.offset_x.get(),
+           buffers.offset_y.get(), ox, oy, scratch_.get(), axis_.get());
+  // One work-item per cluster, each its own work-group: clusters differ wildly in size, and a
+  // CPU device runs one work-group per thread.
+  q_.launch(k_hull_.get(), clusters, 1);
+  // The rectangles' yaws and their cosines and sines with the CPU's libm (see boxes.cl).
+  const std::vector<double> axis = q_.read_reals(axis_, BOX_AXIS_REALS * clusters);
+  std::vector<double> trig(BOX_TRIG_REALS * clusters + BOX_FRAME_REALS);
+  for (std::size_t c = 0; c < clusters; ++c) {
+    const double* a = axis.data() + BOX_AXIS_REALS * c;
+    const double yaw =
+        a[0] != 0 ? normalize_axis_yaw(std::atan2(a[2], a[1]) + (a[3] != 0 ? std::numbers::pi / 2 : 0.0)) : 0.0;
+    double* cluster_trig = trig.data() + BOX_TRIG_REALS * c;
+    cluster_trig[0] = yaw;
+    cluster_trig[1] = std::cos(yaw);
+    cluster_trig[2] = std::sin(yaw);
+  }
+  // Then what box_sides reads of the frame: where the sensor is, the face band.
+  const Eigen::Vector3d sensor = frame.sensor();
+  double* frame_reals = trig.data() + BOX_TRIG_REALS * clusters;
+  frame_reals[0] = sensor.x();
+  frame_reals[1] = sensor.y();
+  frame_reals[2] = frame.face_band;
+  q_.write_reals(trig_, trig.data(), trig.size());
+  set_args(k_sides_.get(), k, box_roots_.get(), member_count_.get(), member_start_.get(), members_.get(),
+           label_.get(), buffers.height.get(), buffers.ground.get(), buffers.moment_xx.get(),
+           buffers.moment_xy.get(), buffers.moment_yy.get(), ox, oy, scratch_.get(), trig_.get(), out_.get());
+  q_.launch(k_sides_.get(), clusters, 1);
+  const std::vector<double> out = q_.read_reals(out_, BOX_REALS * clusters);
+  std::vector<PositiveObstacle> boxes(clusters);
+  for (std::size_t c = 0; c < clusters; ++c) {
+    const double* o = out.data() + BOX_REALS * c;
+    PositiveObstacle& box = boxes[c];
+    box.center = {o[0], o[1], o[2]};
+    box.length = o[3];
+    box.width = o[4];
+    box.height = o[5];
+    box.yaw = o[6];
+    for (int j = 0; j < 4; ++j) box.footprint[std::size_t(j)] = {o[7 + 2 * j], o[8 + 2 * j]};
+    box.ground_height = o[15];
+    box.cells = int(o[16]);
+  }
+  return boxes;
+}
+
+}  // namespace relief::opencl
