@@ -8,7 +8,7 @@
 // fused with the cell by a 1-D Kalman update gated at mahalanobis_gate σ (eq. 4's variances), or
 // replaces it, or is ignored (fuse_cell says when).
 //
-// The side that includes this file defines `real` and fmax for it.
+// The side that includes this file defines `real`, and fmax and sqrt for it.
 
 // Sums of one cell's top-band points, each weighted by its inverse variance.
 typedef struct {

@@ -81,8 +81,9 @@ void check_position(const Pose& pose, double resolution) {
     const double v = pose.T_world_sensor.translation()[axis];
     if (std::abs(v) > limit) {
       char text[200];
-      std::snprintf(text, sizeof(text), "pose: %c = %.6g m is beyond the addressable range, ±%.6g m (1e9 cells of %.6g m)",
-                    "xy"[axis], v, limit, resolution);
+      std::snprintf(text, sizeof(text),
+                    "pose: %c = %.6g m is beyond the addressable range, ±%.6g m (1e9 cells of %.6g m)", "xy"[axis], v,
+                    limit, resolution);
       throw Error(text);
     }
   }

@@ -84,7 +84,8 @@ KernelHandle create_kernel(cl_program program, const char* name);
 
 // One device's context and the programs built on it, shared by every OpenCL backend of the
 // process that runs on the device (issue 14: each Pipeline made its own context and built four
-// programs, 14.8 MB and 108 ms a pipeline on PoCL). Like Embree's RTCDevice, it is made once;
+// programs; on PoCL that was 118 ms and 9.1 MiB resident a pipeline with a 20 m map, against 21 ms
+// and 3.3 MiB now: the new_pipeline benchmark, docs/benchmarks.md). Like Embree's RTCDevice, it is made once;
 // unlike it, relief makes it itself, on first use, and keeps it until the process ends. Each
 // backend keeps its own queue, kernels and buffers: a kernel holds its arguments, and a queue of
 // its own keeps one pipeline's waits off another's work. Thread-safe.
