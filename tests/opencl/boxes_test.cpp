@@ -101,7 +101,6 @@ TEST(OpenClBoxes, RandomRotatedBoxesGiveTheCpuBoxes) {
     std::vector<std::int32_t> label;
     const std::vector<std::int32_t> roots = cluster_cells(f.grid, member, 0.25, 1, label);
     device->upload_frame(f);
-    device->upload_labels(label);
     const std::vector<PositiveObstacle> cpu = fit_positive_obstacles(f, label, roots);
     const std::vector<PositiveObstacle> dev = device->fit_positive(f, label, roots);
     expect_same_boxes(cpu, dev);

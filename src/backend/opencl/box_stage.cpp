@@ -1,5 +1,6 @@
 // The box stage on the device (kernels/side_model.cl, kernels/boxes.cl): the twin of
 // fit_positive_obstacles.
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -20,14 +21,14 @@ BoxStage::BoxStage(const DeviceQueue& queue, PrefixSum& prefix_sum) : q_(queue),
     buffer->ensure(queue.home(), queue.cells() * sizeof(std::int32_t));
 }
 
-void BoxStage::upload_labels(const std::vector<std::int32_t>& label) {
-  q_.write(label_, label.data(), std::min(label.size(), q_.cells()) * sizeof(std::int32_t));
-}
-
 std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const FrameLayers& frame,
+                                            const std::vector<std::int32_t>& label,
                                             const std::vector<std::int32_t>& cluster_roots) {
   const std::size_t clusters = cluster_roots.size(), cells = q_.cells(), wg = q_.wg();
   if (clusters == 0) return {};
+  // What this function sends lives until its first blocking read (the axes), so nothing waits
+  // for it: the labels, the roots and the trig are asynchronous writes.
+  q_.write_async(label_, label.data(), std::min(label.size(), cells) * sizeof(std::int32_t));
   const std::size_t real_size = q_.real_size();
   const BufferHome& home = q_.home();
   for (Buffer* b : {&box_roots_, &member_count_, &member_start_}) b->ensure(home, clusters * sizeof(std::int32_t));
@@ -35,7 +36,7 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   out_.ensure(home, BOX_REALS * clusters * real_size);
   axis_.ensure(home, BOX_AXIS_REALS * clusters * real_size);
   trig_.ensure(home, (BOX_TRIG_REALS * clusters + BOX_FRAME_REALS) * real_size);
-  q_.write(box_roots_, cluster_roots.data(), clusters * sizeof(std::int32_t));
+  q_.write_async(box_roots_, cluster_roots.data(), clusters * sizeof(std::int32_t));
   q_.fill(member_count_, std::int32_t(0), clusters);
   const int k = int(clusters), ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
   set_args(k_slots_.get(), box_roots_.get(), k, slot_of_.get());
@@ -68,7 +69,7 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   frame_reals[0] = sensor.x();
   frame_reals[1] = sensor.y();
   frame_reals[2] = frame.face_band;
-  q_.write_reals(trig_, trig.data(), trig.size());
+  q_.write_reals_async(trig_, trig.data(), trig.size());  // lives until the read of the boxes
   set_args(k_sides_.get(), k, box_roots_.get(), member_count_.get(), member_start_.get(), members_.get(),
            label_.get(), buffers.height.get(), buffers.ground.get(), buffers.moment_xx.get(),
            buffers.moment_xy.get(), buffers.moment_yy.get(), ox, oy, scratch_.get(), trig_.get(), out_.get());

@@ -102,6 +102,12 @@ void DeviceQueue::write(const Buffer& b, const void* data, std::size_t bytes) co
         "clEnqueueWriteBuffer");
 }
 
+void DeviceQueue::write_async(const Buffer& b, const void* data, std::size_t bytes) const {
+  if (bytes == 0) return;
+  check(clEnqueueWriteBuffer(queue_.get(), b.get(), CL_FALSE, 0, bytes, data, 0, nullptr, nullptr),
+        "clEnqueueWriteBuffer");
+}
+
 void DeviceQueue::read(const Buffer& b, void* data, std::size_t bytes, bool blocking) const {
   if (bytes == 0) return;
   check(clEnqueueReadBuffer(queue_.get(), b.get(), blocking ? CL_TRUE : CL_FALSE, 0, bytes, data, 0, nullptr,
@@ -113,6 +119,11 @@ void DeviceQueue::write_reals(const Buffer& b, const double* values, std::size_t
   if (fp64_) return write(b, values, count * sizeof(double));
   std::vector<float> f(values, values + count);
   write(b, f.data(), count * sizeof(float));
+}
+
+void DeviceQueue::write_reals_async(const Buffer& b, const double* values, std::size_t count) const {
+  if (fp64_) return write_async(b, values, count * sizeof(double));
+  write_reals(b, values, count);
 }
 
 std::vector<double> DeviceQueue::read_reals(const Buffer& b, std::size_t count) const {

@@ -63,9 +63,14 @@ class DeviceQueue {
           "clEnqueueFillBuffer");
   }
   void write(const Buffer& b, const void* data, std::size_t bytes) const;
+  // Without waiting: `data` must stay as it is until the queue's next wait (finish(), a blocking
+  // read), which every stage reaches before it returns. Each wait is a round trip to the device.
+  void write_async(const Buffer& b, const void* data, std::size_t bytes) const;
   void read(const Buffer& b, void* data, std::size_t bytes, bool blocking = true) const;
   // Reals in the device's precision.
   void write_reals(const Buffer& b, const double* values, std::size_t count) const;
+  // As write_async where the device has doubles; a float device waits (its copy is converted).
+  void write_reals_async(const Buffer& b, const double* values, std::size_t count) const;
   std::vector<double> read_reals(const Buffer& b, std::size_t count) const;
   void launch(cl_kernel kernel, std::size_t global, std::size_t local) const;
   void finish() const;

@@ -51,7 +51,7 @@ void GroundStage::run(const GroundConfig& gc, const GroundPrior& prior, FrameBuf
   g[G_ROBOT_C] = prior.base_height;
   g[G_ABOVE] = gc.above_threshold;
   g[G_BELOW] = gc.below_threshold;
-  q_.write_reals(params_, g.data(), g.size());
+  q_.write_reals_async(params_, g.data(), g.size());  // both live until the finish below
   std::array<std::int32_t, I_COUNT> ints{};
   ints[I_T] = t;
   ints[I_NT] = nt;
@@ -62,7 +62,7 @@ void GroundStage::run(const GroundConfig& gc, const GroundPrior& prior, FrameBuf
   ints[I_MIN_SUPPORT] = gc.min_support;
   ints[I_OX] = grid.origin.x();
   ints[I_OY] = grid.origin.y();
-  q_.write(ints_, ints.data(), sizeof(ints));
+  q_.write_async(ints_, ints.data(), sizeof(ints));
 
   const std::size_t ground_wg = q_.ground_wg();
   for (int k = 0; k <= rings; ++k) {

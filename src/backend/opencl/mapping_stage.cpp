@@ -132,6 +132,7 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
   movement_update(pose);
 
   const std::size_t count = cloud.size(), cells = q_.cells();
+  std::array<double, P_COUNT> p{};  // sent without a wait: it lives until the counters are read
   if (count > std::size_t(std::numeric_limits<std::int32_t>::max()))
     throw Error("backend 'opencl': a scan of " + std::to_string(count) + " points exceeds the int32 point index");
   if (count > 0) {
@@ -140,7 +141,6 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
     const PoseTerms terms(pose, mirror_.height_origin());  // every z below is from the height origin
     const SensorModel& sensor = config_.sensor;
     const double base_z = terms.translation.z() - config_.robot.sensor_height;
-    std::array<double, P_COUNT> p{};
     measure::write_measure_terms(terms, sensor, p.data());
     p[P_MIN_R2] = sensor.min_range * sensor.min_range;
     p[P_MAX_R2] = sensor.max_range * sensor.max_range;
@@ -155,7 +155,7 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
     p[P_CLEAR_MARGIN] = config_.mapper.clear_margin;
     p[P_GATE] = config_.mapper.mahalanobis_gate;
     p[P_TRACE_GRADE] = config_.mapper.free_grade;
-    q_.write_reals(params_, p.data(), p.size());
+    q_.write_reals_async(params_, p.data(), p.size());
     q_.fill(bucket_count_, std::int32_t(0), cells);
     q_.fill(seen_through_, std::int32_t(0), cells);
 

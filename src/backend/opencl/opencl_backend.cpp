@@ -110,14 +110,12 @@ std::vector<PositiveObstacle> OpenClBackend::fit_positive(const FrameLayers& fra
                                                           const std::vector<std::int32_t>& roots) {
   impl_->check_grid(frame.grid);
   // The labels the host made of cluster_above's (the joins across ring gaps, the size filter).
-  impl_->boxes.upload_labels(label);
-  return impl_->boxes.run(impl_->frame, frame, roots);
+  return impl_->boxes.run(impl_->frame, frame, label, roots);
 }
 const std::string& OpenClBackend::device_description() const { return impl_->queue.device().choice().description; }
 const SharedDevice& OpenClBackend::device() const { return impl_->queue.device(); }
 bool OpenClBackend::double_precision() const { return impl_->queue.fp64(); }
 void OpenClBackend::upload_frame(const FrameLayers& frame) { impl_->upload_frame(frame); }
-void OpenClBackend::upload_labels(const std::vector<std::int32_t>& label) { impl_->boxes.upload_labels(label); }
 
 }  // namespace relief::opencl
 

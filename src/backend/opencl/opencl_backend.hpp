@@ -47,12 +47,10 @@ class OpenClBackend final : public Backend {
   bool double_precision() const;
 
   // The stages read the device's copy of the frame (what load_frame, segment_ground and
-  // cluster_above left there; fit_positive uploads the labels it is given first). For tests on
-  // made-up layers: replaces that copy with `frame`'s layers (height, free_height, offsets;
-  // ground and cls when they are filled) and, for fit_positive, the labels. The frame's grid
-  // must have the map's size.
+  // cluster_above left there; fit_positive sends the labels it is given). For tests on made-up
+  // layers: replaces that copy with `frame`'s layers (height, free_height, offsets; ground and
+  // cls when they are filled). The frame's grid must have the map's size.
   void upload_frame(const FrameLayers& frame);
-  void upload_labels(const std::vector<std::int32_t>& label);
 
  private:
   struct Impl;

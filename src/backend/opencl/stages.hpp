@@ -90,10 +90,10 @@ class ClusterStage {
 class BoxStage {
  public:
   BoxStage(const DeviceQueue& queue, PrefixSum& prefix_sum);
-  // The labels the boxes are fitted on (the host's, after the joins across ring gaps).
-  void upload_labels(const std::vector<std::int32_t>& label);
+  // The boxes of the clusters `roots` of `label` (the host's labels, after the joins across ring
+  // gaps).
   std::vector<PositiveObstacle> run(const FrameBuffers& buffers, const FrameLayers& frame,
-                                    const std::vector<std::int32_t>& roots);
+                                    const std::vector<std::int32_t>& label, const std::vector<std::int32_t>& roots);
 
  private:
   const DeviceQueue& q_;
