@@ -26,8 +26,10 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
                                             const std::vector<std::int32_t>& cluster_roots) {
   const std::size_t clusters = cluster_roots.size(), cells = q_.cells(), wg = q_.wg();
   if (clusters == 0) return {};
-  // What this function sends lives until its first blocking read (the axes), so nothing waits
-  // for it: the labels, the roots and the trig are asynchronous writes.
+  // What this function sends lives until its first blocking read (the axes, then the boxes), so
+  // nothing waits for it: the labels, the roots and the trig are asynchronous writes.
+  std::vector<double> trig(BOX_TRIG_REALS * clusters + BOX_FRAME_REALS);
+  const WritesInFlight in_flight(q_);
   q_.write_async(label_, label.data(), std::min(label.size(), cells) * sizeof(std::int32_t));
   const std::size_t real_size = q_.real_size();
   const BufferHome& home = q_.home();
@@ -53,7 +55,6 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   q_.launch(k_hull_.get(), clusters, 1);
   // The rectangles' yaws and their cosines and sines with the CPU's libm (see boxes.cl).
   const std::vector<double> axis = q_.read_reals(axis_, BOX_AXIS_REALS * clusters);
-  std::vector<double> trig(BOX_TRIG_REALS * clusters + BOX_FRAME_REALS);
   for (std::size_t c = 0; c < clusters; ++c) {
     const double* a = axis.data() + BOX_AXIS_REALS * c;
     const double yaw =
@@ -69,7 +70,7 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   frame_reals[0] = sensor.x();
   frame_reals[1] = sensor.y();
   frame_reals[2] = frame.face_band;
-  q_.write_reals_async(trig_, trig.data(), trig.size());  // lives until the read of the boxes
+  q_.write_reals_async(trig_, trig.data(), trig.size());
   set_args(k_sides_.get(), k, box_roots_.get(), member_count_.get(), member_start_.get(), members_.get(),
            label_.get(), buffers.height.get(), buffers.ground.get(), buffers.moment_xx.get(),
            buffers.moment_xy.get(), buffers.moment_yy.get(), ox, oy, scratch_.get(), trig_.get(), out_.get());

@@ -2,6 +2,7 @@
 // What every stage of the OpenCL backend stands on: the shared device, a queue of the backend's
 // own, its buffers, the programs' build options, and the transfers and launches (docs/opencl.md).
 #include <cstddef>
+#include <exception>
 #include <initializer_list>
 #include <string>
 #include <vector>
@@ -64,7 +65,8 @@ class DeviceQueue {
   }
   void write(const Buffer& b, const void* data, std::size_t bytes) const;
   // Without waiting: `data` must stay as it is until the queue's next wait (finish(), a blocking
-  // read), which every stage reaches before it returns. Each wait is a round trip to the device.
+  // read), which every stage reaches before it returns (and WritesInFlight on an exception). Each
+  // wait is a round trip to the device.
   void write_async(const Buffer& b, const void* data, std::size_t bytes) const;
   void read(const Buffer& b, void* data, std::size_t bytes, bool blocking = true) const;
   // Reals in the device's precision.
@@ -85,6 +87,24 @@ class DeviceQueue {
   std::size_t cells_ = 0;
   std::size_t wg_ = 0, scan_wg_ = 0, ground_wg_ = 0;
   std::string options_;
+};
+
+// Held in a scope that enqueues asynchronous writes of data the scope owns: if the scope is left
+// by an exception before its own wait, the queue is finished first, so that the runtime never
+// reads the data after it is gone.
+class WritesInFlight {
+ public:
+  explicit WritesInFlight(const DeviceQueue& queue) : queue_(queue), exceptions_(std::uncaught_exceptions()) {}
+  ~WritesInFlight() {
+    // Its status is not checked: the error already on its way says more.
+    if (std::uncaught_exceptions() > exceptions_) clFinish(queue_.queue());
+  }
+  WritesInFlight(const WritesInFlight&) = delete;
+  WritesInFlight& operator=(const WritesInFlight&) = delete;
+
+ private:
+  const DeviceQueue& queue_;
+  int exceptions_;
 };
 
 // out = exclusive prefix sum of in (count ints): the mapping program's scan kernels, which the

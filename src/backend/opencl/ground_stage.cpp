@@ -38,7 +38,10 @@ void GroundStage::run(const GroundConfig& gc, const GroundPrior& prior, FrameBuf
   residual_.ensure(home, tiles * std::size_t(t) * std::size_t(t) * real_size);
   lowest_.ensure(home, tiles * std::size_t(t) * std::size_t(t) * real_size);
 
+  // Both blocks are sent without a wait and live until the finish below (or in_flight's).
   std::array<double, G_COUNT> g{};
+  std::array<std::int32_t, I_COUNT> ints{};
+  const WritesInFlight in_flight(q_);
   g[G_TH_SEEDS] = gc.th_seeds;
   g[G_TH_DIST] = gc.th_dist;
   g[G_SEED_BAND] = gc.seed_band;
@@ -51,8 +54,7 @@ void GroundStage::run(const GroundConfig& gc, const GroundPrior& prior, FrameBuf
   g[G_ROBOT_C] = prior.base_height;
   g[G_ABOVE] = gc.above_threshold;
   g[G_BELOW] = gc.below_threshold;
-  q_.write_reals_async(params_, g.data(), g.size());  // both live until the finish below
-  std::array<std::int32_t, I_COUNT> ints{};
+  q_.write_reals_async(params_, g.data(), g.size());
   ints[I_T] = t;
   ints[I_NT] = nt;
   ints[I_RTX] = rtx;

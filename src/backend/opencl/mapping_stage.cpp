@@ -133,6 +133,7 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
 
   const std::size_t count = cloud.size(), cells = q_.cells();
   std::array<double, P_COUNT> p{};  // sent without a wait: it lives until the counters are read
+  const WritesInFlight in_flight(q_);
   if (count > std::size_t(std::numeric_limits<std::int32_t>::max()))
     throw Error("backend 'opencl': a scan of " + std::to_string(count) + " points exceeds the int32 point index");
   if (count > 0) {
