@@ -116,9 +116,10 @@ TEST(OpenClRuntime, AKernelThatDoesNotBuildThrowsWithTheBuildLog) {
   EXPECT_NO_THROW(build_program(context.get(), d.device, "fine", fine, "-DX=1"));
 }
 
-// Issue 14: each backend made its own context and built the four programs again (14.8 MB and
-// 108 ms a pipeline on PoCL). Now the device is the process's: backends with the same map size
-// share its context and programs, and each keeps its own queue, kernels and map.
+// Issue 14: each backend made its own context and built the four programs again (on PoCL 118 ms
+// and 9.1 MiB resident a pipeline with a 20 m map: the new_pipeline benchmark). Now the device is
+// the process's: backends with the same map size share its context and programs, and each keeps
+// its own queue, kernels and map.
 TEST(OpenClRuntime, BackendsOnOneDeviceShareItsContextAndPrograms) {
   Config config;
   config.map.length = 13.7;  // a size no other test uses, so that its programs are built here
