@@ -36,6 +36,9 @@ inline constexpr int kLayerCount = static_cast<int>(Layer::count);
 inline constexpr double kOriginStep = 1024.0;
 // The multiple of kOriginStep nearest `v` (0 for |v| < 512).
 double nearest_origin_step(double v);
+// How far from the world origin, in cells along x or y, a map may be placed: beyond it a cell
+// index is no int (ElevationMap::move_to refuses such a position, and so does Pipeline::detect).
+inline constexpr double kAddressableCells = 1e9;
 
 // Cells are addressed by a local index (ix along world x, iy along world y, both in [0, size))
 // relative to the map's minimum corner; callers never see the circular buffer's wrapped slots.

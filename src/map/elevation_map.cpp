@@ -51,7 +51,7 @@ Eigen::Vector2d ElevationMap::center() const { return position_of(size_ / 2, siz
 
 std::int64_t ElevationMap::move_to(const Eigen::Vector2d& xy) {
   if (!xy.allFinite()) throw Error("ElevationMap::move_to: position is not finite");
-  const double limit = 1e9 * resolution_;
+  const double limit = kAddressableCells * resolution_;
   if (std::abs(xy.x()) > limit || std::abs(xy.y()) > limit)
     throw Error("ElevationMap::move_to: position beyond the addressable range (|x|,|y| > 1e9 cells)");
   const Eigen::Vector2i center_cell(int(std::floor(xy.x() / resolution_)),

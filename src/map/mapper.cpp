@@ -12,9 +12,9 @@
 #include <cstdio>
 #include <limits>
 
-#include "map/pose_terms.hpp"
 #include "map/cell_fusion.hpp"
 #include "map/point_measure.hpp"
+#include "map/pose_terms.hpp"
 #include "map/ray_walk.hpp"
 #include "parallel/thread_scope.hpp"
 #include "relief/error.hpp"

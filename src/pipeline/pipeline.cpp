@@ -72,11 +72,11 @@ void check_height(const Pose& pose) {
 }
 
 // Detection at a pose reads the map from the pose's cell, an int. ElevationMap::move_to refuses a
-// position more than 1e9 cells from the world origin; process() meets that refusal (or the motion
-// limits) before it maps, and detect(), which moves nothing, must refuse the same positions
+// position more than kAddressableCells from the world origin; process() meets that refusal (or the
+// motion limits) before it maps, and detect(), which moves nothing, must refuse the same positions
 // itself: beyond them the cell index overflows, and each backend would read a different cell.
 void check_position(const Pose& pose, double resolution) {
-  const double limit = 1e9 * resolution;
+  const double limit = kAddressableCells * resolution;
   for (int axis = 0; axis < 2; ++axis) {
     const double v = pose.T_world_sensor.translation()[axis];
     if (std::abs(v) > limit) {

@@ -9,18 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "address_sanitizer.hpp"
 #include "relief/relief.hpp"
 
 namespace relief {
 namespace {
-
-#if defined(__SANITIZE_ADDRESS__)
-#define RELIEF_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define RELIEF_TEST_ASAN 1
-#endif
-#endif
 
 // In a process whose address space is capped at 1 GiB, a 400 m map (16 million cells: about
 // 1.1 GiB of layers on the device and as much again on the host) must fail with a relief::Error

@@ -14,6 +14,7 @@
 #include <thread>
 #include <utility>
 
+#include "address_sanitizer.hpp"
 #include "reliability_support.hpp"
 
 using namespace relief;
@@ -130,14 +131,6 @@ TEST(PipelineGuards, ACloudOverMaxPointsIsRefusedNamingTheKey) {
   Pipeline exact(config);
   EXPECT_EQ(exact.process(view(drive.clouds[0]), drive.poses[0]).counters.points_in, std::int64_t(points));
 }
-
-#if defined(__SANITIZE_ADDRESS__)
-#define RELIEF_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define RELIEF_TEST_ASAN 1
-#endif
-#endif
 
 // Item 6: on the CPU backend a failed allocation said only "std::bad_alloc". In a child process
 // whose address space is capped at 1 GiB, a 1.6 GB map must fail with a relief::Error that names
