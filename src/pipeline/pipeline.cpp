@@ -152,15 +152,16 @@ struct Pipeline::Impl {
     result.timing_ms.ground = ms_since(t);
 
     t = Clock::now();
-    // Every cluster, however small, split at height steps, then the joins across ring gaps, then the
-    // size filter.
+    // Every cluster, however small, split at height steps, then the joins across ring gaps and
+    // shadows, then the size filter.
     ClusterConfig every = config.cluster;
     every.min_cells = 1;
     backend->cluster_above(frame, every, layers.label);
     split_at_height_steps(frame, config.cluster.radius, config.cluster.step_ratio, config.cluster.min_cells,
                           layers.label, height_steps);
-    std::vector<std::int32_t> roots = join_ring_gaps(frame, config.sensor.vertical_resolution,
-                                                     config.mapper.mahalanobis_gate, config.cluster.min_cells, layers.label);
+    std::vector<std::int32_t> roots = join_across_gaps(frame, config.sensor.vertical_resolution,
+                                                       config.mapper.mahalanobis_gate, config.cluster.min_cells,
+                                                       layers.label);
     const std::int64_t clusters = std::int64_t(roots.size());
     result.timing_ms.cluster = ms_since(t);
 

@@ -67,13 +67,13 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
                            std::vector<std::int32_t>& label, HeightStepScratch& scratch);
 
 // Joins the clusters of `label` (every obstacle cell labelled with its cluster, as cluster_cells
-// labels with min_cells 1) whose cells lie on one surface with unknown cells between them that no
-// lidar ring fell on, `spacing` rad being the largest angle between adjacent rings (0: none) and
-// `gate` the σ of two heights by which the far one may lie below the near one
-// (src/cluster/ring_gaps.cpp says when). Then drops the clusters under `min_cells` cells, as
+// labels with min_cells 1) whose cells lie on one surface with unknown cells between them: cells
+// that no lidar ring fell on, `spacing` rad being the largest angle between adjacent rings (0: no
+// ring gaps), or that a nearer obstacle hid; `gate` is the σ of two heights that the rules allow
+// (src/cluster/gaps.cpp says when). Then drops the clusters under `min_cells` cells, as
 // cluster_cells does, and returns the kept labels in increasing order; labels stay canonical.
-std::vector<std::int32_t> join_ring_gaps(const FrameLayers& frame, double spacing, double gate, int min_cells,
-                                         std::vector<std::int32_t>& label);
+std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate, int min_cells,
+                                           std::vector<std::int32_t>& label);
 
 // Paper section 3.4 (positive): per cluster, hull -> minimum-area rectangle -> box.
 std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,

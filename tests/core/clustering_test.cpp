@@ -95,7 +95,7 @@ struct RingScene {
   std::size_t clusters(double spacing_deg) const {
     std::vector<std::int32_t> label;
     cluster_cells(frame.grid, member, 0.25, 1, label);
-    return join_ring_gaps(frame, spacing_deg * std::numbers::pi / 180, 3.0, 1, label).size();
+    return join_across_gaps(frame, spacing_deg * std::numbers::pi / 180, 3.0, 1, label).size();
   }
 };
 
@@ -161,8 +161,72 @@ TEST(ClusteringRingGaps, SmallClustersAreDroppedAfterTheJoins) {
   std::vector<std::int32_t> label;
   cluster_cells(s.frame.grid, s.member, 0.25, 1, label);
   std::vector<std::int32_t> joined = label;
-  EXPECT_EQ(join_ring_gaps(s.frame, 2.0 * std::numbers::pi / 180, 3.0, 10, joined).size(), 1u);
-  EXPECT_EQ(join_ring_gaps(s.frame, 0.0, 3.0, 10, label).size(), 0u);
+  EXPECT_EQ(join_across_gaps(s.frame, 2.0 * std::numbers::pi / 180, 3.0, 10, joined).size(), 1u);
+  EXPECT_EQ(join_across_gaps(s.frame, 0.0, 3.0, 10, label).size(), 0u);
+}
+
+namespace {
+
+// The same sensor, 0.8 m up at the origin, and a box 1.0 m tall whose front face (0.6 m wide) is
+// 3 m ahead; 6 m ahead a face 0.7 m tall runs across the view from y = -1.05 to 1.05 m, and the
+// box hides its middle: what shows of it are two pieces, y from -1.05 to -0.45 m and from 0.45
+// to 1.05 m, with unknown cells between them.
+RingScene face_behind_a_box(float near_top = 1.0f, float right_top = 0.7f) {
+  RingScene s;
+  s.row(3.05, 3.05, near_top, true, -0.25, 0.25);
+  s.row(6.05, 6.05, 0.7f, true, -1.05, -0.45);
+  s.row(6.05, 6.05, right_top, true, 0.45, 1.05);
+  return s;
+}
+
+}  // namespace
+
+TEST(ClusteringShadows, TwoPiecesOfAFaceOnEitherSideOfANearerObstaclesShadowAreOneCluster) {
+  EXPECT_EQ(face_behind_a_box().clusters(2.0), 2u);
+  EXPECT_EQ(face_behind_a_box().clusters(0.0), 2u);  // not a ring gap: no ring spacing needed
+  // Without the box, a ray could have reached the gap: two obstacles.
+  RingScene open = face_behind_a_box();
+  open.row(3.05, 3.05, NAN, false, -0.25, 0.25);
+  EXPECT_EQ(open.clusters(2.0), 2u);
+}
+
+TEST(ClusteringShadows, ABoxWithinItsNoiseOfTheLineOfSightHidesNothing) {
+  // The line of sight to the face's top (0.7 m at 6 m) passes the box 0.75 m up.
+  EXPECT_EQ(face_behind_a_box(0.76f).clusters(2.0), 3u);
+  EXPECT_EQ(face_behind_a_box(0.85f).clusters(2.0), 2u);
+}
+
+TEST(ClusteringShadows, GroundOrFreeSpaceSeenInTheGapEndsIt) {
+  RingScene ground = face_behind_a_box();
+  ground.row(6.05, 6.05, 0.0f, false, 0.05, 0.05);  // one ground cell seen between the pieces
+  EXPECT_EQ(ground.clusters(2.0), 3u);
+
+  RingScene free = face_behind_a_box();
+  for (double x = 5.95; x < 6.2; x += 0.1)  // rays crossed the gap and the cells around it low
+    for (double y = -0.35; y < 0.4; y += 0.1) {
+      const Eigen::Vector2i c = free.frame.grid.cell_of({x, y});
+      free.frame.free_height[std::size_t(free.frame.grid.index(c.x(), c.y()))] = 0.1f;
+    }
+  EXPECT_EQ(free.clusters(2.0), 3u);
+  // A crossing beside the line, which the surface may pass around, is no proof.
+  RingScene corner = face_behind_a_box();
+  const Eigen::Vector2i c = corner.frame.grid.cell_of({6.05, 0.05});
+  corner.frame.free_height[std::size_t(corner.frame.grid.index(c.x(), c.y()))] = 0.1f;
+  EXPECT_EQ(corner.clusters(2.0), 2u);
+}
+
+TEST(ClusteringShadows, PiecesOfDifferentHeightsAreTwoObstacles) {
+  // 0.3 m lower: more than a ring step at 6 m (0.21 m for rings 2° apart) and the noise.
+  EXPECT_EQ(face_behind_a_box(1.0f, 0.4f).clusters(2.0), 3u);
+  EXPECT_EQ(face_behind_a_box(1.0f, 0.6f).clusters(2.0), 2u);
+}
+
+TEST(ClusteringShadows, APieceThatReachesNearerThanTheObstacleIsNotBehindIt) {
+  // A parked car beside the one ahead, the next car of its row in that one's shadow: the left
+  // piece runs from 2.55 m out to the face, nearer than the box at 3 m.
+  RingScene s = face_behind_a_box();
+  for (double x = 2.55; x < 6.0; x += 0.1) s.row(x, x, 0.7f, true, -1.05, -1.05);
+  EXPECT_EQ(s.clusters(2.0), 3u);
 }
 
 namespace {

@@ -131,7 +131,7 @@ void expect_every_stage_matches(const Drive& d) {
     EXPECT_EQ(fa.cls, fb.cls);
 
     // As the pipeline clusters: every cluster on the backend, then the joins across ring gaps and
-    // the size filter on the host.
+    // shadows and the size filter on the host.
     std::vector<std::int32_t> la, lb;
     ClusterConfig every = d.config.cluster;
     every.min_cells = 1;
@@ -139,8 +139,8 @@ void expect_every_stage_matches(const Drive& d) {
     EXPECT_EQ(la, lb);
     const double spacing = d.config.sensor.vertical_resolution, gate = d.config.mapper.mahalanobis_gate;
     const int min_cells = d.config.cluster.min_cells;
-    const std::vector<std::int32_t> ra = join_ring_gaps(fa, spacing, gate, min_cells, la);
-    const std::vector<std::int32_t> rb = join_ring_gaps(fb, spacing, gate, min_cells, lb);
+    const std::vector<std::int32_t> ra = join_across_gaps(fa, spacing, gate, min_cells, la);
+    const std::vector<std::int32_t> rb = join_across_gaps(fb, spacing, gate, min_cells, lb);
     EXPECT_EQ(la, lb);
     EXPECT_EQ(ra, rb);
 
@@ -161,7 +161,7 @@ TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveThroughTheComplexScene) {
 }
 
 // A VLP-16's rings leave unknown cells between the returns of one box: both backends' maps and
-// clusters give the same joins across them (src/cluster/ring_gaps.cpp).
+// clusters give the same joins across them (src/cluster/gaps.cpp).
 TEST(OpenClScenes, EveryStageMatchesTheCpuAlongADriveWithASixteenBeamLidar) {
   expect_every_stage_matches(make_drive("boxes", 4, 10, "vlp16"));
 }

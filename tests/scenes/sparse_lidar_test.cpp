@@ -1,5 +1,5 @@
 // Sparse lidars (issue 12): a 16- or 32-beam lidar leaves unknown cells between its rings on one
-// box, at any range the map covers; clustering joins across them (src/cluster/ring_gaps.cpp), so
+// box, at any range the map covers; clustering joins across them (src/cluster/gaps.cpp), so
 // each box is reported once: a box seen from far, in its first frame and after ten, and the
 // boxes scenes of `relief eval --types boxes-vlp16,boxes-hdl32` on fixed seeds.
 #include <gtest/gtest.h>

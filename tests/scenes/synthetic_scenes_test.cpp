@@ -76,6 +76,17 @@ TEST(SyntheticScenes, InclinedArrangementsAreFound) {
   EXPECT_LT(mean(t.all.height_err), 0.02);
 }
 
+// Inclined seed 10: a 1.48 x 1.43 m box 6.9 m ahead stands behind a 0.89 m one, taller than the
+// sensor, whose shadow leaves two pieces of its faces on either side (1.48 m and 0.22 m long).
+// They are one box across the shadow (src/cluster/gaps.cpp), not a box and a false one.
+TEST(SyntheticScenes, ABoxSeenOnEitherSideOfANearerOnesShadowIsOneBox) {
+  const cli::SceneScore s = run_scene("inclined", 10);
+  EXPECT_EQ(s.found, s.truths);
+  EXPECT_EQ(s.false_obstacles, 0);
+  ASSERT_FALSE(s.width_err.empty());
+  EXPECT_LT(*std::max_element(s.width_err.begin(), s.width_err.end()), 0.5);  // 1.4 m as two pieces
+}
+
 TEST(SyntheticScenes, DropOffsAreNegativeObstaclesWithTheirDepth) {
   const Totals t = run("dropoff", 3);
   EXPECT_EQ(t.all.found, t.all.truths);
