@@ -4,8 +4,12 @@
 //   frame/<backend>/<sensor>/threads:<n>
 //   map_sweep/frame/<backend>/map:<metres>/threads:<n>       (os1-64 drive)
 //   point_sweep/frame/<backend>/points:<n>/threads:<n>       (merged os1-128 cloud, fixed pose)
+//   gpu_goal/frame/<backend>/os1-128-2048/map:50/threads:<n|all> (issue 14's GPU goal: an
+//                                       OS1-128 at 2048 columns into a 50 m map; all: every core)
 // Counters <stage>_ms are FrameResult::timing_ms averaged over the iterations.
 #include <benchmark/benchmark.h>
+
+#include <omp.h>
 
 #include <map>
 
@@ -88,6 +92,13 @@ const bool registered = [] {
       for (int threads : {1, 2})
         add("map_sweep/frame/" + backend + "/map:" + std::to_string(length) + "/threads:" + std::to_string(threads),
             [=](benchmark::State& state) { run_drive(state, make_config("os1-64", backend, length), "os1-64", threads); });
+    // threads:all is one thread per core: the CPU backend a GPU is measured against.
+    for (const int threads : {1, 2, 0})
+      add("gpu_goal/frame/" + backend + "/os1-128-2048/map:50/threads:" + (threads ? std::to_string(threads) : "all"),
+          [=](benchmark::State& state) {
+            run_drive(state, make_config("os1-128-2048", backend, 50), "os1-128-2048",
+                      threads ? threads : omp_get_num_procs());
+          });
     for (int shift = 14; shift <= 20; ++shift)
       for (int threads : {1, 2})
         add("point_sweep/frame/" + backend + "/points:" + std::to_string(1 << shift) + "/threads:" +

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   auto* s = app.add_subcommand("simulate", "ray-cast a synthetic scene into a KITTI-layout sequence with truth.json, or a ROS bag");
   s->add_option("--scene", sim.scene, "preset name or 'random'")->capture_default_str();
   s->add_option("--seed", sim.seed, "random seed")->capture_default_str();
-  s->add_option("--sensor", sim.sensor, "lidar: vlp16, hdl32, hdl64, os1-64, os1-64-512, os1-64-2048, os1-128")->capture_default_str();
+  s->add_option("--sensor", sim.sensor, "lidar: vlp16, hdl32, hdl64, os1-64, os1-64-512, os1-64-2048, os1-128, os1-128-2048")->capture_default_str();
   s->add_option("--frames", sim.frames, "number of frames")->capture_default_str();
   s->add_option("--sensor-height", sim.sensor_height, "m above the ground")->capture_default_str();
   s->add_option("--speed", sim.speed, "m per frame towards the obstacles")->capture_default_str();

@@ -46,6 +46,7 @@ const std::map<std::string, std::function<LidarModel()>>& presets() {
       {"os1-64-512", [] { return make("os1-64-512", evenly_spaced(64, -16.6, 16.6), 512); }},
       {"os1-64-2048", [] { return make("os1-64-2048", evenly_spaced(64, -16.6, 16.6), 2048); }},
       {"os1-128", [] { return make("os1-128", evenly_spaced(128, -22.5, 22.5), 1024); }},
+      {"os1-128-2048", [] { return make("os1-128-2048", evenly_spaced(128, -22.5, 22.5), 2048); }},
       // KITTI's sensor: about 1.3 million points/s in 2083 azimuths per turn at 10 Hz, 120 m
       // range, nothing reported nearer than about 0.9 m, 2 mrad divergence.
       {"hdl64",
@@ -86,7 +87,7 @@ LidarModel LidarModel::preset(const std::string& name) {
 }
 
 std::vector<std::string> LidarModel::preset_names() {
-  return {"vlp16", "hdl32", "hdl64", "os1-64", "os1-64-512", "os1-64-2048", "os1-128"};
+  return {"vlp16", "hdl32", "hdl64", "os1-64", "os1-64-512", "os1-64-2048", "os1-128", "os1-128-2048"};
 }
 
 SensorModel LidarModel::sensor_model() const {

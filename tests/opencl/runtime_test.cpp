@@ -68,6 +68,15 @@ TEST(OpenClRuntime, DevicesAreChosenByIndexOrByNameSubstring) {
   for (char& c : upper) c = char(std::toupper(static_cast<unsigned char>(c)));
   EXPECT_EQ(select_device(upper).device, first.device) << upper;
   EXPECT_NE(select_device("").device, nullptr);
+  // Or of the platform's vendor: PoCL's devices carry the CPU's vendor, its platform "The pocl
+  // project" (the CI machine's only platform).
+  const std::vector<DeviceChoice> devices = list_devices();
+  const bool has_pocl = std::any_of(devices.begin(), devices.end(), [](const DeviceChoice& d) {
+    return d.description.find("Portable Computing Language") != std::string::npos;
+  });
+  if (has_pocl) {
+    EXPECT_NE(select_device("POCL").description.find("Portable Computing Language"), std::string::npos);
+  }
 }
 
 TEST(OpenClRuntime, ADeviceThatDoesNotExistIsAClearError) {

@@ -262,6 +262,8 @@ TEST(Lidar, PresetBeamTables) {
   EXPECT_DOUBLE_EQ(LidarModel::preset("os1-64").elevations_deg.back(), 16.6);
   EXPECT_EQ(LidarModel::preset("os1-128").beams(), 128);
   EXPECT_DOUBLE_EQ(LidarModel::preset("os1-128").elevations_deg.front(), -22.5);
+  EXPECT_EQ(LidarModel::preset("os1-128-2048").beams(), 128);
+  EXPECT_EQ(LidarModel::preset("os1-128-2048").columns, 2048);
   for (const std::string& name : LidarModel::preset_names()) {
     const LidarModel model = LidarModel::preset(name);
     EXPECT_EQ(model.name, name);

@@ -39,7 +39,8 @@ struct LidarModel {
 
   // "vlp16" (16 beams, -15..+15 deg, 1800 columns), "hdl32" (32 beams, -30.67..+10.67 deg,
   // 2170 columns), "os1-64" (64 beams, -16.6..+16.6 deg, 1024 columns; "os1-64-512" and
-  // "os1-64-2048" with 512 and 2048), "os1-128" (128 beams, -22.5..+22.5 deg, 1024 columns):
+  // "os1-64-2048" with 512 and 2048), "os1-128" (128 beams, -22.5..+22.5 deg, 1024 columns;
+  // "os1-128-2048" with 2048):
   // all at 10 Hz, sigma 0.02 m, no dropout, 0.3-100 m. "hdl64" is the Velodyne HDL-64E (S2) of
   // KITTI, conventionally mounted 1.73 m above the road: 64 beams in two blocks, 32 upper ones
   // from +2.0 to -8.33 deg (1/3 deg apart) and 32 lower ones from -8.83 to -24.8 deg (about

@@ -117,7 +117,7 @@ struct Listed {
   DeviceChoice choice;
   int platform_index, device_index;
   bool gpu;
-  std::string match_text;  // lower-case "platform / device / vendor"
+  std::string match_text;  // lower-case "platform / device / device vendor / platform vendor"
 };
 
 std::vector<Listed> enumerate() {
@@ -131,6 +131,8 @@ std::vector<Listed> enumerate() {
     std::vector<cl_device_id> devices(count);
     check(clGetDeviceIDs(ids[p], CL_DEVICE_TYPE_ALL, count, devices.data(), nullptr), "clGetDeviceIDs");
     const std::string platform_name = platform_string(ids[p], CL_PLATFORM_NAME);
+    // "The pocl project", "NVIDIA Corporation": PoCL's devices name the CPU's vendor, not PoCL.
+    const std::string platform_vendor = platform_string(ids[p], CL_PLATFORM_VENDOR);
     for (std::size_t d = 0; d < devices.size(); ++d) {
       cl_device_type type = 0;
       check(clGetDeviceInfo(devices[d], CL_DEVICE_TYPE, sizeof(type), &type, nullptr), "clGetDeviceInfo");
@@ -145,7 +147,7 @@ std::vector<Listed> enumerate() {
       l.platform_index = int(p);
       l.device_index = int(d);
       l.gpu = gpu;
-      l.match_text = lower(platform_name + " / " + device_name + " / " + vendor);
+      l.match_text = lower(platform_name + " / " + device_name + " / " + vendor + " / " + platform_vendor);
       out.push_back(std::move(l));
     }
   }
