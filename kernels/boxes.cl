@@ -4,18 +4,16 @@
 // surface ends (sub-cell, the median over the open cells along the side), and the box height
 // over the local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp; the
 // side placement itself is kernels/side_model.cl, which both include.
-// Between the two passes the host turns each rectangle's edge direction into a yaw and its
-// cosine and sine (three libm calls per cluster; see min_area_rectangle_axis).
+// The sides are placed along the rectangle's axis as box_hull leaves it (side_model.cl's box_axis);
+// the host takes its arc tangent, the box's yaw, after the boxes are read.
 //
 // Members are gathered by a counting sort on the cluster (any order), then sorted by cell
 // index in the kernel: the CPU's order, so sums and hulls come out the same.
 
 #ifdef RELIEF_FP64
 #define REAL_LOWEST (-1e300)
-#define REAL_PI 3.14159265358979323846
 #else
 #define REAL_LOWEST (-INFINITY)
-#define REAL_PI 3.14159265358979323846f
 #endif
 
 // BOX_AXIS_REALS, BOX_REALS and BOX_SCRATCH: kernels/layouts.cl.
@@ -140,22 +138,11 @@ inline int convex_hull(__global real* pts, int n, __global real* hull) {
   return h;
 }
 
-// Normalises an axis angle to [-pi/2, pi/2).
-inline real normalize_axis_yaw(real yaw) {
-  const real pi = REAL_PI;
-  yaw = fmod(yaw + pi / 2, pi);
-  if (yaw < 0) yaw += pi;
-  yaw -= pi / 2;
-  return yaw >= pi / 2 ? yaw - pi : yaw;
-}
-
 // The minimum-area rectangle of a convex polygon by rotating calipers (eqs. 6-8), as
 // min_area_rectangle(), up to the part the box fit uses: the direction (ex, ey) of the chosen
-// edge and whether the rectangle is wider across it than along it. Its yaw is
-// normalize_axis_yaw(atan2(ey, ex) + (swapped ? pi/2 : 0)); the host takes that arc tangent and
-// the cosine and sine of the yaw with the CPU's libm, so that the sides below are placed exactly
-// as the CPU places them (the device's libm may differ by an ulp). Returns false for fewer than
-// two points (yaw 0). `p` is overwritten (relative to its first point).
+// edge and whether the rectangle is wider across it than along it (box_axis turns the two into
+// the length axis). Returns false for fewer than two points (axis (1, 0)). `p` is overwritten
+// (relative to its first point).
 inline bool min_area_rectangle_axis(__global real* p, int h, real* best_ex, real* best_ey, int* swapped) {
   if (h <= 1) return false;
   const real rx = p[0], ry = p[1];
@@ -235,14 +222,16 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
   a[3] = swapped;
 }
 
-// Pass 2, one work-item per cluster: trig, BOX_TRIG_REALS a cluster (yaw, cos yaw, sin yaw) from
-// the host, then BOX_FRAME_REALS of the frame's (sensor x, sensor y, face band). Each
-// side of the rectangle placed where the cells it cuts say their surface ends, then the box.
+// Pass 2, one work-item per cluster: each side of the rectangle along box_hull's axis placed where
+// the cells it cuts say their surface ends, then the box, BOX_REALS a cluster (centre x, y, z,
+// length, width, height, length axis x, y, four corners, ground height, cells). `frame_reals`:
+// BOX_FRAME_REALS of the frame's (sensor x, sensor y, face band).
 __kernel void box_sides(int clusters, __global const int* roots, __global const int* member_count,
                         __global const int* member_start, __global const int* members, __global const int* label,
                         __global const float* height, __global const float* ground,
                         __global const float* moment_xx, __global const float* moment_xy,
-                        __global const float* moment_yy, int ox, int oy, __global real* scratch, __global const real* trig, __global real* out) {
+                        __global const float* moment_yy, int ox, int oy, __global real* scratch,
+                        __global const real* axis, __global const real* frame_reals, __global real* out) {
   const int k = get_global_id(0);
   if (k >= clusters) return;
   const int root = roots[k], count = member_count[k], start = member_start[k];
@@ -256,9 +245,10 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
     top = fmax(top, (real)height[i] - (real)ground[i]);
     ground_sum += ground[i];
   }
-  __global const real* cluster_trig = trig + BOX_TRIG_REALS * k;
-  __global const real* frame_reals = trig + BOX_TRIG_REALS * clusters;
-  const real yaw = cluster_trig[0], ex = cluster_trig[1], ey = cluster_trig[2], nx = -ey, ny = ex;
+  __global const real* a = axis + BOX_AXIS_REALS * k;
+  real ex, ey;
+  box_axis(a[1], a[2], a[3] != 0, &ex, &ey);  // side_model.cl
+  const real nx = -ey, ny = ex;
   const real sensor_x = frame_reals[0], sensor_y = frame_reals[1], face_band = frame_reals[2];
   const real side_x[4] = {ex, -ex, nx, -nx}, side_y[4] = {ey, -ey, ny, -ny};
   real position[4];
@@ -305,15 +295,14 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
                           ex * along_hi + nx * across_hi, ey * along_hi + ny * across_hi,
                           ex * along_lo + nx * across_hi, ey * along_lo + ny * across_hi};
   real length = fmax((real)0, along_hi - along_lo), width = fmax((real)0, across_hi - across_lo);
-  real box_yaw = yaw;
-  int first_corner = 0;
-  if (width > length) {
+  const int across = width > length;
+  if (across) {
     const real t = length;
     length = width;
     width = t;
-    box_yaw = normalize_axis_yaw(box_yaw + REAL_PI / 2);
-    first_corner = 1;
   }
+  real axis_x, axis_y;
+  box_axis(ex, ey, across, &axis_x, &axis_y);
   __global real* o = out + BOX_REALS * k;
   const real ground_height = ground_sum / (real)count;
   o[0] = centre_x;
@@ -322,12 +311,13 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
   o[3] = length;
   o[4] = width;
   o[5] = top;
-  o[6] = box_yaw;
+  o[6] = axis_x;
+  o[7] = axis_y;
   for (int c = 0; c < 4; ++c) {
-    const int from = (c + first_corner) % 4;
-    o[7 + 2 * c] = corner[2 * from];
-    o[8 + 2 * c] = corner[2 * from + 1];
+    const int from = (c + across) % 4;
+    o[8 + 2 * c] = corner[2 * from];
+    o[9 + 2 * c] = corner[2 * from + 1];
   }
-  o[15] = ground_height;
-  o[16] = (real)count;
+  o[16] = ground_height;
+  o[17] = (real)count;
 }

@@ -63,14 +63,11 @@ __kernel void cluster_resolve(__global const uchar* cls, volatile __global int* 
   atomic_inc(&size[r]);
 }
 
-// Labels: the root of a kept component (at least min_cells cells), -1 otherwise; the kept roots
-// are listed (in no order; the host sorts the few of them).
-__kernel void cluster_label(__global const int* root, __global const int* size, int min_cells, __global int* label,
-                            __global int* roots, __global int* root_count) {
+// Labels: the root of a kept component (at least min_cells cells), -1 otherwise. The host reads
+// the kept roots off them (the cells that are their own label), in increasing order.
+__kernel void cluster_label(__global const int* root, __global const int* size, int min_cells, __global int* label) {
   const int i = get_global_id(0);
   if (i >= N * N) return;
   const int r = root[i];
-  const int l = r >= 0 && size[r] >= min_cells ? r : -1;
-  label[i] = l;
-  if (l == i) roots[atomic_inc(root_count)] = i;
+  label[i] = r >= 0 && size[r] >= min_cells ? r : -1;
 }

@@ -36,7 +36,7 @@
 // converges superlinearly where the bisection before it halved the bracket once per evaluation.
 //
 // The side that includes this file defines `real` and, for it, fabs, fmin, fmax, exp, erfc, rint
-// and isfinite.
+// and isfinite. box_axis, at the end, gives the direction the sides are placed along.
 
 #define SIDE_SQRT_HALF 0.70710678118654752440
 #define SIDE_SQRT_2PI 2.50662827463100050242
@@ -248,4 +248,20 @@ inline real side_offset_solved(real target, real spread, real mx, real my, real 
 inline real side_offset(real target, real spread, real mx, real my, real resolution, bool face) {
   const real scale = (real)1 / (real)SIDE_GRID;  // a power of two: both products are exact
   return rint(side_offset_solved(target, spread, mx, my, resolution, face) * scale) * (real)SIDE_GRID;
+}
+
+// The length axis of a box: the unit direction (ex, ey) of its rectangle's edge, or its normal
+// where the rectangle is wider across that edge than along it (`across`), turned into the half
+// plane x > 0 or onto (0, -1): the unit vector at the yaw that normalize_axis_yaw gives, by exact
+// arithmetic (a quarter turn is a swap and a sign, a half turn a sign). The sides are placed along
+// it and the host takes the one arc tangent of it, so no trigonometry runs on the device and both
+// backends place the sides along the same vector.
+inline void box_axis(real ex, real ey, int across, real* ax, real* ay) {
+  real x = across ? -ey : ex, y = across ? ex : ey;
+  if (x < 0 || (x == 0 && y > 0)) {
+    x = -x;
+    y = -y;
+  }
+  *ax = x;
+  *ay = y;
 }

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
+
+#include "geometry/side_model.hpp"
 
 namespace relief {
 
@@ -50,14 +51,6 @@ std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
   return hull;
 }
 
-double normalize_axis_yaw(double yaw) {
-  const double pi = std::numbers::pi;
-  yaw = std::fmod(yaw + pi / 2, pi);
-  if (yaw < 0) yaw += pi;
-  yaw -= pi / 2;
-  return yaw >= pi / 2 ? yaw - pi : yaw;
-}
-
 Rectangle min_area_rectangle(const std::vector<Eigen::Vector2d>& hull) {
   Rectangle best;
   const int h = int(hull.size());
@@ -95,14 +88,11 @@ Rectangle min_area_rectangle(const std::vector<Eigen::Vector2d>& hull) {
       const Eigen::Vector2d pf = a + lo * e, qf = a + hi * e, up = wide * n;
       best.corners = {pf + ref, qf + ref, qf + up + ref, pf + up + ref};
       best.center = (pf + qf + (pf + up) + (qf + up)) / 4.0 + ref;
-      double length = hi - lo, width = wide, axis = std::atan2(e.y(), e.x());
-      if (width > length) {
-        std::swap(length, width);
-        axis += std::numbers::pi / 2;
-      }
-      best.length = length;
-      best.width = width;
-      best.yaw = normalize_axis_yaw(axis);
+      const bool across = wide > hi - lo;
+      side::box_axis(e.x(), e.y(), across, &best.axis.x(), &best.axis.y());
+      best.length = across ? wide : hi - lo;
+      best.width = across ? hi - lo : wide;
+      best.yaw = std::atan2(best.axis.y(), best.axis.x());
     }
   }
   return best;

@@ -1,5 +1,4 @@
 #include <algorithm>
-#include <numbers>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -58,12 +57,13 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
     top = std::max(top, double(frame.height[i]) - frame.ground[i]);
     ground_sum += frame.ground[i];
   }
-  Rectangle first;
-  if (yaw) first.yaw = *yaw;
-  else first = min_area_rectangle(convex_hull(centroids));
   // Pass 2: each side of that rectangle placed where the cells it cuts say their surface ends
-  // (sub-cell), the median over the open cells along the side.
-  const Eigen::Vector2d e(std::cos(first.yaw), std::sin(first.yaw)), nrm(-e.y(), e.x());
+  // (sub-cell), the median over the open cells along the side. Along the rectangle's axis as it
+  // is (side::box_axis), which the OpenCL box stage reads as it is too: no trigonometry between
+  // the passes.
+  const Eigen::Vector2d e =
+      yaw ? Eigen::Vector2d(std::cos(*yaw), std::sin(*yaw)) : min_area_rectangle(convex_hull(centroids)).axis;
+  const Eigen::Vector2d nrm(-e.y(), e.x());
   const Eigen::Vector2d sides[4] = {e, -e, nrm, -nrm};
   const Eigen::Vector2d sensor = frame.sensor().head<2>();
   double position[4];
@@ -105,12 +105,13 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
                   e * along_lo + nrm * across_hi};
   rect.length = std::max(0.0, along_hi - along_lo);
   rect.width = std::max(0.0, across_hi - across_lo);
-  rect.yaw = first.yaw;
-  if (rect.width > rect.length) {
+  const bool across = rect.width > rect.length;
+  if (across) {
     std::swap(rect.length, rect.width);
-    rect.yaw = normalize_axis_yaw(rect.yaw + std::numbers::pi / 2);
     std::rotate(rect.corners.begin(), rect.corners.begin() + 1, rect.corners.end());
   }
+  side::box_axis(e.x(), e.y(), across, &rect.axis.x(), &rect.axis.y());
+  rect.yaw = std::atan2(rect.axis.y(), rect.axis.x());
   PositiveObstacle box;
   box.length = rect.length;
   box.width = rect.width;

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "geometry/convex_hull.hpp"
+#include "geometry/side_model.hpp"
 
 using namespace relief;
 
@@ -90,7 +91,8 @@ TEST(MinAreaRectangle, RecoversARotatedRectangleFarFromTheOrigin) {
     EXPECT_NEAR(r.length, 2.0, 1e-6);
     EXPECT_NEAR(r.width, 0.8, 1e-6);
     EXPECT_NEAR((r.center - centre).norm(), 0.0, 1e-6);
-    EXPECT_NEAR(r.yaw, normalize_axis_yaw(yaw), 1e-6);
+    EXPECT_NEAR(r.yaw, yaw, 1e-6);
+    EXPECT_NEAR((r.axis - Eigen::Vector2d(std::cos(r.yaw), std::sin(r.yaw))).norm(), 0.0, 1e-12);
   }
 }
 
@@ -105,10 +107,36 @@ TEST(MinAreaRectangle, OnePointAndOneSegment) {
   EXPECT_NEAR(segment.center.y(), 1, 1e-12);
 }
 
-TEST(NormalizeAxisYaw, MapsIntoHalfOpenRange) {
-  EXPECT_NEAR(normalize_axis_yaw(std::numbers::pi / 2), -std::numbers::pi / 2, 1e-12);
-  EXPECT_NEAR(normalize_axis_yaw(std::numbers::pi), 0, 1e-12);
-  EXPECT_NEAR(normalize_axis_yaw(-3 * std::numbers::pi / 4), std::numbers::pi / 4, 1e-12);
+// The length axis of a box, turned into [-pi/2, pi/2) by exact arithmetic: the unit vector at the
+// yaw that normalising the angle (edge's angle, a quarter turn more when the rectangle is wider
+// across the edge) into that range gives.
+TEST(BoxAxis, IsTheUnitVectorAtTheNormalisedYaw) {
+  const double pi = std::numbers::pi;
+  const auto normalised = [pi](double yaw) {
+    yaw = std::fmod(yaw + pi / 2, pi);
+    if (yaw < 0) yaw += pi;
+    yaw -= pi / 2;
+    return yaw >= pi / 2 ? yaw - pi : yaw;
+  };
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> angle(-4, 4);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const double a = angle(rng);
+    for (const int across : {0, 1}) {
+      Eigen::Vector2d axis;
+      side::box_axis(std::cos(a), std::sin(a), across, &axis.x(), &axis.y());
+      const double yaw = std::atan2(axis.y(), axis.x());
+      EXPECT_GE(yaw, -pi / 2);
+      EXPECT_LT(yaw, pi / 2);
+      EXPECT_NEAR(yaw, normalised(a + across * pi / 2), 1e-12) << a << " " << across;
+    }
+  }
+  // The ends of the range: straight up is straight down, and -0 stays there.
+  Eigen::Vector2d up;
+  side::box_axis(0, 1, 0, &up.x(), &up.y());
+  EXPECT_EQ(std::atan2(up.y(), up.x()), -pi / 2);
+  side::box_axis(1, 0, 1, &up.x(), &up.y());
+  EXPECT_EQ(std::atan2(up.y(), up.x()), -pi / 2);
 }
 
 TEST(ConvexHull, ARowOfCellCentresCollinearOnlyUpToRoundingLeavesTheCorners) {

@@ -2,11 +2,9 @@
 // fit_positive_obstacles.
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "backend/opencl/layouts.hpp"
 #include "backend/opencl/stages.hpp"
-#include "geometry/convex_hull.hpp"
 
 namespace relief::opencl {
 
@@ -26,9 +24,10 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
                                             const std::vector<std::int32_t>& cluster_roots) {
   const std::size_t clusters = cluster_roots.size(), cells = q_.cells(), wg = q_.wg();
   if (clusters == 0) return {};
-  // What this function sends lives until its first blocking read (the axes, then the boxes), so
-  // nothing waits for it: the labels, the roots and the trig are asynchronous writes.
-  std::vector<double> trig(BOX_TRIG_REALS * clusters + BOX_FRAME_REALS);
+  // What this function sends lives until its one blocking read (the boxes), so nothing waits for
+  // it: the labels, the roots and the frame's reals are asynchronous writes.
+  const Eigen::Vector3d sensor = frame.sensor();
+  const double frame_reals[BOX_FRAME_REALS] = {sensor.x(), sensor.y(), frame.face_band};
   const WritesInFlight in_flight(q_);
   q_.write_async(label_, label.data(), std::min(label.size(), cells) * sizeof(std::int32_t));
   const std::size_t real_size = q_.real_size();
@@ -37,7 +36,8 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   scratch_.ensure(home, BOX_SCRATCH * cells * real_size);
   out_.ensure(home, BOX_REALS * clusters * real_size);
   axis_.ensure(home, BOX_AXIS_REALS * clusters * real_size);
-  trig_.ensure(home, (BOX_TRIG_REALS * clusters + BOX_FRAME_REALS) * real_size);
+  frame_reals_.ensure(home, BOX_FRAME_REALS * real_size);
+  q_.write_reals_async(frame_reals_, frame_reals, BOX_FRAME_REALS);
   q_.write_async(box_roots_, cluster_roots.data(), clusters * sizeof(std::int32_t));
   q_.fill(member_count_, std::int32_t(0), clusters);
   const int k = int(clusters), ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
@@ -53,27 +53,10 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   // One work-item per cluster, each its own work-group: clusters differ wildly in size, and a
   // CPU device runs one work-group per thread.
   q_.launch(k_hull_.get(), clusters, 1);
-  // The rectangles' yaws and their cosines and sines with the CPU's libm (see boxes.cl).
-  const std::vector<double> axis = q_.read_reals(axis_, BOX_AXIS_REALS * clusters);
-  for (std::size_t c = 0; c < clusters; ++c) {
-    const double* a = axis.data() + BOX_AXIS_REALS * c;
-    const double yaw =
-        a[0] != 0 ? normalize_axis_yaw(std::atan2(a[2], a[1]) + (a[3] != 0 ? std::numbers::pi / 2 : 0.0)) : 0.0;
-    double* cluster_trig = trig.data() + BOX_TRIG_REALS * c;
-    cluster_trig[0] = yaw;
-    cluster_trig[1] = std::cos(yaw);
-    cluster_trig[2] = std::sin(yaw);
-  }
-  // Then what box_sides reads of the frame: where the sensor is, the face band.
-  const Eigen::Vector3d sensor = frame.sensor();
-  double* frame_reals = trig.data() + BOX_TRIG_REALS * clusters;
-  frame_reals[0] = sensor.x();
-  frame_reals[1] = sensor.y();
-  frame_reals[2] = frame.face_band;
-  q_.write_reals_async(trig_, trig.data(), trig.size());
   set_args(k_sides_.get(), k, box_roots_.get(), member_count_.get(), member_start_.get(), members_.get(),
            label_.get(), buffers.height.get(), buffers.ground.get(), buffers.moment_xx.get(),
-           buffers.moment_xy.get(), buffers.moment_yy.get(), ox, oy, scratch_.get(), trig_.get(), out_.get());
+           buffers.moment_xy.get(), buffers.moment_yy.get(), ox, oy, scratch_.get(), axis_.get(),
+           frame_reals_.get(), out_.get());
   q_.launch(k_sides_.get(), clusters, 1);
   const std::vector<double> out = q_.read_reals(out_, BOX_REALS * clusters);
   std::vector<PositiveObstacle> boxes(clusters);
@@ -84,10 +67,10 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
     box.length = o[3];
     box.width = o[4];
     box.height = o[5];
-    box.yaw = o[6];
-    for (int j = 0; j < 4; ++j) box.footprint[std::size_t(j)] = {o[7 + 2 * j], o[8 + 2 * j]};
-    box.ground_height = o[15];
-    box.cells = int(o[16]);
+    box.yaw = std::atan2(o[7], o[6]);  // as fit_box takes it
+    for (int j = 0; j < 4; ++j) box.footprint[std::size_t(j)] = {o[8 + 2 * j], o[9 + 2 * j]};
+    box.ground_height = o[16];
+    box.cells = int(o[17]);
   }
   return boxes;
 }

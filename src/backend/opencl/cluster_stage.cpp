@@ -12,9 +12,7 @@ ClusterStage::ClusterStage(const DeviceQueue& queue) : q_(queue) {
   k_merge_ = create_kernel(c, "cluster_merge");
   k_resolve_ = create_kernel(c, "cluster_resolve");
   k_label_ = create_kernel(c, "cluster_label");
-  for (Buffer* b : {&parent_, &root_, &size_, &label_, &roots_})
-    b->ensure(queue.home(), queue.cells() * sizeof(std::int32_t));
-  roots_count_.ensure(queue.home(), sizeof(std::int32_t));
+  for (Buffer* b : {&parent_, &root_, &size_, &label_}) b->ensure(queue.home(), queue.cells() * sizeof(std::int32_t));
 }
 
 void ClusterStage::set_offsets(double radius, double resolution) {
@@ -41,16 +39,15 @@ std::vector<std::int32_t> ClusterStage::run(const FrameBuffers& buffers, const C
   set_args(k_resolve_.get(), buffers.cls.get(), parent_.get(), root_.get(), size_.get());
   q_.launch(k_resolve_.get(), cells, wg);
   const int min_cells = cc.min_cells;
-  q_.fill(roots_count_, std::int32_t(0), 1);
-  set_args(k_label_.get(), root_.get(), size_.get(), min_cells, label_.get(), roots_.get(), roots_count_.get());
+  set_args(k_label_.get(), root_.get(), size_.get(), min_cells, label_.get());
   q_.launch(k_label_.get(), cells, wg);
+  // One wait: the labels, and the kept roots read off them in cell order (a list built on the
+  // device would need its length read first, a second round trip).
   out_label.resize(cells);
-  q_.read(label_, out_label.data(), cells * sizeof(std::int32_t), false);
-  std::int32_t count = 0;
-  q_.read(roots_count_, &count, sizeof(count));
-  std::vector<std::int32_t> kept(std::size_t(std::max(0, count)));
-  q_.read(roots_, kept.data(), kept.size() * sizeof(std::int32_t));
-  std::sort(kept.begin(), kept.end());
+  q_.read(label_, out_label.data(), cells * sizeof(std::int32_t));
+  std::vector<std::int32_t> kept;
+  for (std::size_t i = 0; i < cells; ++i)
+    if (out_label[i] == std::int32_t(i)) kept.push_back(std::int32_t(i));
   return kept;
 }
 

@@ -80,7 +80,7 @@ class ClusterStage {
 
   const DeviceQueue& q_;
   KernelHandle k_init_, k_merge_, k_resolve_, k_label_;
-  Buffer parent_, root_, size_, label_, roots_, roots_count_, offsets_;
+  Buffer parent_, root_, size_, label_, offsets_;
   double offsets_radius_ = -1;
   int offset_count_ = 0;
 };
@@ -99,7 +99,7 @@ class BoxStage {
   const DeviceQueue& q_;
   PrefixSum& prefix_sum_;
   KernelHandle k_slots_, k_count_, k_scatter_, k_hull_, k_sides_;
-  Buffer label_, box_roots_, member_count_, member_start_, slot_of_, member_rank_, members_, scratch_, axis_, trig_,
+  Buffer label_, box_roots_, member_count_, member_start_, slot_of_, member_rank_, members_, scratch_, axis_, frame_reals_,
       out_;
 };
 
