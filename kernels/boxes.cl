@@ -1,8 +1,8 @@
-// Positive obstacles (paper section 3.4) on the device, one work-item per cluster: convex hull of
-// the cells' surface centroids (monotone chain), the orientation of its minimum-area rectangle
-// (rotating calipers, eqs. 6-8), then every side placed where the cells it cuts say their
-// surface ends (sub-cell, the median over the open cells along the side), and the box height
-// over the local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp; the
+// Positive obstacles (paper section 3.4) on the device: per cluster, the convex hull of the cells'
+// surface centroids (monotone chain) and the orientation of its minimum-area rectangle (rotating
+// calipers, eqs. 6-8); per member, where it says each side ends (sub-cell); per cluster again,
+// every side at the median of those over the open cells along it, and the box height over the
+// local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp; the
 // side placement itself is kernels/side_model.cl, which both include.
 // The sides are placed along the rectangle's axis as box_hull leaves it (side_model.cl's box_axis);
 // the host takes its arc tangent, the box's yaw, after the boxes are read.
@@ -16,7 +16,7 @@
 #define REAL_LOWEST (-INFINITY)
 #endif
 
-// BOX_AXIS_REALS, BOX_REALS and BOX_SCRATCH: kernels/layouts.cl.
+// BOX_CLUSTER_REALS, BOX_FRAME_REALS, BOX_REALS and BOX_SCRATCH: kernels/layouts.cl.
 
 __kernel void box_slots(__global const int* roots, int clusters, __global int* slot_of) {
   const int k = get_global_id(0);
@@ -32,13 +32,16 @@ __kernel void box_count(__global const int* label, __global const int* slot_of, 
 }
 
 __kernel void box_scatter(__global const int* label, __global const int* slot_of, __global const int* member_rank,
-                          __global const int* member_start, __global int* members) {
+                          __global const int* member_start, __global int* members, __global int* member_cluster) {
   const int i = get_global_id(0);
   if (i >= N * N) return;
   const int l = label[i];
   if (l < 0) return;
-  const int at = member_start[slot_of[l]] + member_rank[i];
-  if (at < N * N) members[at] = i;  // always true; it also keeps PoCL from a very slow vectorised scatter
+  const int k = slot_of[l], at = member_start[k] + member_rank[i];
+  if (at < N * N) {  // always true; it also keeps PoCL from a very slow vectorised scatter
+    members[at] = i;
+    member_cluster[at] = k;
+  }
 }
 
 // The monotone chain's order: by x, then y.
@@ -186,14 +189,22 @@ inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
   return jx >= 0 && jy >= 0 && jx < N && jy < N && label[jy * N + jx] == root;
 }
 
+// The outward normals of a box's four sides, along e, -e, n and -n for the length axis e and its
+// normal n = (-ey, ex): x and y of side `side`.
+inline real side_normal_x(real ex, real ey, int side) { return side == 0 ? ex : side == 1 ? -ex : side == 2 ? -ey : ey; }
+inline real side_normal_y(real ex, real ey, int side) { return side == 0 ? ey : side == 1 ? -ey : side == 2 ? ex : -ex; }
+
 // Pass 1, one work-item per cluster: the members in cell order, their surface centroids, the
-// hull of those and the axis of its minimum-area rectangle, BOX_AXIS_REALS per cluster: (found,
-// ex, ey, swapped). scratch: BOX_SCRATCH reals per member: centroids (2), a sorted copy (2), the hull (4:
-// the monotone chain's stack, which holds the lower chain and a transient upper one) and the side
-// estimates (1).
+// hull of those, the axis of its minimum-area rectangle, and what the sides need of the whole
+// cluster: BOX_CLUSTER_REALS per cluster, (axis x, axis y, top over the local ground, sum of the
+// ground under the members, and for each side the outermost member centre along its normal).
+// scratch: BOX_SCRATCH reals per member: centroids (2), a sorted copy (2), the hull (4: the
+// monotone chain's stack, which holds the lower chain and a transient upper one), one side's
+// estimates gathered (1) and the member's estimate for each side (4).
 __kernel void box_hull(int clusters, __global const int* member_count, __global const int* member_start,
                        __global int* members, __global const float* offset_x, __global const float* offset_y,
-                       int ox, int oy, __global real* scratch, __global real* axis) {
+                       __global const float* height, __global const float* ground, int ox, int oy,
+                       __global real* scratch, __global real* cluster) {
   const int k = get_global_id(0);
   if (k >= clusters) return;
   const int count = member_count[k], start = member_start[k];
@@ -202,6 +213,7 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
   __global real* centroid = scratch + BOX_SCRATCH * (long)start;
   __global real* sorted = centroid + 2 * count;
   __global real* hull = sorted + 2 * count;
+  real top = REAL_LOWEST, ground_sum = 0;
   for (int c = 0; c < count; ++c) {
     const int i = mem[c];
     const real dx = offset_x[i], dy = offset_y[i];
@@ -210,80 +222,100 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
     centroid[2 * c + 1] = cell_center_x(oy, i / N) + (finite ? dy : (real)0);
     sorted[2 * c] = centroid[2 * c];
     sorted[2 * c + 1] = centroid[2 * c + 1];
+    top = fmax(top, (real)height[i] - (real)ground[i]);
+    ground_sum += ground[i];
   }
   const int h = convex_hull(sorted, count, hull);
   real ex = 1, ey = 0;
   int swapped = 0;
-  const bool found = min_area_rectangle_axis(hull, h, &ex, &ey, &swapped);
-  __global real* a = axis + BOX_AXIS_REALS * k;
-  a[0] = found ? 1 : 0;
-  a[1] = ex;
-  a[2] = ey;
-  a[3] = swapped;
-}
-
-// Pass 2, one work-item per cluster: each side of the rectangle along box_hull's axis placed where
-// the cells it cuts say their surface ends, then the box, BOX_REALS a cluster (centre x, y, z,
-// length, width, height, length axis x, y, four corners, ground height, cells). `frame_reals`:
-// BOX_FRAME_REALS of the frame's (sensor x, sensor y, face band).
-__kernel void box_sides(int clusters, __global const int* roots, __global const int* member_count,
-                        __global const int* member_start, __global const int* members, __global const int* label,
-                        __global const float* height, __global const float* ground,
-                        __global const float* moment_xx, __global const float* moment_xy,
-                        __global const float* moment_yy, int ox, int oy, __global real* scratch,
-                        __global const real* axis, __global const real* frame_reals, __global real* out) {
-  const int k = get_global_id(0);
-  if (k >= clusters) return;
-  const int root = roots[k], count = member_count[k], start = member_start[k];
-  __global const int* mem = members + start;
-  __global const real* centroid = scratch + BOX_SCRATCH * (long)start;
-  __global real* estimate = scratch + BOX_SCRATCH * (long)start + 8 * count;
-
-  real top = REAL_LOWEST, ground_sum = 0;
-  for (int c = 0; c < count; ++c) {
-    const int i = mem[c];
-    top = fmax(top, (real)height[i] - (real)ground[i]);
-    ground_sum += ground[i];
-  }
-  __global const real* a = axis + BOX_AXIS_REALS * k;
-  real ex, ey;
-  box_axis(a[1], a[2], a[3] != 0, &ex, &ey);  // side_model.cl
-  const real nx = -ey, ny = ex;
-  const real sensor_x = frame_reals[0], sensor_y = frame_reals[1], face_band = frame_reals[2];
-  const real side_x[4] = {ex, -ex, nx, -nx}, side_y[4] = {ey, -ey, ny, -ny};
-  real position[4];
+  min_area_rectangle_axis(hull, h, &ex, &ey, &swapped);
+  real ax, ay;
+  box_axis(ex, ey, swapped, &ax, &ay);  // side_model.cl
+  __global real* r = cluster + BOX_CLUSTER_REALS * k;
+  r[0] = ax;
+  r[1] = ay;
+  r[2] = top;
+  r[3] = ground_sum;
   for (int side = 0; side < 4; ++side) {
-    const real mx = side_x[side], my = side_y[side];
-    const real band = RES * (fabs(mx) + fabs(my));
+    const real mx = side_normal_x(ax, ay, side), my = side_normal_y(ax, ay, side);
     real outermost = REAL_LOWEST;
     for (int c = 0; c < count; ++c) {
       const int i = mem[c];
       outermost = fmax(outermost, cell_center_x(ox, i % N) * mx + cell_center_x(oy, i / N) * my);
     }
-    int estimates = 0;
-    for (int c = 0; c < count; ++c) {
-      const int i = mem[c], ix = i % N, iy = i / N;
-      const real cx = cell_center_x(ox, ix), cy = cell_center_x(oy, iy);
-      const real along = cx * mx + cy * my;
-      if (along < outermost - band) continue;
-      const bool open = (mx > (real)0.3 && !in_cluster(label, root, ix + 1, iy)) ||
-                        (mx < (real)-0.3 && !in_cluster(label, root, ix - 1, iy)) ||
-                        (my > (real)0.3 && !in_cluster(label, root, ix, iy + 1)) ||
-                        (my < (real)-0.3 && !in_cluster(label, root, ix, iy - 1));
-      if (!open) continue;
-      const real target = (centroid[2 * c] - cx) * mx + (centroid[2 * c + 1] - cy) * my;
-      const real spread = ((mx * mx) * (real)moment_xx[i] + 2 * (mx * my) * (real)moment_xy[i] +
-                           (my * my) * (real)moment_yy[i]) - target * target;
-      const bool face = (sensor_x - cx) * mx + (sensor_y - cy) * my > 0 &&
-                        top - ((real)height[i] - (real)ground[i]) <= face_band;
-      estimate[estimates++] = along + side_offset(target, spread, mx, my, RES, face);  // side_model.cl
-    }
-    if (estimates == 0) {
-      position[side] = outermost + (real)0.5 * band;
+    r[4 + side] = outermost;
+  }
+}
+
+// Pass 2, one work-item per member of every cluster (they lie one cluster after another in
+// `members`, `member_cluster` saying whose): where the member says each side of its cluster's
+// rectangle ends, NaN where it is not on that side (farther in than a cell's band from the
+// outermost member, or closed by a neighbour of its cluster). The side model is the work of the
+// stage, and a large cluster's members now spread over the device rather than one work-item.
+// `frame_reals`: BOX_FRAME_REALS of the frame's (sensor x, sensor y, face band).
+__kernel void box_estimates(int clusters, __global const int* roots, __global const int* member_count,
+                            __global const int* member_start, __global const int* members,
+                            __global const int* member_cluster, __global const int* label,
+                            __global const float* height, __global const float* ground,
+                            __global const float* moment_xx, __global const float* moment_xy,
+                            __global const float* moment_yy, int ox, int oy, __global real* scratch,
+                            __global const real* cluster, __global const real* frame_reals) {
+  const int j = get_global_id(0);
+  if (clusters == 0 || j >= member_start[clusters - 1] + member_count[clusters - 1]) return;
+  const int k = member_cluster[j], start = member_start[k], count = member_count[k], c = j - start;
+  const int root = roots[k], i = members[j], ix = i % N, iy = i / N;
+  __global const real* r = cluster + BOX_CLUSTER_REALS * k;
+  __global const real* centroid = scratch + BOX_SCRATCH * (long)start + 2 * c;
+  __global real* estimate = scratch + BOX_SCRATCH * (long)start + 9 * count + 4 * c;
+  const real sensor_x = frame_reals[0], sensor_y = frame_reals[1], face_band = frame_reals[2];
+  const real cx = cell_center_x(ox, ix), cy = cell_center_x(oy, iy);
+  for (int side = 0; side < 4; ++side) {
+    const real mx = side_normal_x(r[0], r[1], side), my = side_normal_y(r[0], r[1], side);
+    const real band = RES * (fabs(mx) + fabs(my));
+    const real along = cx * mx + cy * my;
+    const bool open = (mx > (real)0.3 && !in_cluster(label, root, ix + 1, iy)) ||
+                      (mx < (real)-0.3 && !in_cluster(label, root, ix - 1, iy)) ||
+                      (my > (real)0.3 && !in_cluster(label, root, ix, iy + 1)) ||
+                      (my < (real)-0.3 && !in_cluster(label, root, ix, iy - 1));
+    if (along < r[4 + side] - band || !open) {
+      estimate[side] = NAN;
       continue;
     }
-    sort_reals(estimate, estimates);
-    position[side] = estimate[estimates / 2];
+    const real target = (centroid[0] - cx) * mx + (centroid[1] - cy) * my;
+    const real spread = ((mx * mx) * (real)moment_xx[i] + 2 * (mx * my) * (real)moment_xy[i] +
+                         (my * my) * (real)moment_yy[i]) - target * target;
+    const bool face = (sensor_x - cx) * mx + (sensor_y - cy) * my > 0 &&
+                      r[2] - ((real)height[i] - (real)ground[i]) <= face_band;
+    estimate[side] = along + side_offset(target, spread, mx, my, RES, face);  // side_model.cl
+  }
+}
+
+// Pass 3, one work-item per cluster: each side at the median of its members' estimates (the
+// outermost member and half a band where none has one), then the box, BOX_REALS a cluster (centre
+// x, y, z, length, width, height, length axis x, y, four corners, ground height, cells).
+__kernel void box_finish(int clusters, __global const int* member_count, __global const int* member_start,
+                         __global real* scratch, __global const real* cluster, __global real* out) {
+  const int k = get_global_id(0);
+  if (k >= clusters) return;
+  const int count = member_count[k], start = member_start[k];
+  __global const real* r = cluster + BOX_CLUSTER_REALS * k;
+  __global real* gathered = scratch + BOX_SCRATCH * (long)start + 8 * count;
+  __global const real* estimate = scratch + BOX_SCRATCH * (long)start + 9 * count;
+  const real ex = r[0], ey = r[1], nx = -ey, ny = ex, top = r[2];
+  real position[4];
+  for (int side = 0; side < 4; ++side) {
+    int n = 0;
+    for (int c = 0; c < count; ++c) {
+      const real e = estimate[4 * c + side];
+      if (e == e) gathered[n++] = e;
+    }
+    if (n == 0) {
+      const real band = RES * (fabs(side_normal_x(ex, ey, side)) + fabs(side_normal_y(ex, ey, side)));
+      position[side] = r[4 + side] + (real)0.5 * band;
+      continue;
+    }
+    sort_reals(gathered, n);
+    position[side] = gathered[n / 2];
   }
   // position[] are offsets along e, -e, n, -n from the world origin.
   const real along_hi = position[0], along_lo = -position[1], across_hi = position[2], across_lo = -position[3];
@@ -304,7 +336,7 @@ __kernel void box_sides(int clusters, __global const int* roots, __global const 
   real axis_x, axis_y;
   box_axis(ex, ey, across, &axis_x, &axis_y);
   __global real* o = out + BOX_REALS * k;
-  const real ground_height = ground_sum / (real)count;
+  const real ground_height = r[3] / (real)count;
   o[0] = centre_x;
   o[1] = centre_y;
   o[2] = ground_height + (real)0.5 * top;

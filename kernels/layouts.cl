@@ -76,8 +76,8 @@ enum GroundInteger {
 // A cell's class, relief::CellClass's values (the host checks that they are).
 enum CellClassCode { CLASS_UNKNOWN = 0, CLASS_GROUND = 1, CLASS_ABOVE = 2, CLASS_BELOW = 3 };
 
-// The boxes program: reals per cluster of box_hull's axis (found, ex, ey, swapped), of the frame's
-// (sensor x, sensor y, face band), per cluster of box_sides' output (center xyz, length, width,
-// height, length axis xy, footprint: 4 corners xy, ground_height, cells), and scratch reals per
-// cluster member (box_hull says what for).
-enum BoxLayout { BOX_AXIS_REALS = 4, BOX_FRAME_REALS = 3, BOX_REALS = 18, BOX_SCRATCH = 9 };
+// The boxes program: reals per cluster of box_hull's record (axis xy, top, ground sum, the four
+// sides' outermost members), of the frame's (sensor x, sensor y, face band), per cluster of
+// box_finish's output (center xyz, length, width, height, length axis xy, footprint: 4 corners xy,
+// ground_height, cells), and scratch reals per cluster member (box_hull says what for).
+enum BoxLayout { BOX_CLUSTER_REALS = 8, BOX_FRAME_REALS = 3, BOX_REALS = 18, BOX_SCRATCH = 13 };

@@ -14,8 +14,9 @@ BoxStage::BoxStage(const DeviceQueue& queue, PrefixSum& prefix_sum) : q_(queue),
   k_count_ = create_kernel(b, "box_count");
   k_scatter_ = create_kernel(b, "box_scatter");
   k_hull_ = create_kernel(b, "box_hull");
-  k_sides_ = create_kernel(b, "box_sides");
-  for (Buffer* buffer : {&label_, &slot_of_, &member_rank_, &members_})
+  k_estimates_ = create_kernel(b, "box_estimates");
+  k_finish_ = create_kernel(b, "box_finish");
+  for (Buffer* buffer : {&label_, &slot_of_, &member_rank_, &members_, &member_cluster_})
     buffer->ensure(queue.home(), queue.cells() * sizeof(std::int32_t));
 }
 
@@ -35,7 +36,7 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   for (Buffer* b : {&box_roots_, &member_count_, &member_start_}) b->ensure(home, clusters * sizeof(std::int32_t));
   scratch_.ensure(home, BOX_SCRATCH * cells * real_size);
   out_.ensure(home, BOX_REALS * clusters * real_size);
-  axis_.ensure(home, BOX_AXIS_REALS * clusters * real_size);
+  cluster_.ensure(home, BOX_CLUSTER_REALS * clusters * real_size);
   frame_reals_.ensure(home, BOX_FRAME_REALS * real_size);
   q_.write_reals_async(frame_reals_, frame_reals, BOX_FRAME_REALS);
   q_.write_async(box_roots_, cluster_roots.data(), clusters * sizeof(std::int32_t));
@@ -46,18 +47,27 @@ std::vector<PositiveObstacle> BoxStage::run(const FrameBuffers& buffers, const F
   set_args(k_count_.get(), label_.get(), slot_of_.get(), member_count_.get(), member_rank_.get());
   q_.launch(k_count_.get(), cells, wg);
   prefix_sum_.run(member_count_, member_start_, k);
-  set_args(k_scatter_.get(), label_.get(), slot_of_.get(), member_rank_.get(), member_start_.get(), members_.get());
+  set_args(k_scatter_.get(), label_.get(), slot_of_.get(), member_rank_.get(), member_start_.get(), members_.get(),
+           member_cluster_.get());
   q_.launch(k_scatter_.get(), cells, wg);
+  // The per-cluster passes: one work-item per cluster, each its own work-group (clusters differ
+  // wildly in size, and a CPU device runs one work-group per thread). The side model between
+  // them runs per member, over every cluster's members at once.
   set_args(k_hull_.get(), k, member_count_.get(), member_start_.get(), members_.get(), buffers.offset_x.get(),
-           buffers.offset_y.get(), ox, oy, scratch_.get(), axis_.get());
-  // One work-item per cluster, each its own work-group: clusters differ wildly in size, and a
-  // CPU device runs one work-group per thread.
+           buffers.offset_y.get(), buffers.height.get(), buffers.ground.get(), ox, oy, scratch_.get(),
+           cluster_.get());
   q_.launch(k_hull_.get(), clusters, 1);
-  set_args(k_sides_.get(), k, box_roots_.get(), member_count_.get(), member_start_.get(), members_.get(),
-           label_.get(), buffers.height.get(), buffers.ground.get(), buffers.moment_xx.get(),
-           buffers.moment_xy.get(), buffers.moment_yy.get(), ox, oy, scratch_.get(), axis_.get(),
-           frame_reals_.get(), out_.get());
-  q_.launch(k_sides_.get(), clusters, 1);
+  set_args(k_estimates_.get(), k, box_roots_.get(), member_count_.get(), member_start_.get(), members_.get(),
+           member_cluster_.get(), label_.get(), buffers.height.get(), buffers.ground.get(), buffers.moment_xx.get(),
+           buffers.moment_xy.get(), buffers.moment_yy.get(), ox, oy, scratch_.get(), cluster_.get(),
+           frame_reals_.get());
+  // Every cluster's members (the labelled cells; at most one work-item per cell).
+  const std::size_t members =
+      std::size_t(std::count_if(label.begin(), label.begin() + std::ptrdiff_t(std::min(label.size(), cells)),
+                                [](std::int32_t l) { return l >= 0; }));
+  q_.launch(k_estimates_.get(), members, q_.divergent_wg());
+  set_args(k_finish_.get(), k, member_count_.get(), member_start_.get(), scratch_.get(), cluster_.get(), out_.get());
+  q_.launch(k_finish_.get(), clusters, 1);
   const std::vector<double> out = q_.read_reals(out_, BOX_REALS * clusters);
   std::vector<PositiveObstacle> boxes(clusters);
   for (std::size_t c = 0; c < clusters; ++c) {

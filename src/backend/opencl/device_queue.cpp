@@ -67,6 +67,10 @@ DeviceQueue::DeviceQueue(const std::string& selector, bool force_fp32, int cells
   cl_device_type type = 0;
   check(clGetDeviceInfo(id, CL_DEVICE_TYPE, sizeof(type), &type, nullptr), "clGetDeviceInfo");
   ground_wg_ = (type & CL_DEVICE_TYPE_CPU) ? 1 : pow2_at_most(max_group, kGroundWorkGroup);
+  // Work-items that each take their own path through the side model's solves: a CPU device runs
+  // a work-group's items in lockstep lanes, each paying for the others' iterations (box_estimates
+  // on PoCL: 333 us a frame with 64 a group, 173 us with 1; docs/opencl.md).
+  divergent_wg_ = (type & CL_DEVICE_TYPE_CPU) ? 1 : wg_;
   options_ = "-cl-std=CL1.2 -DRELIEF_N=" + std::to_string(n_) + " -DRELIEF_RES=" + number(resolution) +
              " -DRELIEF_WG=" + std::to_string(wg_) + " -DRELIEF_SCAN_WG=" + std::to_string(scan_wg_) +
              " -DRELIEF_GROUND_WG=" + std::to_string(ground_wg_);

@@ -52,6 +52,7 @@ class DeviceQueue {
   std::size_t wg() const { return wg_; }              // plain per-point / per-cell kernels
   std::size_t scan_wg() const { return scan_wg_; }    // prefix sum
   std::size_t ground_wg() const { return ground_wg_; }  // one work-group per ground tile
+  std::size_t divergent_wg() const { return divergent_wg_; }  // for work-items that branch apart
 
   // Program `name` (mapping, ground, cluster, boxes): common.cl, layouts.cl and its own files,
   // built with this queue's options on the first call in the process and shared after.
@@ -85,7 +86,7 @@ class DeviceQueue {
   bool fp64_ = false;
   int n_ = 0;
   std::size_t cells_ = 0;
-  std::size_t wg_ = 0, scan_wg_ = 0, ground_wg_ = 0;
+  std::size_t wg_ = 0, scan_wg_ = 0, ground_wg_ = 0, divergent_wg_ = 0;
   std::string options_;
 };
 

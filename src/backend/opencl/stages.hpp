@@ -98,9 +98,9 @@ class BoxStage {
  private:
   const DeviceQueue& q_;
   PrefixSum& prefix_sum_;
-  KernelHandle k_slots_, k_count_, k_scatter_, k_hull_, k_sides_;
-  Buffer label_, box_roots_, member_count_, member_start_, slot_of_, member_rank_, members_, scratch_, axis_, frame_reals_,
-      out_;
+  KernelHandle k_slots_, k_count_, k_scatter_, k_hull_, k_estimates_, k_finish_;
+  Buffer label_, box_roots_, member_count_, member_start_, slot_of_, member_rank_, members_, member_cluster_,
+      scratch_, cluster_, frame_reals_, out_;
 };
 
 }  // namespace relief::opencl
