@@ -178,10 +178,13 @@ struct Bearings {
 //  - their bearings do not overlap (the gap lies across the line of sight, not along it, which
 //    is the ring gaps' case);
 //  - every cell on the straight line from a's end towards b to b's end towards a, but theirs, is
-//    unknown, no ray crossed it below the surface that the line would carry (a's end's height
-//    to b's, beyond `gate` σ of the two), and the line of sight from the sensor to that surface
-//    there passes through a known cell that stands above it, a third obstacle's (nothing could
-//    have been seen there);
+//    unknown, and rays did not cross it and its neighbours below the surface that the line would
+//    carry (a's end's height to b's, less `gate` σ of the two: the line between two ends may cut
+//    a corner of the surface that joins them);
+//  - at each of those cells the line of sight from the sensor to that surface passes a known cell
+//    that stands above it by more than `gate` σ (nothing could have been seen there), nearer the
+//    sensor than every cell of a and b: both lie wholly behind what hides the gap (a car parked
+//    beside the one ahead is no piece behind it, and the next car of its row stays apart);
 //  - their tops differ by no more than the lidar's ring step at that distance (a piece's highest
 //    return lies up to one ring below its top) and `gate` σ of the two: a second object behind
 //    the nearer one may stand at any height.
