@@ -76,8 +76,9 @@ TEST(SyntheticScenes, InclinedArrangementsAreFound) {
   EXPECT_LT(mean(t.all.height_err), 0.02);
 }
 
-// Inclined seed 10: a 1.48 x 1.43 m box 6.9 m ahead stands behind a 0.89 m one, taller than the
-// sensor, whose shadow leaves two pieces of its faces on either side (1.48 m and 0.22 m long).
+// Inclined seed 10: a 1.48 x 1.43 m box 4.5 m ahead of the last pose stands behind a 0.89 m one,
+// taller than the sensor, whose shadow leaves two pieces of its faces on either side (1.48 m and
+// 0.22 m long).
 // They are one box across the shadow (src/cluster/gaps.cpp), not a box and a false one.
 TEST(SyntheticScenes, ABoxSeenOnEitherSideOfANearerOnesShadowIsOneBox) {
   const cli::SceneScore s = run_scene("inclined", 10);
