@@ -97,7 +97,13 @@ void check_flow_depth(const std::string& text, const std::string& name) {
     }
     if (comment) continue;
     if (quote) {
-      if (c == quote) quote = 0;
+      // An escape in a double-quoted scalar (dump_config_yaml writes `\"`) does not end it; the
+      // next line's break is still counted.
+      if (quote == '"' && c == '\\') {
+        if (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      } else if (c == quote) {
+        quote = 0;
+      }
       continue;
     }
     if (c == '#' && (i == 0 || std::isspace(static_cast<unsigned char>(text[i - 1])))) comment = true;

@@ -140,6 +140,13 @@ TEST(HostileInput, DeeplyNestedYamlIsRefusedNamingTheLine) {
   // Brackets in comments and quoted text do not count.
   apply_config_yaml("# " + std::string(100, '[') + "\nsensor:\n  name: \"" + std::string(100, '{') + "\"\n", "q.yaml", c);
   EXPECT_EQ(c.sensor.name, std::string(100, '{'));
+  // Nor after an escaped quote inside double quotes, as the dump writes a name that holds one
+  // (found by fuzz_config: an accepted config whose dump was refused on reading it back).
+  Config named;
+  named.sensor.name = "a\"" + std::string(100, '[');
+  Config back;
+  apply_config_yaml(dump_config_yaml(named), "dump.yaml", back);
+  EXPECT_EQ(back.sensor.name, named.sensor.name);
 }
 
 }  // namespace
