@@ -148,17 +148,23 @@ class RingGapWalk {
 struct Bearings {
   std::vector<Eigen::Vector2d> reference;  // unit, per root
   std::vector<double> lo, hi;              // rad about the reference
+  std::vector<int> lo_cell, hi_cell;       // the first members at those bearings
 
   Bearings(const RingGapWalk& walk, const std::vector<std::int32_t>& label)
-      : reference(label.size()), lo(label.size(), 0), hi(label.size(), 0) {
+      : reference(label.size()), lo(label.size(), 0), hi(label.size(), 0), lo_cell(label.size(), -1),
+        hi_cell(label.size(), -1) {
     const Eigen::Vector2d& sensor = walk.sensor_local();
     for (std::size_t i = 0; i < label.size(); ++i)
-      if (label[i] == std::int32_t(i)) reference[i] = (walk.returns(int(i)) - sensor).normalized();
+      if (label[i] == std::int32_t(i)) {
+        reference[i] = (walk.returns(int(i)) - sensor).normalized();
+        lo_cell[i] = hi_cell[i] = int(i);
+      }
     for (std::size_t i = 0; i < label.size(); ++i) {
       if (label[i] < 0) continue;
-      const double angle = about(reference[std::size_t(label[i])], walk.returns(int(i)) - sensor);
-      lo[std::size_t(label[i])] = std::min(lo[std::size_t(label[i])], angle);
-      hi[std::size_t(label[i])] = std::max(hi[std::size_t(label[i])], angle);
+      const std::size_t r = std::size_t(label[i]);
+      const double angle = about(reference[r], walk.returns(int(i)) - sensor);
+      if (angle < lo[r]) lo[r] = angle, lo_cell[r] = int(i);
+      if (angle > hi[r]) hi[r] = angle, hi_cell[r] = int(i);
     }
   }
   static double about(const Eigen::Vector2d& reference, const Eigen::Vector2d& v) {
@@ -194,27 +200,18 @@ class ShadowJoins {
  public:
   ShadowJoins(const FrameLayers& frame, const RingGapWalk& walk, double spacing, double gate,
               const std::vector<std::uint8_t>& member, std::vector<std::int32_t>& parent)
-      : frame_(frame), walk_(walk), spacing_(spacing), gate_(gate), parent_(parent) {
-    const std::size_t cells = member.size();
-    component_.assign(cells, -1);
-    for (std::size_t i = 0; i < cells; ++i)
-      if (member[i]) component_[i] = find_root(parent_, std::int32_t(i));
+      : frame_(frame), walk_(walk), spacing_(spacing), gate_(gate), parent_(parent),
+        component_(components(member, parent)), bearings_(walk, component_) {
     // One record per component, in increasing order of root.
-    std::vector<std::int32_t> slot(cells, -1);
-    for (std::size_t i = 0; i < cells; ++i) {
+    std::vector<std::int32_t> slot(member.size(), -1);
+    for (std::size_t i = 0; i < member.size(); ++i) {
       if (component_[i] != std::int32_t(i)) continue;
       slot[i] = std::int32_t(parts_.size());
-      Part p;
-      p.reference = (walk_.returns(int(i)) - walk_.sensor_local()).normalized();
-      p.lo_cell = p.hi_cell = p.top_cell = int(i);
-      parts_.push_back(p);
+      parts_.push_back({int(i), int(i), std::numeric_limits<double>::infinity()});
     }
-    for (std::size_t i = 0; i < cells; ++i) {
+    for (std::size_t i = 0; i < member.size(); ++i) {
       if (component_[i] < 0) continue;
       Part& p = parts_[std::size_t(slot[std::size_t(component_[i])])];
-      const double angle = Bearings::about(p.reference, walk_.returns(int(i)) - walk_.sensor_local());
-      if (angle < p.lo) p.lo = angle, p.lo_cell = int(i);
-      if (angle > p.hi) p.hi = angle, p.hi_cell = int(i);
       if (frame_.height[i] > frame_.height[std::size_t(p.top_cell)]) p.top_cell = int(i);
       p.nearest = std::min(p.nearest, walk_.distance(int(i)));
     }
@@ -222,16 +219,18 @@ class ShadowJoins {
 
   // Links every pair of components that one hidden surface joins.
   void link_all() {
+    const Bearings& bb = bearings_;
     for (std::size_t a = 0; a < parts_.size(); ++a)
       for (std::size_t b = a + 1; b < parts_.size(); ++b) {
         const Part &pa = parts_[a], &pb = parts_[b];
-        if (!pa.reference.allFinite() || !pb.reference.allFinite()) continue;
-        const double offset = Bearings::about(pa.reference, pb.reference);
+        const std::size_t ra = std::size_t(pa.root), rb = std::size_t(pb.root);
+        if (!bb.reference[ra].allFinite() || !bb.reference[rb].allFinite()) continue;
+        const double offset = Bearings::about(bb.reference[ra], bb.reference[rb]);
         int end_a, end_b;
-        if (pb.lo + offset > pa.hi && pb.lo + offset - pa.hi < kMaxGap) {
-          end_a = pa.hi_cell, end_b = pb.lo_cell;  // b beside a, counter-clockwise
-        } else if (pb.hi + offset < pa.lo && pa.lo - (pb.hi + offset) < kMaxGap) {
-          end_a = pa.lo_cell, end_b = pb.hi_cell;
+        if (bb.lo[rb] + offset > bb.hi[ra] && bb.lo[rb] + offset - bb.hi[ra] < kMaxGap) {
+          end_a = bb.hi_cell[ra], end_b = bb.lo_cell[rb];  // b beside a, counter-clockwise
+        } else if (bb.hi[rb] + offset < bb.lo[ra] && bb.lo[ra] - (bb.hi[rb] + offset) < kMaxGap) {
+          end_a = bb.lo_cell[ra], end_b = bb.hi_cell[rb];
         } else {
           continue;  // overlapping bearings, or b beyond a quarter turn
         }
@@ -243,11 +242,18 @@ class ShadowJoins {
 
  private:
   struct Part {
-    Eigen::Vector2d reference;  // unit bearing of the root's returns
-    double lo = 0, hi = 0;      // rad about it, and the cells at either end
-    int lo_cell = -1, hi_cell = -1, top_cell = -1;
-    double nearest = std::numeric_limits<double>::infinity();  // m from the sensor
+    int root, top_cell;
+    double nearest;  // m from the sensor, of the component's nearest returns
   };
+  // The root of each member's component in `parent` (the ring gaps joined), -1 elsewhere: labels
+  // as Bearings reads them.
+  static std::vector<std::int32_t> components(const std::vector<std::uint8_t>& member,
+                                              std::vector<std::int32_t>& parent) {
+    std::vector<std::int32_t> root(member.size(), -1);
+    for (std::size_t i = 0; i < member.size(); ++i)
+      if (member[i]) root[i] = find_root(parent, std::int32_t(i));
+    return root;
+  }
   // The widest gap between two bearings that is looked at: angles about a's reference lie in
   // (-π, π], and a wider gap of a surface behind one obstacle would need that obstacle within
   // reach of the sensor.
@@ -355,6 +361,7 @@ class ShadowJoins {
   double spacing_, gate_;
   std::vector<std::int32_t>& parent_;
   std::vector<std::int32_t> component_;  // root of each member cell's component, -1 elsewhere
+  Bearings bearings_;                    // of the components
   std::vector<Part> parts_;
   mutable std::vector<std::pair<int, double>> gap_;
 };
