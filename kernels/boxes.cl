@@ -144,17 +144,16 @@ inline int convex_hull(__global real* pts, int n, __global real* hull) {
 // The minimum-area rectangle of a convex polygon by rotating calipers (eqs. 6-8), as
 // min_area_rectangle(), up to the part the box fit uses: the direction (ex, ey) of the chosen
 // edge and whether the rectangle is wider across it than along it (box_axis turns the two into
-// the length axis). Returns false for fewer than two points (axis (1, 0)). `p` is overwritten
-// (relative to its first point).
-inline bool min_area_rectangle_axis(__global real* p, int h, real* best_ex, real* best_ey, int* swapped) {
-  if (h <= 1) return false;
+// the length axis). Fewer than two points leave them as they are (the caller's (1, 0), as the
+// CPU's). `p` is overwritten (relative to its first point).
+inline void min_area_rectangle_axis(__global real* p, int h, real* best_ex, real* best_ey, int* swapped) {
+  if (h <= 1) return;
   const real rx = p[0], ry = p[1];
   for (int i = 0; i < h; ++i) {
     p[2 * i] -= rx;
     p[2 * i + 1] -= ry;
   }
   real best_area = (real)INFINITY;
-  bool found = false;
   int j = 1, k = 1, m = 1;
 #define PROJ(q) ((p[2 * ((q) % h)] - ax) * ex + (p[2 * ((q) % h) + 1] - ay) * ey)
 #define DIST(q) ((p[2 * ((q) % h)] - ax) * nx + (p[2 * ((q) % h) + 1] - ay) * ny)
@@ -177,12 +176,10 @@ inline bool min_area_rectangle_axis(__global real* p, int h, real* best_ex, real
       *best_ex = ex;
       *best_ey = ey;
       *swapped = wide > hi - lo;
-      found = true;
     }
   }
 #undef PROJ
 #undef DIST
-  return found;
 }
 
 inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
