@@ -56,7 +56,7 @@ std::unique_ptr<Prepared> prepare(benchmark::State& state, const Config& config,
   p->pose = pose_at(d, kDriveFrames - 1);
   p->next_k = kDriveFrames;
   load_frame(*p->backend, config, p->pose, p->frame);
-  p->backend->segment_ground(config.ground, ground_prior(p->frame, p->pose), p->frame);
+  p->backend->segment_ground(config.ground, config.mapper.mahalanobis_gate, ground_prior(p->frame, p->pose), p->frame);
   p->roots = p->backend->cluster_above(p->frame, config.cluster, p->label);
   benchmark::DoNotOptimize(p->backend->fit_positive(p->frame, p->label, p->roots));
   return p;
@@ -102,7 +102,7 @@ void run_stage(benchmark::State& state, Stage stage, const Config& config, const
         load_frame(backend, config, p->pose, p->frame);
         break;
       case Stage::ground:
-        backend.segment_ground(config.ground, ground_prior(p->frame, p->pose), p->frame);
+        backend.segment_ground(config.ground, config.mapper.mahalanobis_gate, ground_prior(p->frame, p->pose), p->frame);
         break;
       case Stage::cluster:
         benchmark::DoNotOptimize(backend.cluster_above(p->frame, config.cluster, p->label));

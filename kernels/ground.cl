@@ -62,7 +62,8 @@ inline bool in_fit(int mode, real r, real h, real x, real y, real lpr, __local c
 // The tiles of ring k (Chebyshev distance k from the robot's tile), one work-group each.
 // Work-group g walks the ring's perimeter: 8k tiles, 2k per side (one tile for k = 0).
 __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
-    __global const float* height, __constant real* G, __constant int* I, int k, __global real* tile_plane,
+    __global const float* height, __global const float* variance, __constant real* G, __constant int* I, int k,
+    __global real* tile_plane,
     __global int* tile_flags, __global real* residual, __global real* lowest) {
   __local real sums[8 * GWG];
   __local int itmp[GWG];
@@ -145,12 +146,13 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   const real band = G[G_SEED_BAND] + G[G_MAX_GRADE] * ((real)t * RES) * (real)max(0, rings - 1);
   __global real* res = residual + (long)tile * t * t;
 
-  // Candidates: known cells within the band around the prediction; residual NaN otherwise.
+  // Candidates: known cells on no step within the band around the prediction (kernels/ground_seed.cl);
+  // residual NaN otherwise.
   int candidates = 0;
   FOR_TILE_CELLS(c, ix, iy) {
     const float h = height[iy * N + ix];
     real r = (real)NAN;
-    if (h == h) {
+    if (h == h && !ground_on_step(height, variance, N, ix, iy, G[G_STEP_RISE], G[G_GATE])) {
       const real rr = h - plane_at(pa, pb, pc, cell_center_x(ox, ix), cell_center_x(oy, iy), G);
       if (fabs(rr) < band) {
         r = rr;

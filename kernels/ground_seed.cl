@@ -1,5 +1,5 @@
-// The lowest point representative of one ground tile (GPF, Zermas et al. 2017; the paper's
-// section 3.2), written once in the common subset of C++ and OpenCL C: src/ground/ground_seed.hpp
+// Which cells of one ground tile are candidates for its ground, and its lowest point
+// representative (GPF, Zermas et al. 2017; the paper's section 3.2), written once in the common subset of C++ and OpenCL C: src/ground/ground_seed.hpp
 // includes it for the CPU and the ground program is built with it, so both backends seed alike.
 //
 // Which level of a tile is its ground? Plain GPF takes the lowest cells, which in a tile over a
@@ -15,7 +15,30 @@
 // seen), takes its median. Either way, the representative is the mean of the n_lpr lowest
 // candidates within th_seeds of that level.
 //
-// The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier) and `real`.
+// The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier), `real`
+// and sqrt for it.
+
+// Whether known cell (ix, iy) of the unwrapped n x n layers stands on a step: higher than a known
+// 4-neighbour by more than the ground's grade allows over one cell (`rise`, m) and `gate` σ of the
+// two heights' difference (the cells' σ², eq. 2). Such a cell is an obstacle's face or edge, a
+// kerb's rim or the top of a step up, and no evidence of the plane the ground lies in: a box at
+// the threshold whose face cells (its top-band heights fall between the road and the top) were
+// seeds tilted its tile's plane towards it until the box stood under the threshold. The cell at
+// the foot of a step is ground and stays a candidate.
+inline int ground_on_step(RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance, int n, int ix,
+                          int iy, real rise, real gate) {
+  const int i = iy * n + ix;
+  const real h = (real)height[i], v = (real)variance[i];
+  for (int k = 0; k < 4; ++k) {
+    const int jx = ix + (k == 0 ? 1 : k == 1 ? -1 : 0), jy = iy + (k == 2 ? 1 : k == 3 ? -1 : 0);
+    if (jx < 0 || jy < 0 || jx >= n || jy >= n) continue;
+    const int j = jy * n + jx;
+    const float hj = height[j];
+    if (hj != hj) continue;
+    if (h - (real)hj > rise + gate * sqrt(v + (real)variance[j])) return 1;
+  }
+  return 0;
+}
 
 // First index in sorted[first, last) whose value is above `value` (`or_equal`: not below it).
 inline int seed_bound(RELIEF_GLOBAL const real* sorted, int first, int last, real value, int or_equal) {

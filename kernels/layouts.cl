@@ -58,6 +58,8 @@ enum GroundParameter {
   G_ROBOT_C,
   G_ABOVE,
   G_BELOW,
+  G_STEP_RISE,  // max_grade over one cell: ground_on_step
+  G_GATE,       // mapper.mahalanobis_gate
   G_COUNT
 };
 enum GroundInteger {

@@ -25,8 +25,10 @@ class Backend {
   // Fills frame.grid, frame.height_origin and the map layers of `frame` (height, free_height,
   // offset_x, offset_y).
   virtual void load_frame(FrameLayers& frame) = 0;
-  // segment_ground on the loaded frame: fills frame.ground and frame.cls.
-  virtual void segment_ground(const GroundConfig& config, const GroundPrior& prior, FrameLayers& frame) = 0;
+  // segment_ground on the loaded frame (`gate`: mapper.mahalanobis_gate): fills frame.ground and
+  // frame.cls.
+  virtual void segment_ground(const GroundConfig& config, double gate, const GroundPrior& prior,
+                              FrameLayers& frame) = 0;
   // cluster_cells over the cells of class `above`.
   virtual std::vector<std::int32_t> cluster_above(const FrameLayers& frame, const ClusterConfig& config,
                                                   std::vector<std::int32_t>& label) = 0;

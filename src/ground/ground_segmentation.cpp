@@ -39,6 +39,8 @@ struct TileFit {
   const GroundConfig& config;
   const Grid& grid;
   const float* height;
+  const float* variance;
+  double gate;  // σ (mapper.mahalanobis_gate): ground_on_step
   Eigen::Vector2d robot;
   int cells_per_tile;
 
@@ -63,8 +65,9 @@ struct TileFit {
     return {abc(0), abc(1), abc(2) - abc(0) * x0 - abc(1) * y0};
   }
 
-  // GPF on one segment: seeds near the prediction and around the lowest point representative,
-  // then N_iter refits on the cells within Th_dist of the plane. `rings` is how many rings of
+  // GPF on one segment: candidates are the known cells near the prediction that stand on no step,
+  // seeds those around the lowest point representative, then N_iter refits on the candidates
+  // within Th_dist of the plane. `rings` is how many rings of
   // tiles lie between this one and the nearest supported one (or the robot).
   Tile run(int tx, int ty, const Plane& predicted, int rings) const {
     const int n = grid.size;
@@ -82,10 +85,11 @@ struct TileFit {
     candidates.clear();
     residuals.clear();
     ground.clear();
+    const double rise = config.max_grade * grid.resolution;
     for (int iy = y0; iy < y1; ++iy)
       for (int ix = x0; ix < x1; ++ix) {
         const float h = height[grid.index(ix, iy)];
-        if (h != h) continue;
+        if (h != h || ground_seed::ground_on_step(height, variance, n, ix, iy, rise, gate)) continue;
         const Sample sample{corner.x() + (ix - x0) * grid.resolution, corner.y() + (iy - y0) * grid.resolution, h};
         const double r = h - plane_at(predicted, sample);
         if (std::abs(r) < band) {
@@ -95,8 +99,7 @@ struct TileFit {
       }
     Tile tile{predicted, false, rings};
     if (int(candidates.size()) < config.min_support) return tile;
-    // The lowest point representative, at the level that continues the predicted ground
-    // (kernels/ground_seed.cl).
+    // The lowest point representative, at the level that continues the predicted ground.
     sorted.assign(residuals.begin(), residuals.end());
     std::sort(sorted.begin(), sorted.end());
     const double lpr = ground_seed::seed_lpr(sorted.data(), int(sorted.size()), config.th_seeds, config.n_lpr,
@@ -118,15 +121,15 @@ struct TileFit {
 
 }  // namespace
 
-void segment_ground(const GroundConfig& config, const Grid& grid, const float* height,
-                    const GroundPrior& prior, float* ground, CellClass* cls) {
+void segment_ground(const GroundConfig& config, const Grid& grid, const float* height, const float* variance,
+                    double gate, const GroundPrior& prior, float* ground, CellClass* cls) {
   const int n = grid.size;
   const int t = std::max(3, int(std::lround(config.tile_size / grid.resolution)));
   const int nt = (n + t - 1) / t;
   const Eigen::Vector2i robot_cell = grid.cell_of(prior.robot_xy);
   const int rtx = std::clamp(robot_cell.x() / t, 0, nt - 1);
   const int rty = std::clamp(robot_cell.y() / t, 0, nt - 1);
-  const TileFit fitter{config, grid, height, prior.robot_xy, t};
+  const TileFit fitter{config, grid, height, variance, gate, prior.robot_xy, t};
 
   std::vector<Tile> tiles(std::size_t(nt) * nt);
   const Eigen::Vector3d up = prior.up.z() > 0.1 ? prior.up : Eigen::Vector3d::UnitZ();

@@ -18,8 +18,9 @@ struct GroundPrior {
 // Ground plane fitting per segment (Zermas et al. 2017, GPF) on the map cells, with segments as
 // square tiles processed outward from the robot. Writes the ground model's height under every
 // cell (also under obstacles and unknown cells: the paper's second change) and the class of
-// every cell. `height` is the unwrapped height layer.
-void segment_ground(const GroundConfig& config, const Grid& grid, const float* height,
-                    const GroundPrior& prior, float* ground, CellClass* cls);
+// every cell. `height` and `variance` are the unwrapped layers; a cell that stands more than
+// `gate` σ above a neighbour, beyond the grade, is no candidate (kernels/ground_seed.cl).
+void segment_ground(const GroundConfig& config, const Grid& grid, const float* height, const float* variance,
+                    double gate, const GroundPrior& prior, float* ground, CellClass* cls);
 
 }  // namespace relief

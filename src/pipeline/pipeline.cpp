@@ -147,8 +147,8 @@ struct Pipeline::Impl {
     result.timing_ms.load = ms_since(t);
 
     t = Clock::now();
-    backend->segment_ground(config.ground, {frame.robot_xy, frame.base_height, pose.T_world_sensor.linear().col(2)},
-                            frame);
+    backend->segment_ground(config.ground, config.mapper.mahalanobis_gate,
+                            {frame.robot_xy, frame.base_height, pose.T_world_sensor.linear().col(2)}, frame);
     result.timing_ms.ground = ms_since(t);
 
     t = Clock::now();

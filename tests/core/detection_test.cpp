@@ -60,6 +60,7 @@ void cut_hole(FrameLayers& f, double x0, double x1, double half_width, double de
 struct GroundMap {
   Grid grid{100, 0.1, {-50, -50}};
   std::vector<float> height = std::vector<float>(100 * 100), ground = std::vector<float>(100 * 100);
+  std::vector<float> variance = std::vector<float>(100 * 100, 1e-4f);  // σ 1 cm
   std::vector<CellClass> cls = std::vector<CellClass>(100 * 100);
   template <typename F>
   explicit GroundMap(F height_at) {
@@ -67,7 +68,7 @@ struct GroundMap {
       for (int ix = 0; ix < 100; ++ix) height[grid.index(ix, iy)] = float(height_at(grid.center(ix, iy)));
   }
   void segment(const GroundPrior& prior) {
-    segment_ground(GroundConfig{}, grid, height.data(), prior, ground.data(), cls.data());
+    segment_ground(GroundConfig{}, grid, height.data(), variance.data(), 3.0, prior, ground.data(), cls.data());
   }
   int at(double x, double y) const {
     const Eigen::Vector2i c = grid.cell_of({x, y});
@@ -120,6 +121,33 @@ TEST(GroundSegmentation, ALowBoxThatCoversMostOfATileIsAboveTheGroundAroundIt) {
 // pavement lies at the kerb's height. In the tile that holds the strip, most known cells are
 // pavement, but the ground goes on at the road's level, which the strip shows: the strip is
 // ground (not a hole under the kerb's level), the kerb stands above it, and one tile farther,
+
+// small-low seed 13: a box 0.12 m tall whose face towards the robot fills a row of cells with
+// heights between the road's and its top (a cell's top band holds the face's upper returns), and
+// whose far half lies in its own shadow. The face cells lie within th_seeds of the road, and as
+// seeds they tilted the tile's plane up towards the box until the box stood under the threshold.
+// They stand on a step (higher than the road cell in front by more than the grade and the noise
+// allow), so they are no candidates, and the ground under the box stays the road's.
+TEST(GroundSegmentation, AThresholdBoxsFaceCellsDoNotTiltItsTilesGround) {
+  const auto face = [](int row) { return 0.06 + 0.01 * (row % 3); };  // 0.06-0.08 m
+  GroundMap map([&](const Eigen::Vector2d& c) {
+    if (c.norm() < 2.0) return double(NAN);  // the blind zone
+    if (c.y() > 0 && c.y() < 1) {
+      if (c.x() > 3.8) return double(NAN);                         // the box's shadow
+      if (c.x() > 3.6) return 0.12;                                // its top
+      if (c.x() > 3.5) return face(int(std::floor(10 * c.y())));  // its face
+    }
+    return 0.0;
+  });
+  for (auto& v : map.variance) v = 2.5e-5f;  // σ 5 mm: many returns fused
+  map.segment({{0, 0}, 0.0, Eigen::Vector3d::UnitZ()});
+  for (const double x : {3.65, 3.75})
+    for (const double y : {0.15, 0.45, 0.85}) {
+      EXPECT_NEAR(map.ground[map.at(x, y)], 0.0, 0.005) << x << ", " << y;
+      EXPECT_EQ(map.cls[map.at(x, y)], CellClass::above) << x << ", " << y;
+    }
+  EXPECT_EQ(map.cls[map.at(3.45, 0.45)], CellClass::ground);
+}
 // where only pavement is seen, the ground steps up onto it.
 TEST(GroundSegmentation, TheRoadBesideAKerbIsGroundWhereACarHidesTheRest) {
   GroundMap map([](const Eigen::Vector2d& c) {

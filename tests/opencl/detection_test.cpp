@@ -25,6 +25,7 @@ FrameLayers random_terrain(std::mt19937& rng, const Eigen::Vector2i& origin) {
   const std::size_t cells = std::size_t(kSize) * kSize;
   f.height.assign(cells, NAN);
   f.free_height.assign(cells, NAN);
+  f.variance.assign(cells, 1e-4f);  // the heights' noise below: σ 1 cm
   f.offset_x.assign(cells, 0.f);
   f.offset_y.assign(cells, 0.f);
   const double gx = 0.15 * u(rng), gy = 0.15 * u(rng), wave = 0.3 * std::abs(u(rng)), base = 2 * u(rng);
@@ -79,10 +80,10 @@ TEST(OpenClGround, RandomTerrainsGiveTheCpuGroundAndClasses) {
     const GroundConfig& gc = configs[std::size_t(trial) % configs.size()];
     FrameLayers dev = cpu;
     device->upload_frame(dev);
-    device->segment_ground(gc, prior, dev);
+    device->segment_ground(gc, 3.0, prior, dev);
     cpu.ground.resize(cpu.height.size());
     cpu.cls.resize(cpu.height.size());
-    segment_ground(gc, cpu.grid, cpu.height.data(), prior, cpu.ground.data(), cpu.cls.data());
+    segment_ground(gc, cpu.grid, cpu.height.data(), cpu.variance.data(), 3.0, prior, cpu.ground.data(), cpu.cls.data());
     EXPECT_LAYERS_NEAR(cpu.ground, dev.ground, kHeightTolerance);
     worst = std::max(worst, compare_layers(cpu.ground, dev.ground, 0).worst);
     std::size_t differ = 0;
@@ -109,13 +110,15 @@ TEST(OpenClGround, AFlatFloorWithoutSupportKeepsTheRobotPlane) {
   const std::size_t cells = std::size_t(kSize) * kSize;
   f.height.assign(cells, NAN);  // nothing seen: every tile takes the prediction
   f.free_height = f.offset_x = f.offset_y = f.height;
+  f.variance.assign(cells, 1e-4f);
   const GroundPrior prior{{0.05, 0.05}, -0.3, Eigen::Vector3d(0.05, 0, 1).normalized()};
   FrameLayers cpu = f;
   device->upload_frame(f);
-  device->segment_ground(GroundConfig{}, prior, f);
+  device->segment_ground(GroundConfig{}, 3.0, prior, f);
   cpu.ground.resize(cells);
   cpu.cls.resize(cells);
-  segment_ground(GroundConfig{}, cpu.grid, cpu.height.data(), prior, cpu.ground.data(), cpu.cls.data());
+  segment_ground(GroundConfig{}, cpu.grid, cpu.height.data(), cpu.variance.data(), 3.0, prior, cpu.ground.data(),
+                 cpu.cls.data());
   EXPECT_LAYERS_NEAR(cpu.ground, f.ground, kHeightTolerance);
   EXPECT_EQ(cpu.cls, f.cls);
 }

@@ -125,8 +125,8 @@ void expect_every_stage_matches(const Drive& d) {
 
     const GroundPrior prior{sensor.head<2>(), sensor.z() - d.config.robot.sensor_height,
                             pose.T_world_sensor.linear().col(2)};
-    cpu->segment_ground(d.config.ground, prior, fa);
-    dev->segment_ground(d.config.ground, prior, fb);
+    cpu->segment_ground(d.config.ground, d.config.mapper.mahalanobis_gate, prior, fa);
+    dev->segment_ground(d.config.ground, d.config.mapper.mahalanobis_gate, prior, fb);
     EXPECT_LAYERS_NEAR(fa.ground, fb.ground, kHeightTolerance);
     EXPECT_EQ(fa.cls, fb.cls);
 

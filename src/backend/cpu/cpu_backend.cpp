@@ -28,11 +28,12 @@ class CpuBackend final : public Backend {
       map.copy_layer(layer, out->data());
     }
   }
-  void segment_ground(const GroundConfig& config, const GroundPrior& prior, FrameLayers& frame) override {
+  void segment_ground(const GroundConfig& config, double gate, const GroundPrior& prior, FrameLayers& frame) override {
     const std::size_t cells = frame.height.size();
     frame.ground.resize(cells);
     frame.cls.resize(cells);
-    relief::segment_ground(config, frame.grid, frame.height.data(), prior, frame.ground.data(), frame.cls.data());
+    relief::segment_ground(config, frame.grid, frame.height.data(), frame.variance.data(), gate, prior,
+                           frame.ground.data(), frame.cls.data());
   }
   std::vector<std::int32_t> cluster_above(const FrameLayers& frame, const ClusterConfig& config,
                                           std::vector<std::int32_t>& label) override {

@@ -17,7 +17,8 @@ GroundStage::GroundStage(const DeviceQueue& queue) : q_(queue) {
   ints_.ensure(queue.home(), I_COUNT * sizeof(std::int32_t));
 }
 
-void GroundStage::run(const GroundConfig& gc, const GroundPrior& prior, FrameBuffers& buffers, FrameLayers& frame) {
+void GroundStage::run(const GroundConfig& gc, double gate, const GroundPrior& prior, FrameBuffers& buffers,
+                      FrameLayers& frame) {
   const Grid& grid = frame.grid;
   const int n = q_.n();
   const std::size_t cells = q_.cells();
@@ -54,6 +55,8 @@ void GroundStage::run(const GroundConfig& gc, const GroundPrior& prior, FrameBuf
   g[G_ROBOT_C] = prior.base_height;
   g[G_ABOVE] = gc.above_threshold;
   g[G_BELOW] = gc.below_threshold;
+  g[G_STEP_RISE] = gc.max_grade * grid.resolution;
+  g[G_GATE] = gate;
   q_.write_reals_async(params_, g.data(), g.size());
   ints[I_T] = t;
   ints[I_NT] = nt;
@@ -68,7 +71,7 @@ void GroundStage::run(const GroundConfig& gc, const GroundPrior& prior, FrameBuf
 
   const std::size_t ground_wg = q_.ground_wg();
   for (int k = 0; k <= rings; ++k) {
-    set_args(k_tiles_.get(), buffers.height.get(), params_.get(), ints_.get(), k, tile_plane_.get(),
+    set_args(k_tiles_.get(), buffers.height.get(), buffers.variance.get(), params_.get(), ints_.get(), k, tile_plane_.get(),
              tile_flags_.get(), residual_.get(), lowest_.get());
     q_.launch(k_tiles_.get(), std::size_t(k == 0 ? 1 : 8 * k) * ground_wg, ground_wg);
   }

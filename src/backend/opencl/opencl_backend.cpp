@@ -96,9 +96,10 @@ IntegrateStats OpenClBackend::integrate(const PointCloudView& cloud, const Pose&
 }
 const ElevationMap& OpenClBackend::map() { return impl_->mapping.map(); }
 void OpenClBackend::load_frame(FrameLayers& frame) { impl_->mapping.load(impl_->frame, frame); }
-void OpenClBackend::segment_ground(const GroundConfig& config, const GroundPrior& prior, FrameLayers& frame) {
+void OpenClBackend::segment_ground(const GroundConfig& config, double gate, const GroundPrior& prior,
+                                   FrameLayers& frame) {
   impl_->check_grid(frame.grid);
-  impl_->ground.run(config, prior, impl_->frame, frame);
+  impl_->ground.run(config, gate, prior, impl_->frame, frame);
 }
 std::vector<std::int32_t> OpenClBackend::cluster_above(const FrameLayers& frame, const ClusterConfig& config,
                                                        std::vector<std::int32_t>& label) {

@@ -32,7 +32,7 @@ class OpenClBackend final : public Backend {
   IntegrateStats integrate(const PointCloudView& cloud, const Pose& pose) override;
   const ElevationMap& map() override;
   void load_frame(FrameLayers& frame) override;
-  void segment_ground(const GroundConfig& config, const GroundPrior& prior, FrameLayers& frame) override;
+  void segment_ground(const GroundConfig& config, double gate, const GroundPrior& prior, FrameLayers& frame) override;
   std::vector<std::int32_t> cluster_above(const FrameLayers& frame, const ClusterConfig& config,
                                           std::vector<std::int32_t>& label) override;
   std::vector<PositiveObstacle> fit_positive(const FrameLayers& frame, const std::vector<std::int32_t>& label,
