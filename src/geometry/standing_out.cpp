@@ -9,15 +9,20 @@
 // above_threshold, and by `gate` σ of the two heights (their variances from the map).
 // "Beside" is the ring two cells out, not the cells touching the cluster: an obstacle's edge runs
 // through those, and they hold its side and ground together (a box 0.12 m tall ringed by edge
-// cells 0.07-0.10 m up did not stand 0.1 m above them, and was dropped).
+// cells 0.07-0.10 m up did not stand 0.1 m above them, and was dropped). Nor does a cell on a step
+// count (ground_on_step, kernels/ground_seed.cl): a face seen from the front fills more than one
+// row of cells between the road's height and the top, and from 0.5 m up its outer row was most of
+// the ring around a box whose sides lay in its shadow.
 #include <algorithm>
 #include <cmath>
 
+#include "ground/ground_seed.hpp"
 #include "pipeline/stages.hpp"
 
 namespace relief {
 
-void keep_standing_out(const FrameLayers& frame, double above_threshold, double gate, std::vector<std::int32_t>& label,
+void keep_standing_out(const FrameLayers& frame, double above_threshold, double step_rise, double gate,
+                       std::vector<std::int32_t>& label,
                        const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives) {
   const Grid& grid = frame.grid;
   const int n = grid.size;
@@ -61,6 +66,10 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
     around(k, 2, [&](int j) {
       if (near[j] == std::int32_t(k) || frame.cls[j] == CellClass::above || frame.cls[j] == CellClass::unknown) return;
       near[j] = std::int32_t(k);  // counted once
+      // A cell on a step is an edge or a face (the ground segmentation's candidates leave it out
+      // too), not the ground beside.
+      if (ground_seed::ground_on_step(frame.height.data(), frame.variance.data(), n, j % n, j / n, step_rise, gate))
+        return;
       border.push_back(j);
     });
     // A cluster with no known ground beside it (all shadow) cannot be judged and is kept.

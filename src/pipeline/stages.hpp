@@ -104,7 +104,8 @@ void merge_covered_boxes(double above_threshold, std::vector<std::int32_t>& labe
 // Drops the boxes whose cluster's top is less than above_threshold, or less than `gate` σ, over
 // the median height of the known ground beside it (the ground model sank under flat ground, or
 // pose noise), and unlabels their cells. `positives` holds one box per root, in order.
-void keep_standing_out(const FrameLayers& frame, double above_threshold, double gate, std::vector<std::int32_t>& label,
+void keep_standing_out(const FrameLayers& frame, double above_threshold, double step_rise, double gate,
+                       std::vector<std::int32_t>& label,
                        const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
 // The cells of each reported hole, for the planner grid: per record of the frame's negatives and

@@ -595,13 +595,41 @@ TEST(PositiveObstacles, ALowBoxStandsOutFromTheGroundBeyondItsEdgeCells) {
   std::vector<std::int32_t> label, roots;
   std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
   ASSERT_EQ(boxes.size(), 1u);
-  keep_standing_out(blocks.frame, 0.1, 3.0, label, roots, boxes);
+  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
   EXPECT_EQ(boxes.size(), 1u);
   // The same box, 0.09 m over the ground beyond: not an obstacle.
   for_cells(blocks.frame, [&](int i, const Eigen::Vector2d&) {
     if (blocks.frame.cls[i] == CellClass::ground) blocks.frame.height[i] = std::min(blocks.frame.height[i] + 0.03f, 0.08f);
   });
-  keep_standing_out(blocks.frame, 0.1, 3.0, label, roots, boxes);
+  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
+  EXPECT_TRUE(boxes.empty());
+}
+
+TEST(PositiveObstacles, ALowBoxStandsOutFromTheGroundBesideItNotFromItsFace) {
+  // small-low seed 15 (sensor 0.5 m up): a box 0.12 m tall seen over its face, which fills two
+  // rows of cells at 0.06-0.08 m (classed ground) and spills past its corners, with its sides and
+  // back in its own shadow. The ring two cells out is mostly the face's outer row; the road shows
+  // only beyond the corners. The face's cells stand on a step over the road in front, so they are
+  // no ground beside the box, and the box stands out from the road.
+  Blocks blocks;
+  blocks.frame.variance.assign(blocks.frame.height.size(), 2.5e-5f);
+  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
+    const bool face = c.x() >= 2.8 && c.x() < 3.0 && c.y() >= -0.1 && c.y() < 0.5;
+    const bool shadow = c.x() >= 3.0 && c.x() < 4.2 && c.y() >= -0.3 && c.y() < 0.7;
+    if (face) blocks.frame.height[i] = float(0.06 + 0.01 * (i % 3));
+    if (shadow) blocks.frame.height[i] = NAN, blocks.frame.cls[i] = CellClass::unknown;
+  });
+  blocks.add(3.0, 0.0, 3.6, 0.4, 0.12);
+  std::vector<std::int32_t> label, roots;
+  std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  ASSERT_EQ(boxes.size(), 1u);
+  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
+  EXPECT_EQ(boxes.size(), 1u);
+  // The same with the road 0.03 m higher, the face as it was: 0.09 m over the road, no obstacle.
+  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d&) {
+    if (blocks.frame.height[i] == 0.f) blocks.frame.height[i] = 0.03f;
+  });
+  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
   EXPECT_TRUE(boxes.empty());
 }
 
