@@ -35,7 +35,8 @@ inline int ground_on_step(RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const
     const int j = jy * n + jx;
     const float hj = height[j];
     if (hj != hj) continue;
-    if (h - (real)hj > rise + gate * sqrt(v + (real)variance[j])) return 1;
+    const real step = h - (real)hj;
+    if (step > rise && step > rise + gate * sqrt(v + (real)variance[j])) return 1;  // the root only past the grade
   }
   return 0;
 }

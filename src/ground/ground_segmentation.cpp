@@ -44,31 +44,39 @@ struct TileFit {
   Eigen::Vector2d robot;
   int cells_per_tile;
 
-  // Least squares z = a x + b y + c over the samples, pulled towards the predicted slope by a
-  // prior worth `min_support` cells spread over the tile: a segment with little ground keeps the
-  // slope of its neighbours instead of tilting on noise. Normal equations from running sums,
-  // relative to the first sample for precision.
-  Plane fit(const std::vector<Sample>& samples, const Plane& predicted) const {
+  // Least squares z = a x + b y + c over the samples that `take` marks, in their order, pulled
+  // towards the predicted slope by a prior worth `min_support` cells spread over the tile: a
+  // segment with little ground keeps the slope of its neighbours instead of tilting on noise.
+  // Normal equations from running sums, relative to the first sample picked for precision. False
+  // when fewer than min_support samples are picked (the plane is then left as it was).
+  bool fit(const std::vector<Sample>& samples, const Plane& predicted, const std::vector<unsigned char>& take,
+           Plane& plane) const {
     const double side = cells_per_tile * grid.resolution;
     const double prior = config.min_support * side * side / 12.0;
-    const double x0 = samples.front().x, y0 = samples.front().y;
+    double x0 = 0, y0 = 0;
     double su = 0, sv = 0, suu = 0, suv = 0, svv = 0, sz = 0, suz = 0, svz = 0;
-    for (const Sample& p : samples) {
+    int count = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const Sample& p = samples[i];
+      if (!take[i]) continue;
+      if (count++ == 0) x0 = p.x, y0 = p.y;
       const double u = p.x - x0, v = p.y - y0;
       su += u, sv += v, suu += u * u, suv += u * v, svv += v * v;
       sz += p.z, suz += u * p.z, svz += v * p.z;
     }
+    if (count < config.min_support) return false;
     Eigen::Matrix3d m;
-    m << suu + prior, suv, su, suv, svv + prior, sv, su, sv, double(samples.size());
+    m << suu + prior, suv, su, suv, svv + prior, sv, su, sv, double(count);
     const Eigen::Vector3d rhs(suz + prior * predicted.a, svz + prior * predicted.b, sz);
     const Eigen::Vector3d abc = m.ldlt().solve(rhs);
-    return {abc(0), abc(1), abc(2) - abc(0) * x0 - abc(1) * y0};
+    plane = {abc(0), abc(1), abc(2) - abc(0) * x0 - abc(1) * y0};
+    return true;
   }
 
   // GPF on one segment: candidates are the known cells near the prediction that stand on no step,
   // seeds those around the lowest point representative, then N_iter refits on the candidates
-  // within Th_dist of the plane. `rings` is how many rings of
-  // tiles lie between this one and the nearest supported one (or the robot).
+  // within Th_dist of the plane. `rings` is how many rings of tiles lie between this one and the
+  // nearest supported one (or the robot).
   Tile run(int tx, int ty, const Plane& predicted, int rings) const {
     const int n = grid.size;
     const int x0 = tx * cells_per_tile, y0 = ty * cells_per_tile;
@@ -79,20 +87,24 @@ struct TileFit {
     // around it, so the obstacle's top is no candidate (a car's roof, 1.5 m up, never is).
     const double side = cells_per_tile * grid.resolution;
     const double band = config.seed_band + config.max_grade * side * std::max(0, rings - 1);
-    // Scratch reused across tiles and frames (one set per thread): no allocation per tile.
-    thread_local std::vector<Sample> candidates, ground;
-    thread_local std::vector<double> residuals, sorted;
+    // Scratch reused across tiles and frames (one set per thread): no allocation per tile. Each
+    // thread_local is looked up once here (in a shared library every use is a call).
+    thread_local std::vector<Sample> candidates_tl;
+    thread_local std::vector<double> residuals_tl, sorted_tl;
+    thread_local std::vector<unsigned char> chosen_tl;
+    std::vector<Sample>& candidates = candidates_tl;
+    std::vector<double>&residuals = residuals_tl, &sorted = sorted_tl;
+    std::vector<unsigned char>& chosen = chosen_tl;  // the candidates of the last fit
     candidates.clear();
     residuals.clear();
-    ground.clear();
     const double rise = config.max_grade * grid.resolution;
     for (int iy = y0; iy < y1; ++iy)
       for (int ix = x0; ix < x1; ++ix) {
         const float h = height[grid.index(ix, iy)];
-        if (h != h || ground_seed::ground_on_step(height, variance, n, ix, iy, rise, gate)) continue;
+        if (h != h) continue;
         const Sample sample{corner.x() + (ix - x0) * grid.resolution, corner.y() + (iy - y0) * grid.resolution, h};
         const double r = h - plane_at(predicted, sample);
-        if (std::abs(r) < band) {
+        if (std::abs(r) < band && !ground_seed::ground_on_step(height, variance, n, ix, iy, rise, gate)) {
           candidates.push_back(sample);
           residuals.push_back(r);
         }
@@ -104,16 +116,20 @@ struct TileFit {
     std::sort(sorted.begin(), sorted.end());
     const double lpr = ground_seed::seed_lpr(sorted.data(), int(sorted.size()), config.th_seeds, config.n_lpr,
                                              config.min_support);
-    for (std::size_t i = 0; i < candidates.size(); ++i)
-      if (std::abs(residuals[i] - lpr) < config.th_seeds) ground.push_back(candidates[i]);
-    if (int(ground.size()) < config.min_support) return tile;
-    Plane plane = fit(ground, predicted);
+    chosen.resize(candidates.size());
+    for (std::size_t i = 0; i < candidates.size(); ++i) chosen[i] = std::abs(residuals[i] - lpr) < config.th_seeds;
+    Plane plane;
+    if (!fit(candidates, predicted, chosen, plane)) return tile;
     for (int it = 0; it < config.n_iter; ++it) {
-      ground.clear();
-      for (const Sample& c : candidates)
-        if (std::abs(c.z - plane_at(plane, c)) < config.th_dist) ground.push_back(c);
-      if (int(ground.size()) < config.min_support) return tile;
-      plane = fit(ground, predicted);
+      bool same = true;
+      for (std::size_t i = 0; i < candidates.size(); ++i) {
+        const unsigned char near = std::abs(candidates[i].z - plane_at(plane, candidates[i])) < config.th_dist;
+        same = same && near == chosen[i];
+        chosen[i] = near;
+      }
+      // The same cells give the same plane, bit for bit, and so would every refit after it.
+      if (same) break;
+      if (!fit(candidates, predicted, chosen, plane)) return tile;
     }
     return {plane, true, 0};
   }
@@ -177,20 +193,34 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
 
   // The ground under every cell: the planes of the four nearest segment centres, blended
   // bilinearly so that no seam appears at segment borders.
+  // The tiles, weights and robot-relative x of each column, the same in every row.
+  struct Column {
+    int tx0, tx1;
+    double wx, dx;
+  };
+  std::vector<Column> columns(static_cast<std::size_t>(n));
+  for (int ix = 0; ix < n; ++ix) {
+    const double fx = std::clamp((ix + 0.5) / t - 0.5, 0.0, double(nt - 1));
+    const int tx0 = std::min(int(fx), nt - 1);
+    columns[std::size_t(ix)] = {tx0, std::min(tx0 + 1, nt - 1), fx - tx0, grid.center(ix, 0).x() - prior.robot_xy.x()};
+  }
   const float above = float(config.above_threshold), below = float(config.below_threshold);
 #pragma omp parallel for schedule(static)
   for (int iy = 0; iy < n; ++iy) {
     const double fy = std::clamp((iy + 0.5) / t - 0.5, 0.0, double(nt - 1));
     const int ty0 = std::min(int(fy), nt - 1), ty1 = std::min(ty0 + 1, nt - 1);
     const double wy = fy - ty0;
+    const double dy = grid.center(0, iy).y() - prior.robot_xy.y();
     for (int ix = 0; ix < n; ++ix) {
-      const double fx = std::clamp((ix + 0.5) / t - 0.5, 0.0, double(nt - 1));
-      const int tx0 = std::min(int(fx), nt - 1), tx1 = std::min(tx0 + 1, nt - 1);
-      const double wx = fx - tx0;
-      const Eigen::Vector2d xy = grid.center(ix, iy);
-      const auto z = [&](int tx, int ty) { return tiles[std::size_t(ty) * nt + tx].plane.at(xy, prior.robot_xy); };
-      const double g = (1 - wy) * ((1 - wx) * z(tx0, ty0) + wx * z(tx1, ty0)) +
-                       wy * ((1 - wx) * z(tx0, ty1) + wx * z(tx1, ty1));
+      const Column& col = columns[std::size_t(ix)];
+      // Plane::at, its operations in its order.
+      const auto z = [&](int tx, int ty) {
+        const Plane& p = tiles[std::size_t(ty) * nt + tx].plane;
+        return p.a * col.dx + p.b * dy + p.c;
+      };
+      const double wx = col.wx;
+      const double g = (1 - wy) * ((1 - wx) * z(col.tx0, ty0) + wx * z(col.tx1, ty0)) +
+                       wy * ((1 - wx) * z(col.tx0, ty1) + wx * z(col.tx1, ty1));
       const int i = grid.index(ix, iy);
       ground[i] = float(g);
       const float h = height[i];
