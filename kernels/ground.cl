@@ -152,9 +152,9 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   FOR_TILE_CELLS(c, ix, iy) {
     const float h = height[iy * N + ix];
     real r = (real)NAN;
-    if (h == h && !ground_on_step(height, variance, N, ix, iy, G[G_STEP_RISE], G[G_GATE])) {
+    if (h == h) {
       const real rr = h - plane_at(pa, pb, pc, cell_center_x(ox, ix), cell_center_x(oy, iy), G);
-      if (fabs(rr) < band) {
+      if (fabs(rr) < band && !ground_on_step(height, variance, N, ix, iy, G[G_STEP_RISE], G[G_GATE])) {
         r = rr;
         ++candidates;
       }
