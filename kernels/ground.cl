@@ -1,14 +1,16 @@
 // Ground segmentation on the device: GPF (Zermas et al. 2017) per square tile, the tiles fitted
 // ring by ring outward from the robot (one launch per ring; the tiles of a ring are
 // independent), then the per-cell bilinear blend of the tile planes and the classification.
-// The twin of src/ground/ground_segmentation.cpp.
+// A tile's candidates, lowest point representative and fits are the CPU's own code
+// (kernels/ground_seed.cl, kernels/ground_fit.cl); src/ground/ground_segmentation.cpp drives the
+// same steps on the host.
 #define GWG RELIEF_GROUND_WG
 
 // G[...] and I[...]: kernels/layouts.cl.
 
 // z = a (x - robot_x) + b (y - robot_y) + c
 inline real plane_at(real a, real b, real c, real x, real y, __constant real* G) {
-  return a * (x - G[G_ROBOT_X]) + b * (y - G[G_ROBOT_Y]) + c;
+  return ground_plane_at(a, b, c, x, y, G[G_ROBOT_X], G[G_ROBOT_Y]);
 }
 
 inline int reduce_int_sum(int v, __local int* tmp) {
@@ -24,51 +26,14 @@ inline int reduce_int_sum(int v, __local int* tmp) {
   return total;
 }
 
-inline int reduce_int_min(int v, __local int* tmp) {
-  const int lid = get_local_id(0);
-  tmp[lid] = v;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int s = GWG / 2; s > 0; s >>= 1) {
-    if (lid < s) tmp[lid] = min(tmp[lid], tmp[lid + s]);
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  const int total = tmp[0];
-  barrier(CLK_LOCAL_MEM_FENCE);
-  return total;
-}
-
-// Sums of the 8 moments of a least-squares plane fit over the work-group, in a fixed tree order
-// (deterministic). Leaves the totals in sums[k * GWG].
-inline void reduce_moments(real m[8], __local real* sums) {
-  const int lid = get_local_id(0);
-  for (int k = 0; k < 8; ++k) sums[k * GWG + lid] = m[k];
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int s = GWG / 2; s > 0; s >>= 1) {
-    if (lid < s)
-      for (int k = 0; k < 8; ++k) sums[k * GWG + lid] += sums[k * GWG + lid + s];
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-}
-
-// Which cells of the tile a fit uses. mode 0: seeds, candidates whose residual to the
-// prediction lies within th_seeds of the LPR; mode 1: candidates within th_dist of `plane`.
-inline bool in_fit(int mode, real r, real h, real x, real y, real lpr, __local const real* plane,
-                   __constant real* G) {
-  if (r != r) return false;  // not a candidate
-  if (mode == 0) return fabs(r - lpr) < G[G_TH_SEEDS];
-  return fabs(h - plane_at(plane[0], plane[1], plane[2], x, y, G)) < G[G_TH_DIST];
-}
-
 // The tiles of ring k (Chebyshev distance k from the robot's tile), one work-group each.
 // Work-group g walks the ring's perimeter: 8k tiles, 2k per side (one tile for k = 0).
 __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
     __global const float* height, __global const float* variance, __constant real* G, __constant int* I, int k,
     __global real* tile_plane,
     __global int* tile_flags, __global real* residual, __global real* lowest) {
-  __local real sums[8 * GWG];
   __local int itmp[GWG];
   __local real plane[3];
-  __local real shared_value[1];
   __local int rings_shared[1];
   const int lid = get_local_id(0), g = get_group_id(0);
   const int nt = I[I_NT], t = I[I_T], ox = I[I_OX], oy = I[I_OY];
@@ -153,7 +118,7 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
     const float h = height[iy * N + ix];
     real r = (real)NAN;
     if (h == h) {
-      const real rr = h - plane_at(pa, pb, pc, cell_center_x(ox, ix), cell_center_x(oy, iy), G);
+      const real rr = h - plane_at(pa, pb, pc, ground_cell_center(ox, ix, RES), ground_cell_center(oy, iy, RES), G);
       if (fabs(rr) < band && !ground_on_step(height, variance, N, ix, iy, G[G_STEP_RISE], G[G_GATE])) {
         r = rr;
         ++candidates;
@@ -165,79 +130,27 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   candidates = reduce_int_sum(candidates, itmp);
   bool supported = candidates >= I[I_MIN_SUPPORT];
 
-  if (supported) {
-    // The lowest point representative, at the level that continues the predicted ground
-    // (kernels/ground_seed.cl). One work-item sorts the tile's few candidates (heap sort in the
-    // tile's scratch), as the CPU does.
-    if (lid == 0) {
+  // The lowest point representative, at the level that continues the predicted ground, and the
+  // fits: one work-item, in the tile's cell order, with the CPU's code (its sums in its order).
+  // The candidates' residuals are sorted in the tile's scratch (heap sort).
+  if (lid == 0) {
+    real fitted[3] = {pa, pb, pc};
+    if (supported) {
       __global real* sorted = lowest + (long)tile * t * t;
       int m = 0;
       for (int c = 0; c < cells; ++c)
         if (res[c] == res[c]) sorted[m++] = res[c];
       sort_reals(sorted, m);
-      shared_value[0] = seed_lpr(sorted, m, G[G_TH_SEEDS], I[I_N_LPR], I[I_MIN_SUPPORT]);
+      const real lpr = seed_lpr(sorted, m, G[G_TH_SEEDS], I[I_N_LPR], I[I_MIN_SUPPORT]);
+      const GroundFitParams p = {G[G_TH_SEEDS], G[G_TH_DIST], G[G_PRIOR], G[G_ROBOT_X], G[G_ROBOT_Y], RES,
+                                 ox, oy, I[I_N_ITER], I[I_MIN_SUPPORT]};
+      real fit[3];
+      supported = ground_fit_tile(res, height, N, x0, y0, tw, cells, lpr, pa, pb, p, fit);
+      if (supported) fitted[0] = fit[0], fitted[1] = fit[1], fitted[2] = fit[2];
     }
-    barrier(CLK_LOCAL_MEM_FENCE);
-    const real lpr = shared_value[0];
-
-    // Seeds, then n_iter refits on the cells within th_dist of the plane.
-    for (int it = 0; it <= I[I_N_ITER] && supported; ++it) {
-      const int mode = it == 0 ? 0 : 1;
-      int count = 0, first = cells;
-      FOR_TILE_CELLS(c, ix, iy) {
-        if (in_fit(mode, res[c], height[iy * N + ix], cell_center_x(ox, ix), cell_center_x(oy, iy), lpr,
-                   plane, G)) {
-          ++count;
-          first = min(first, c);
-        }
-      }
-      count = reduce_int_sum(count, itmp);
-      first = reduce_int_min(first, itmp);
-      if (count < I[I_MIN_SUPPORT]) {
-        supported = false;
-        break;
-      }
-      // Least squares z = a u + b v + c about the first cell, pulled towards the predicted
-      // slope by a prior worth min_support cells spread over the tile.
-      const real rx = cell_center_x(ox, x0 + first % tw), ry = cell_center_x(oy, y0 + first / tw);
-      real m[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // uu uv u vv v zu zv z
-      FOR_TILE_CELLS(c, ix, iy) {
-        const real h = height[iy * N + ix];
-        const real x = cell_center_x(ox, ix), y = cell_center_x(oy, iy);
-        if (!in_fit(mode, res[c], h, x, y, lpr, plane, G)) continue;
-        const real u = x - rx, v = y - ry;
-        m[0] += u * u;
-        m[1] += u * v;
-        m[2] += u;
-        m[3] += v * v;
-        m[4] += v;
-        m[5] += u * h;
-        m[6] += v * h;
-        m[7] += h;
-      }
-      reduce_moments(m, sums);
-      if (lid == 0) {
-        // LDL^T of the symmetric 3x3 normal matrix (positive definite with the prior).
-        const real a00 = sums[0] + G[G_PRIOR], a01 = sums[GWG], a02 = sums[2 * GWG];
-        const real a11 = sums[3 * GWG] + G[G_PRIOR], a12 = sums[4 * GWG], a22 = (real)count;
-        const real b0 = sums[5 * GWG] + G[G_PRIOR] * pa, b1 = sums[6 * GWG] + G[G_PRIOR] * pb, b2 = sums[7 * GWG];
-        const real d0 = a00, l10 = a01 / d0, l20 = a02 / d0;
-        const real d1 = a11 - l10 * l10 * d0;
-        const real l21 = (a12 - l20 * l10 * d0) / d1;
-        const real d2 = a22 - l20 * l20 * d0 - l21 * l21 * d1;
-        const real y0v = b0, y1v = b1 - l10 * y0v, y2v = b2 - l20 * y0v - l21 * y1v;
-        const real x2 = y2v / d2, x1v = y1v / d1 - l21 * x2, x0v = y0v / d0 - l10 * x1v - l20 * x2;
-        plane[0] = x0v;
-        plane[1] = x1v;
-        plane[2] = x2 - (x0v * (rx - G[G_ROBOT_X]) + x1v * (ry - G[G_ROBOT_Y]));
-      }
-      barrier(CLK_LOCAL_MEM_FENCE);
-    }
-  }
-  if (lid == 0) {
-    tile_plane[3 * tile] = supported ? plane[0] : pa;
-    tile_plane[3 * tile + 1] = supported ? plane[1] : pb;
-    tile_plane[3 * tile + 2] = supported ? plane[2] : pc;
+    tile_plane[3 * tile] = fitted[0];
+    tile_plane[3 * tile + 1] = fitted[1];
+    tile_plane[3 * tile + 2] = fitted[2];
     tile_flags[2 * tile] = supported;
     tile_flags[2 * tile + 1] = supported ? 0 : rings;
   }
@@ -258,7 +171,7 @@ __kernel void ground_blend(__global const float* height, __constant real* G, __c
   const real fx = clamp(((real)ix + (real)0.5) / (real)t - (real)0.5, (real)0, (real)(nt - 1));
   const int tx0 = min((int)fx, nt - 1), tx1 = min(tx0 + 1, nt - 1);
   const real wx = fx - (real)tx0;
-  const real x = cell_center_x(I[I_OX], ix), y = cell_center_x(I[I_OY], iy);
+  const real x = ground_cell_center(I[I_OX], ix, RES), y = ground_cell_center(I[I_OY], iy, RES);
 #define TILE_Z(TX, TY)                                                                          \
   plane_at(tile_plane[3 * ((TY) * nt + (TX))], tile_plane[3 * ((TY) * nt + (TX)) + 1],         \
            tile_plane[3 * ((TY) * nt + (TX)) + 2], x, y, G)

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
-
 #include "ground/ground_seed.hpp"
 
 namespace relief {
@@ -15,9 +13,6 @@ namespace {
 // z = a (x - robot_x) + b (y - robot_y) + c
 struct Plane {
   double a = 0, b = 0, c = 0;
-  double at(const Eigen::Vector2d& xy, const Eigen::Vector2d& robot) const {
-    return a * (xy.x() - robot.x()) + b * (xy.y() - robot.y()) + c;
-  }
 };
 
 struct Tile {
@@ -28,60 +23,25 @@ struct Tile {
   int unsupported_rings = 0;
 };
 
-// A known cell of a tile: centre relative to the robot, and height.
-struct Sample {
-  double x, y, z;
-};
-
-double plane_at(const Plane& p, const Sample& s) { return p.a * s.x + p.b * s.y + p.c; }
-
 struct TileFit {
   const GroundConfig& config;
   const Grid& grid;
   const float* height;
   const float* variance;
   double gate;  // σ (mapper.mahalanobis_gate): ground_on_step
-  Eigen::Vector2d robot;
+  ground_seed::GroundFitParams params;
   int cells_per_tile;
-
-  // Least squares z = a x + b y + c over the samples that `take` marks, in their order, pulled
-  // towards the predicted slope by a prior worth `min_support` cells spread over the tile: a
-  // segment with little ground keeps the slope of its neighbours instead of tilting on noise.
-  // Normal equations from running sums, relative to the first sample picked for precision. False
-  // when fewer than min_support samples are picked (the plane is then left as it was).
-  bool fit(const std::vector<Sample>& samples, const Plane& predicted, const std::vector<unsigned char>& take,
-           Plane& plane) const {
-    const double side = cells_per_tile * grid.resolution;
-    const double prior = config.min_support * side * side / 12.0;
-    double x0 = 0, y0 = 0;
-    double su = 0, sv = 0, suu = 0, suv = 0, svv = 0, sz = 0, suz = 0, svz = 0;
-    int count = 0;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const Sample& p = samples[i];
-      if (!take[i]) continue;
-      if (count++ == 0) x0 = p.x, y0 = p.y;
-      const double u = p.x - x0, v = p.y - y0;
-      su += u, sv += v, suu += u * u, suv += u * v, svv += v * v;
-      sz += p.z, suz += u * p.z, svz += v * p.z;
-    }
-    if (count < config.min_support) return false;
-    Eigen::Matrix3d m;
-    m << suu + prior, suv, su, suv, svv + prior, sv, su, sv, double(count);
-    const Eigen::Vector3d rhs(suz + prior * predicted.a, svz + prior * predicted.b, sz);
-    const Eigen::Vector3d abc = m.ldlt().solve(rhs);
-    plane = {abc(0), abc(1), abc(2) - abc(0) * x0 - abc(1) * y0};
-    return true;
-  }
 
   // GPF on one segment: candidates are the known cells near the prediction that stand on no step,
   // seeds those around the lowest point representative, then N_iter refits on the candidates
-  // within Th_dist of the plane. `rings` is how many rings of tiles lie between this one and the
-  // nearest supported one (or the robot).
+  // within Th_dist of the plane (kernels/ground_seed.cl, kernels/ground_fit.cl: the device's own
+  // code). `rings` is how many rings of tiles lie between this one and the nearest supported one
+  // (or the robot).
   Tile run(int tx, int ty, const Plane& predicted, int rings) const {
     const int n = grid.size;
     const int x0 = tx * cells_per_tile, y0 = ty * cells_per_tile;
     const int x1 = std::min(n, x0 + cells_per_tile), y1 = std::min(n, y0 + cells_per_tile);
-    const Eigen::Vector2d corner = grid.center(x0, y0) - robot;
+    const int tw = x1 - x0, cells = tw * (y1 - y0);
     // The ground may have changed grade since the last tile that showed it: by max_grade per
     // metre beyond the first tile. A tile that an obstacle covers keeps the band of the ground
     // around it, so the obstacle's top is no candidate (a car's roof, 1.5 m up, never is).
@@ -89,49 +49,35 @@ struct TileFit {
     const double band = config.seed_band + config.max_grade * side * std::max(0, rings - 1);
     // Scratch reused across tiles and frames (one set per thread): no allocation per tile. Each
     // thread_local is looked up once here (in a shared library every use is a call).
-    thread_local std::vector<Sample> candidates_tl;
     thread_local std::vector<double> residuals_tl, sorted_tl;
-    thread_local std::vector<unsigned char> chosen_tl;
-    std::vector<Sample>& candidates = candidates_tl;
     std::vector<double>&residuals = residuals_tl, &sorted = sorted_tl;
-    std::vector<unsigned char>& chosen = chosen_tl;  // the candidates of the last fit
-    candidates.clear();
-    residuals.clear();
+    residuals.assign(std::size_t(cells), std::numeric_limits<double>::quiet_NaN());
+    sorted.clear();
     const double rise = config.max_grade * grid.resolution;
     for (int iy = y0; iy < y1; ++iy)
       for (int ix = x0; ix < x1; ++ix) {
         const float h = height[grid.index(ix, iy)];
         if (h != h) continue;
-        const Sample sample{corner.x() + (ix - x0) * grid.resolution, corner.y() + (iy - y0) * grid.resolution, h};
-        const double r = h - plane_at(predicted, sample);
+        const double x = ground_seed::ground_cell_center(params.origin_x, ix, params.resolution);
+        const double y = ground_seed::ground_cell_center(params.origin_y, iy, params.resolution);
+        const double r =
+            h - ground_seed::ground_plane_at(predicted.a, predicted.b, predicted.c, x, y, params.robot_x, params.robot_y);
         if (std::abs(r) < band && !ground_seed::ground_on_step(height, variance, n, ix, iy, rise, gate)) {
-          candidates.push_back(sample);
-          residuals.push_back(r);
+          residuals[std::size_t((iy - y0) * tw + ix - x0)] = r;
+          sorted.push_back(r);
         }
       }
     Tile tile{predicted, false, rings};
-    if (int(candidates.size()) < config.min_support) return tile;
+    if (int(sorted.size()) < config.min_support) return tile;
     // The lowest point representative, at the level that continues the predicted ground.
-    sorted.assign(residuals.begin(), residuals.end());
     std::sort(sorted.begin(), sorted.end());
     const double lpr = ground_seed::seed_lpr(sorted.data(), int(sorted.size()), config.th_seeds, config.n_lpr,
                                              config.min_support);
-    chosen.resize(candidates.size());
-    for (std::size_t i = 0; i < candidates.size(); ++i) chosen[i] = std::abs(residuals[i] - lpr) < config.th_seeds;
-    Plane plane;
-    if (!fit(candidates, predicted, chosen, plane)) return tile;
-    for (int it = 0; it < config.n_iter; ++it) {
-      bool same = true;
-      for (std::size_t i = 0; i < candidates.size(); ++i) {
-        const unsigned char near = std::abs(candidates[i].z - plane_at(plane, candidates[i])) < config.th_dist;
-        same = same && near == chosen[i];
-        chosen[i] = near;
-      }
-      // The same cells give the same plane, bit for bit, and so would every refit after it.
-      if (same) break;
-      if (!fit(candidates, predicted, chosen, plane)) return tile;
-    }
-    return {plane, true, 0};
+    double plane[3];
+    if (!ground_seed::ground_fit_tile(residuals.data(), height, n, x0, y0, tw, cells, lpr, predicted.a, predicted.b,
+                                      params, plane))
+      return tile;
+    return {{plane[0], plane[1], plane[2]}, true, 0};
   }
 };
 
@@ -145,7 +91,18 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
   const Eigen::Vector2i robot_cell = grid.cell_of(prior.robot_xy);
   const int rtx = std::clamp(robot_cell.x() / t, 0, nt - 1);
   const int rty = std::clamp(robot_cell.y() / t, 0, nt - 1);
-  const TileFit fitter{config, grid, height, variance, gate, prior.robot_xy, t};
+  const double side = t * grid.resolution;
+  const ground_seed::GroundFitParams params{config.th_seeds,
+                                            config.th_dist,
+                                            config.min_support * side * side / 12.0,
+                                            prior.robot_xy.x(),
+                                            prior.robot_xy.y(),
+                                            grid.resolution,
+                                            grid.origin.x(),
+                                            grid.origin.y(),
+                                            config.n_iter,
+                                            config.min_support};
+  const TileFit fitter{config, grid, height, variance, gate, params, t};
 
   std::vector<Tile> tiles(std::size_t(nt) * nt);
   const Eigen::Vector3d up = prior.up.z() > 0.1 ? prior.up : Eigen::Vector3d::UnitZ();
@@ -202,7 +159,8 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
   for (int ix = 0; ix < n; ++ix) {
     const double fx = std::clamp((ix + 0.5) / t - 0.5, 0.0, double(nt - 1));
     const int tx0 = std::min(int(fx), nt - 1);
-    columns[std::size_t(ix)] = {tx0, std::min(tx0 + 1, nt - 1), fx - tx0, grid.center(ix, 0).x() - prior.robot_xy.x()};
+    columns[std::size_t(ix)] = {tx0, std::min(tx0 + 1, nt - 1), fx - tx0,
+                                ground_seed::ground_cell_center(grid.origin.x(), ix, grid.resolution) - params.robot_x};
   }
   const float above = float(config.above_threshold), below = float(config.below_threshold);
 #pragma omp parallel for schedule(static)
@@ -210,10 +168,10 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
     const double fy = std::clamp((iy + 0.5) / t - 0.5, 0.0, double(nt - 1));
     const int ty0 = std::min(int(fy), nt - 1), ty1 = std::min(ty0 + 1, nt - 1);
     const double wy = fy - ty0;
-    const double dy = grid.center(0, iy).y() - prior.robot_xy.y();
+    const double dy = ground_seed::ground_cell_center(grid.origin.y(), iy, grid.resolution) - params.robot_y;
     for (int ix = 0; ix < n; ++ix) {
       const Column& col = columns[std::size_t(ix)];
-      // Plane::at, its operations in its order.
+      // ground_plane_at, its operations in its order (the offsets from the robot made once).
       const auto z = [&](int tx, int ty) {
         const Plane& p = tiles[std::size_t(ty) * nt + tx].plane;
         return p.a * col.dx + p.b * dy + p.c;

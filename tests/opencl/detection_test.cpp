@@ -96,6 +96,12 @@ TEST(OpenClGround, RandomTerrainsGiveTheCpuGroundAndClasses) {
     EXPECT_EQ(differ, 0u);
   }
   std::cout << "worst ground difference " << worst << " m\n";
+  // Not required by the tolerance, but what the kernels are written for: the tiles' candidates,
+  // seeds and fits are the CPU's own code (kernels/ground_seed.cl, ground_fit.cl), the blend the
+  // same operations in the same order.
+  if (device->double_precision()) {
+    EXPECT_EQ(worst, 0.0) << "the ground is not bit-identical to the CPU's";
+  }
   // The scenes exercise every class.
   EXPECT_GT(above, 1000);
   EXPECT_GT(below, 100);
