@@ -1,5 +1,5 @@
-// The ground stage on the device (kernels/ground_seed.cl, kernels/ground.cl): the twin of
-// segment_ground.
+// The ground stage on the device (kernels/ground_seed.cl, kernels/ground_fit.cl, kernels/ground.cl):
+// segment_ground's steps, its tiles chosen, seeded and fitted by the same shared code.
 #include <algorithm>
 #include <array>
 #include <cmath>
