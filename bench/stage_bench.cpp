@@ -102,7 +102,8 @@ void run_stage(benchmark::State& state, Stage stage, const Config& config, const
         load_frame(backend, config, p->pose, p->frame);
         break;
       case Stage::ground:
-        backend.segment_ground(config.ground, config.mapper.mahalanobis_gate, ground_prior(p->frame, p->pose), p->frame);
+        backend.segment_ground(config.ground, config.mapper.mahalanobis_gate, ground_prior(p->frame, p->pose),
+                               p->frame);
         break;
       case Stage::cluster:
         benchmark::DoNotOptimize(backend.cluster_above(p->frame, config.cluster, p->label));

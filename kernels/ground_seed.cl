@@ -1,6 +1,7 @@
 // Which cells of one ground tile are candidates for its ground, and its lowest point
-// representative (GPF, Zermas et al. 2017; the paper's section 3.2), written once in the common subset of C++ and OpenCL C: src/ground/ground_seed.hpp
-// includes it for the CPU and the ground program is built with it, so both backends seed alike.
+// representative (GPF, Zermas et al. 2017; the paper's section 3.2), written once in the common
+// subset of C++ and OpenCL C: src/ground/ground_seed.hpp includes it for the CPU and the ground
+// program is built with it, so both backends seed alike.
 //
 // Which level of a tile is its ground? Plain GPF takes the lowest cells, which in a tile over a
 // pit are its floor. The median of the tile belongs to the ground wherever most of the tile is

@@ -50,7 +50,8 @@ struct TileFit {
     // Scratch reused across tiles and frames (one set per thread): no allocation per tile. Each
     // thread_local is looked up once here (in a shared library every use is a call).
     thread_local std::vector<double> residuals_tl, sorted_tl;
-    std::vector<double>&residuals = residuals_tl, &sorted = sorted_tl;
+    std::vector<double>& residuals = residuals_tl;
+    std::vector<double>& sorted = sorted_tl;
     residuals.assign(std::size_t(cells), std::numeric_limits<double>::quiet_NaN());
     sorted.clear();
     const double rise = config.max_grade * grid.resolution;
@@ -60,8 +61,8 @@ struct TileFit {
         if (h != h) continue;
         const double x = ground_seed::ground_cell_center(params.origin_x, ix, params.resolution);
         const double y = ground_seed::ground_cell_center(params.origin_y, iy, params.resolution);
-        const double r =
-            h - ground_seed::ground_plane_at(predicted.a, predicted.b, predicted.c, x, y, params.robot_x, params.robot_y);
+        const double r = h - ground_seed::ground_plane_at(predicted.a, predicted.b, predicted.c, x, y,
+                                                          params.robot_x, params.robot_y);
         if (std::abs(r) < band && !ground_seed::ground_on_step(height, variance, n, ix, iy, rise, gate)) {
           residuals[std::size_t((iy - y0) * tw + ix - x0)] = r;
           sorted.push_back(r);

@@ -82,7 +82,8 @@ std::size_t DeviceQueue::real_size() const { return fp64_ ? sizeof(double) : siz
 cl_program DeviceQueue::program(const std::string& name) const {
   static const std::initializer_list<const char*> mapping = {"scan", "ray_walk", "cell_fusion", "point_measure",
                                                              "mapping"},
-                                                  ground = {"ground_seed", "ground_fit", "ground"}, cluster = {"cluster"},
+                                                  ground = {"ground_seed", "ground_fit", "ground"},
+                                                  cluster = {"cluster"},
                                                   boxes = {"side_model", "boxes"};
   const std::initializer_list<const char*>* files = name == "mapping"   ? &mapping
                                                     : name == "ground"  ? &ground

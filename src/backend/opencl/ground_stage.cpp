@@ -71,8 +71,8 @@ void GroundStage::run(const GroundConfig& gc, double gate, const GroundPrior& pr
 
   const std::size_t ground_wg = q_.ground_wg();
   for (int k = 0; k <= rings; ++k) {
-    set_args(k_tiles_.get(), buffers.height.get(), buffers.variance.get(), params_.get(), ints_.get(), k, tile_plane_.get(),
-             tile_flags_.get(), residual_.get(), lowest_.get());
+    set_args(k_tiles_.get(), buffers.height.get(), buffers.variance.get(), params_.get(), ints_.get(), k,
+             tile_plane_.get(), tile_flags_.get(), residual_.get(), lowest_.get());
     q_.launch(k_tiles_.get(), std::size_t(k == 0 ? 1 : 8 * k) * ground_wg, ground_wg);
   }
   set_args(k_blend_.get(), buffers.height.get(), params_.get(), ints_.get(), tile_plane_.get(), buffers.ground.get(),

@@ -58,7 +58,8 @@ class MappingStage {
 class GroundStage {
  public:
   explicit GroundStage(const DeviceQueue& queue);
-  void run(const GroundConfig& config, double gate, const GroundPrior& prior, FrameBuffers& buffers, FrameLayers& frame);
+  void run(const GroundConfig& config, double gate, const GroundPrior& prior, FrameBuffers& buffers,
+           FrameLayers& frame);
 
  private:
   const DeviceQueue& q_;
