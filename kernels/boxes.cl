@@ -2,8 +2,8 @@
 // surface centroids (monotone chain) and the orientation of its minimum-area rectangle (rotating
 // calipers, eqs. 6-8); per member, where it says each side ends (sub-cell); per cluster again,
 // every side at the median of those over the open cells along it, and the box height over the
-// local ground. The twin of src/geometry/positive_obstacles.cpp and convex_hull.cpp; the
-// side placement itself is kernels/side_model.cl, which both include.
+// local ground. The steps of src/geometry/positive_obstacles.cpp; the hull and the rectangle are
+// kernels/hull.cl, the side placement kernels/side_model.cl, which both backends include.
 // The sides are placed along the rectangle's axis as box_hull leaves it (side_model.cl's box_axis);
 // the host takes its arc tangent, the box's yaw, after the boxes are read.
 //
@@ -44,142 +44,15 @@ __kernel void box_scatter(__global const int* label, __global const int* slot_of
   }
 }
 
-// The monotone chain's order: by x, then y.
-inline bool point_less(real ax, real ay, real bx, real by) { return ax < bx || (ax == bx && ay < by); }
-
-// Sorts the points (x, y interleaved) by point_less.
-inline void sort_points(__global real* p, int n) {
-  for (int start = n / 2 - 1, end = n; end > 1;) {
-    int root;
-    if (start >= 0) {
-      root = start--;
-    } else {
-      --end;
-      const real tx = p[0], ty = p[1];
-      p[0] = p[2 * end];
-      p[1] = p[2 * end + 1];
-      p[2 * end] = tx;
-      p[2 * end + 1] = ty;
-      root = 0;
-    }
-    for (;;) {
-      int child = 2 * root + 1;
-      if (child >= end) break;
-      if (child + 1 < end && point_less(p[2 * child], p[2 * child + 1], p[2 * child + 2], p[2 * child + 3])) ++child;
-      if (!point_less(p[2 * root], p[2 * root + 1], p[2 * child], p[2 * child + 1])) break;
-      const real tx = p[2 * root], ty = p[2 * root + 1];
-      p[2 * root] = p[2 * child];
-      p[2 * root + 1] = p[2 * child + 1];
-      p[2 * child] = tx;
-      p[2 * child + 1] = ty;
-      root = child;
-    }
-  }
-}
-
-inline real cross3(real ox, real oy, real ax, real ay, real bx, real by) {
-  return (ax - ox) * (by - oy) - (ay - oy) * (bx - ox);
-}
-
-// Convex hull (Andrew's monotone chain, counter-clockwise from the lowest then leftmost point, no
-// collinear points) of the n points in `pts` (x, y interleaved; reordered), written to `hull`;
-// returns its size. As convex_hull(), which says why not Graham's polar order.
-inline bool turns_left(__global const real* hull, int h, real x, real y) {
-  return cross3(hull[2 * (h - 2)], hull[2 * (h - 2) + 1], hull[2 * (h - 1)], hull[2 * (h - 1) + 1], x, y) > 0;
-}
-
-inline int convex_hull(__global real* pts, int n, __global real* hull) {
-  if (n < 2) {
-    for (int k = 0; k < 2 * n; ++k) hull[k] = pts[k];
-    return n;
-  }
-  int pivot = 0;
-  for (int k = 1; k < n; ++k)
-    if (pts[2 * k + 1] < pts[2 * pivot + 1] || (pts[2 * k + 1] == pts[2 * pivot + 1] && pts[2 * k] < pts[2 * pivot]))
-      pivot = k;
-  const real px = pts[2 * pivot], py = pts[2 * pivot + 1];
-  for (int k = 0; k < n; ++k) {
-    pts[2 * k] -= px;
-    pts[2 * k + 1] -= py;
-  }
-  sort_points(pts, n);
-  int m = 1;  // distinct points
-  for (int k = 1; k < n; ++k)
-    if (pts[2 * k] != pts[2 * (m - 1)] || pts[2 * k + 1] != pts[2 * (m - 1) + 1]) {
-      pts[2 * m] = pts[2 * k];
-      pts[2 * m + 1] = pts[2 * k + 1];
-      ++m;
-    }
-  int h = 0;
-  for (int k = 0; k < m; ++k) {  // lower chain, left to right
-    while (h >= 2 && !turns_left(hull, h, pts[2 * k], pts[2 * k + 1])) --h;
-    hull[2 * h] = pts[2 * k];
-    hull[2 * h + 1] = pts[2 * k + 1];
-    ++h;
-  }
-  const int lower = h;
-  for (int k = m - 2; k >= 1; --k) {  // upper chain, right to left
-    while (h > lower && !turns_left(hull, h, pts[2 * k], pts[2 * k + 1])) --h;
-    hull[2 * h] = pts[2 * k];
-    hull[2 * h + 1] = pts[2 * k + 1];
-    ++h;
-  }
-  while (h > lower && !turns_left(hull, h, pts[0], pts[1])) --h;
-  // Rotated to start at the pivot (0, 0), through the points' scratch (free now), and moved back.
-  int first = 0;
-  while (first < h && !(hull[2 * first] == 0 && hull[2 * first + 1] == 0)) ++first;
-  if (first == h) first = 0;
-  for (int k = 0; k < h; ++k) {
-    const int from = (first + k) % h;
-    pts[2 * k] = hull[2 * from];
-    pts[2 * k + 1] = hull[2 * from + 1];
-  }
-  for (int k = 0; k < h; ++k) {
-    hull[2 * k] = pts[2 * k] + px;
-    hull[2 * k + 1] = pts[2 * k + 1] + py;
-  }
-  return h;
-}
-
-// The minimum-area rectangle of a convex polygon by rotating calipers (eqs. 6-8), as
-// min_area_rectangle(), up to the part the box fit uses: the direction (ex, ey) of the chosen
-// edge and whether the rectangle is wider across it than along it (box_axis turns the two into
-// the length axis). Fewer than two points leave them as they are (the caller's (1, 0), as the
-// CPU's). `p` is overwritten (relative to its first point).
-inline void min_area_rectangle_axis(__global real* p, int h, real* best_ex, real* best_ey, int* swapped) {
-  if (h <= 1) return;
-  const real rx = p[0], ry = p[1];
-  for (int i = 0; i < h; ++i) {
-    p[2 * i] -= rx;
-    p[2 * i + 1] -= ry;
-  }
-  real best_area = (real)INFINITY;
-  int j = 1, k = 1, m = 1;
-#define PROJ(q) ((p[2 * ((q) % h)] - ax) * ex + (p[2 * ((q) % h) + 1] - ay) * ey)
-#define DIST(q) ((p[2 * ((q) % h)] - ax) * nx + (p[2 * ((q) % h) + 1] - ay) * ny)
-  for (int i = 0; i < h; ++i) {
-    const real ax = p[2 * i], ay = p[2 * i + 1];
-    const real edx = p[2 * ((i + 1) % h)] - ax, edy = p[2 * ((i + 1) % h) + 1] - ay;
-    const real len = sqrt(edx * edx + edy * edy);
-    if (len == 0) continue;
-    const real ex = edx / len, ey = edy / len, nx = -ey, ny = ex;
-    if (i == 0) j = 1;
-    for (int guard = 0; guard < h && PROJ(j + 1) > PROJ(j); ++guard) j = (j + 1) % h;
-    if (i == 0) k = j;
-    for (int guard = 0; guard < h && DIST(k + 1) > DIST(k); ++guard) k = (k + 1) % h;
-    if (i == 0) m = k;
-    for (int guard = 0; guard < h && PROJ(m + 1) < PROJ(m); ++guard) m = (m + 1) % h;
-    const real lo = fmin((real)0, PROJ(m)), hi = fmax(len, PROJ(j)), wide = fmax((real)0, DIST(k));
-    const real area = (hi - lo) * wide;
-    if (!isfinite(best_area) || area < best_area - (real)1e-12 * ((real)1 + best_area)) {
-      best_area = area;
-      *best_ex = ex;
-      *best_ey = ey;
-      *swapped = wide > hi - lo;
-    }
-  }
-#undef PROJ
-#undef DIST
+// The minimum-area rectangle's direction (kernels/hull.cl) and whether the rectangle is wider
+// across it than along it (box_axis turns the two into the length axis). Fewer than two points
+// leave (ex, ey) as they are (the caller's (1, 0), as the CPU's). `p` is overwritten.
+inline void min_area_rectangle_axis(__global real* p, int h, real* ex, real* ey, int* swapped) {
+  const CaliperEdge edge = min_area_edge(p, h);
+  if (!edge.found) return;
+  *ex = edge.ex;
+  *ey = edge.ey;
+  *swapped = edge.wide > edge.hi - edge.lo;
 }
 
 inline bool in_cluster(__global const int* label, int root, int jx, int jy) {
@@ -222,7 +95,7 @@ __kernel void box_hull(int clusters, __global const int* member_count, __global 
     top = fmax(top, (real)height[i] - (real)ground[i]);
     ground_sum += ground[i];
   }
-  const int h = convex_hull(sorted, count, hull);
+  const int h = convex_hull_of(sorted, count, hull);
   real ex = 1, ey = 0;
   int swapped = 0;
   min_area_rectangle_axis(hull, h, &ex, &ey, &swapped);

@@ -75,7 +75,7 @@ RELIEF_HEAP_SORT(sort_ints, int)
 RELIEF_HEAP_SORT(sort_reals, real)
 
 // What the files shared with the C++ code (ray_walk.cl, point_measure.cl, cell_fusion.cl,
-// ground_seed.cl, ground_fit.cl, side_model.cl) ask of the side that includes them.
+// ground_seed.cl, ground_fit.cl, hull.cl, side_model.cl) ask of the side that includes them.
 #define RELIEF_GLOBAL __global
 #define RELIEF_PARAMS __constant
 // Many rays may mark one cell; they all write the same 1.

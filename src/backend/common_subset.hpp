@@ -1,8 +1,8 @@
 #pragma once
 // What the files written in the common subset of C++ and OpenCL C (kernels/point_measure.cl,
-// ray_walk.cl, cell_fusion.cl, ground_seed.cl, ground_fit.cl, side_model.cl) ask of the C++ side that includes
-// them: `real` is double, as on an OpenCL device with cl_khr_fp64, and fmin/fmax without libm's
-// NaN rules.
+// ray_walk.cl, cell_fusion.cl, ground_seed.cl, ground_fit.cl, hull.cl, side_model.cl) ask of the
+// C++ side that includes them: `real` is double, as on an OpenCL device with cl_khr_fp64, and
+// fmin/fmax without libm's NaN rules.
 #include <cmath>
 
 namespace relief::common_subset {

@@ -84,7 +84,7 @@ cl_program DeviceQueue::program(const std::string& name) const {
                                                              "mapping"},
                                                   ground = {"ground_seed", "ground_fit", "ground"},
                                                   cluster = {"cluster"},
-                                                  boxes = {"side_model", "boxes"};
+                                                  boxes = {"side_model", "hull", "boxes"};
   const std::initializer_list<const char*>* files = name == "mapping"   ? &mapping
                                                     : name == "ground"  ? &ground
                                                     : name == "cluster" ? &cluster
