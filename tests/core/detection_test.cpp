@@ -583,6 +583,25 @@ TEST(PositiveObstacles, ABoxAndAnUnseenFootprintAreNotSplit) {
   EXPECT_NEAR(boxes[0].length * boxes[0].width + boxes[1].length * boxes[1].width, 1.2 * 1.2 + 3.0 * 2.3, 0.3);
 }
 
+// A box 0.12 m tall at x 3.0-3.6, y 0-0.4 on `blocks`: how many boxes keep_standing_out keeps
+// (threshold 0.1 m, grade 0.2 over a cell, gate 3 σ), and how many after `change` visits every
+// cell.
+template <typename Change>
+std::pair<std::size_t, std::size_t> low_box_kept(Blocks& blocks, Change change) {
+  blocks.add(3.0, 0.0, 3.6, 0.4, 0.12);
+  std::vector<std::int32_t> label, roots;
+  std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  if (boxes.size() != 1u) {
+    ADD_FAILURE() << "the box is " << boxes.size() << " boxes";
+    return {0, 0};
+  }
+  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
+  const std::size_t before = boxes.size();
+  for_cells(blocks.frame, change);
+  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
+  return {before, boxes.size()};
+}
+
 TEST(PositiveObstacles, ALowBoxStandsOutFromTheGroundBeyondItsEdgeCells) {
   // A box 0.12 m tall ringed by the cells its edge runs through, which hold its side and the
   // ground together (0.08 m, classed ground): it stands out from the ground beyond them.
@@ -591,18 +610,12 @@ TEST(PositiveObstacles, ALowBoxStandsOutFromTheGroundBeyondItsEdgeCells) {
   for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
     if (c.x() >= 2.9 && c.x() < 3.7 && c.y() >= -0.1 && c.y() < 0.5) blocks.frame.height[i] = 0.08f;
   });
-  blocks.add(3.0, 0.0, 3.6, 0.4, 0.12);
-  std::vector<std::int32_t> label, roots;
-  std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
-  ASSERT_EQ(boxes.size(), 1u);
-  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
-  EXPECT_EQ(boxes.size(), 1u);
   // The same box, 0.09 m over the ground beyond: not an obstacle.
-  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d&) {
+  const auto [before, after] = low_box_kept(blocks, [&](int i, const Eigen::Vector2d&) {
     if (blocks.frame.cls[i] == CellClass::ground) blocks.frame.height[i] = std::min(blocks.frame.height[i] + 0.03f, 0.08f);
   });
-  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
-  EXPECT_TRUE(boxes.empty());
+  EXPECT_EQ(before, 1u);
+  EXPECT_EQ(after, 0u);
 }
 
 TEST(PositiveObstacles, ALowBoxStandsOutFromTheGroundBesideItNotFromItsFace) {
@@ -619,18 +632,12 @@ TEST(PositiveObstacles, ALowBoxStandsOutFromTheGroundBesideItNotFromItsFace) {
     if (face) blocks.frame.height[i] = float(0.06 + 0.01 * (i % 3));
     if (shadow) blocks.frame.height[i] = NAN, blocks.frame.cls[i] = CellClass::unknown;
   });
-  blocks.add(3.0, 0.0, 3.6, 0.4, 0.12);
-  std::vector<std::int32_t> label, roots;
-  std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
-  ASSERT_EQ(boxes.size(), 1u);
-  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
-  EXPECT_EQ(boxes.size(), 1u);
   // The same with the road 0.03 m higher, the face as it was: 0.09 m over the road, no obstacle.
-  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d&) {
+  const auto [before, after] = low_box_kept(blocks, [&](int i, const Eigen::Vector2d&) {
     if (blocks.frame.height[i] == 0.f) blocks.frame.height[i] = 0.03f;
   });
-  keep_standing_out(blocks.frame, 0.1, 0.02, 3.0, label, roots, boxes);
-  EXPECT_TRUE(boxes.empty());
+  EXPECT_EQ(before, 1u);
+  EXPECT_EQ(after, 0u);
 }
 
 TEST(Holes, APitWithItsFloorSeenIsANegativeObstacleWithItsDepth) {
