@@ -157,38 +157,19 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
 #undef FOR_TILE_CELLS
 }
 
-// The ground under every cell: the planes of the four nearest tile centres blended bilinearly;
-// then the class (0 unknown, 1 ground, 2 above, 3 below; CellClass).
+// The ground under every cell and its class (kernels/ground_fit.cl).
 __kernel void ground_blend(__global const float* height, __constant real* G, __constant int* I,
                            __global const real* tile_plane, __global float* ground, __global uchar* cls) {
   const int i = get_global_id(0);
   if (i >= N * N) return;
   const int ix = i % N, iy = i / N;
-  const int t = I[I_T], nt = I[I_NT];
-  const real fy = clamp(((real)iy + (real)0.5) / (real)t - (real)0.5, (real)0, (real)(nt - 1));
-  const int ty0 = min((int)fy, nt - 1), ty1 = min(ty0 + 1, nt - 1);
-  const real wy = fy - (real)ty0;
-  const real fx = clamp(((real)ix + (real)0.5) / (real)t - (real)0.5, (real)0, (real)(nt - 1));
-  const int tx0 = min((int)fx, nt - 1), tx1 = min(tx0 + 1, nt - 1);
-  const real wx = fx - (real)tx0;
-  const real x = ground_cell_center(I[I_OX], ix, RES), y = ground_cell_center(I[I_OY], iy, RES);
-#define TILE_Z(TX, TY)                                                                          \
-  plane_at(tile_plane[3 * ((TY) * nt + (TX))], tile_plane[3 * ((TY) * nt + (TX)) + 1],         \
-           tile_plane[3 * ((TY) * nt + (TX)) + 2], x, y, G)
-  const real g = ((real)1 - wy) * (((real)1 - wx) * TILE_Z(tx0, ty0) + wx * TILE_Z(tx1, ty0)) +
-                 wy * (((real)1 - wx) * TILE_Z(tx0, ty1) + wx * TILE_Z(tx1, ty1));
-#undef TILE_Z
-  const float gf = (float)g;
-  ground[i] = gf;
-  const float h = height[i];
-  uchar c;
-  if (h != h)
-    c = CLASS_UNKNOWN;
-  else if (h - gf > (float)G[G_ABOVE])
-    c = CLASS_ABOVE;
-  else if (gf - h > (float)G[G_BELOW])
-    c = CLASS_BELOW;
-  else
-    c = CLASS_GROUND;
-  cls[i] = c;
+  int tx0, tx1, ty0, ty1;
+  real wx, wy;
+  ground_blend_axis(ix, I[I_T], I[I_NT], &tx0, &tx1, &wx);
+  ground_blend_axis(iy, I[I_T], I[I_NT], &ty0, &ty1, &wy);
+  const real dx = ground_cell_center(I[I_OX], ix, RES) - G[G_ROBOT_X];
+  const real dy = ground_cell_center(I[I_OY], iy, RES) - G[G_ROBOT_Y];
+  const float g = (float)blended_ground(tile_plane, I[I_NT], tx0, tx1, wx, ty0, ty1, wy, dx, dy);
+  ground[i] = g;
+  cls[i] = (uchar)ground_class(height[i], g, (float)G[G_ABOVE], (float)G[G_BELOW]);
 }

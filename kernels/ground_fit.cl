@@ -1,7 +1,8 @@
 // The plane of one ground tile (GPF's seed fit and refits, Zermas et al. 2017; the paper's
-// section 3.2), written once in the common subset of C++ and OpenCL C: src/ground/ground_seed.hpp
-// includes it for the CPU and the ground program is built with it, so both backends give every
-// tile the same plane, bit for bit.
+// section 3.2) and the ground between the tiles' centres (the paper's second change), written
+// once in the common subset of C++ and OpenCL C: src/ground/ground_seed.hpp includes it for the
+// CPU and the ground program is built with it, so both backends give every tile the same plane
+// and every cell the same ground, bit for bit.
 //
 // A tile's cells c = 0 .. cells - 1 run row-major over its tw columns from cell (x0, y0) of the
 // unwrapped n x n layers; res[c] is cell c's residual to the tile's predicted plane where the cell
@@ -110,5 +111,37 @@ inline int ground_fit_tile(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL const fl
     m = next;
     ground_solve(m, pa, pb, p, plane);
   }
+  return 1;
+}
+
+// Where cell i of a row (or column) lies among the centres of the tiles of t cells, nt of them:
+// the two tiles whose planes it blends, t0 <= t1, and the weight of t1.
+inline void ground_blend_axis(int i, int t, int nt, int* t0, int* t1, real* w) {
+  const real f = ((real)i + (real)0.5) / (real)t - (real)0.5, last = (real)(nt - 1);
+  const real clamped = f < (real)0 ? (real)0 : (last < f ? last : f);
+  *t0 = (int)clamped < nt - 1 ? (int)clamped : nt - 1;
+  *t1 = *t0 + 1 < nt - 1 ? *t0 + 1 : nt - 1;
+  *w = clamped - (real)*t0;
+}
+
+// The ground under a cell: the planes (a, b, c per tile, the nt x nt tiles row-major) of the four
+// nearest tile centres, blended bilinearly so that no seam appears at tile borders. (tx0, tx1, wx)
+// and (ty0, ty1, wy) are ground_blend_axis's for the cell's column and row; dx, dy its centre's
+// offsets from the robot.
+inline real blended_ground(RELIEF_GLOBAL const real* planes, int nt, int tx0, int tx1, real wx, int ty0,
+                           int ty1, real wy, real dx, real dy) {
+#define RELIEF_TILE_Z(TX, TY) \
+  (planes[3 * ((TY) * nt + (TX))] * dx + planes[3 * ((TY) * nt + (TX)) + 1] * dy + planes[3 * ((TY) * nt + (TX)) + 2])
+  return ((real)1 - wy) * (((real)1 - wx) * RELIEF_TILE_Z(tx0, ty0) + wx * RELIEF_TILE_Z(tx1, ty0)) +
+         wy * (((real)1 - wx) * RELIEF_TILE_Z(tx0, ty1) + wx * RELIEF_TILE_Z(tx1, ty1));
+#undef RELIEF_TILE_Z
+}
+
+// A cell's class from its height h (NaN: unknown) and the ground g under it: 0 unknown, 1 ground,
+// 2 above (h - g > above), 3 below (g - h > below); CellClass and kernels/layouts.cl's codes.
+inline int ground_class(float h, float g, float above, float below) {
+  if (h != h) return 0;
+  if (h - g > above) return 2;
+  if (g - h > below) return 3;
   return 1;
 }

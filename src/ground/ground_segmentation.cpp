@@ -149,48 +149,34 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
     }
   }
 
-  // The ground under every cell: the planes of the four nearest segment centres, blended
-  // bilinearly so that no seam appears at segment borders.
-  // The tiles, weights and robot-relative x of each column, the same in every row.
+  // The ground under every cell and its class (kernels/ground_fit.cl: the device's own code), each
+  // column's tiles, weight and offset from the robot made once.
+  std::vector<double> planes(3 * tiles.size());
+  for (std::size_t k = 0; k < tiles.size(); ++k)
+    planes[3 * k] = tiles[k].plane.a, planes[3 * k + 1] = tiles[k].plane.b, planes[3 * k + 2] = tiles[k].plane.c;
   struct Column {
     int tx0, tx1;
     double wx, dx;
   };
   std::vector<Column> columns(static_cast<std::size_t>(n));
   for (int ix = 0; ix < n; ++ix) {
-    const double fx = std::clamp((ix + 0.5) / t - 0.5, 0.0, double(nt - 1));
-    const int tx0 = std::min(int(fx), nt - 1);
-    columns[std::size_t(ix)] = {tx0, std::min(tx0 + 1, nt - 1), fx - tx0,
-                                ground_seed::ground_cell_center(grid.origin.x(), ix, grid.resolution) - params.robot_x};
+    Column& col = columns[std::size_t(ix)];
+    ground_seed::ground_blend_axis(ix, t, nt, &col.tx0, &col.tx1, &col.wx);
+    col.dx = ground_seed::ground_cell_center(grid.origin.x(), ix, grid.resolution) - params.robot_x;
   }
   const float above = float(config.above_threshold), below = float(config.below_threshold);
 #pragma omp parallel for schedule(static)
   for (int iy = 0; iy < n; ++iy) {
-    const double fy = std::clamp((iy + 0.5) / t - 0.5, 0.0, double(nt - 1));
-    const int ty0 = std::min(int(fy), nt - 1), ty1 = std::min(ty0 + 1, nt - 1);
-    const double wy = fy - ty0;
+    int ty0, ty1;
+    double wy;
+    ground_seed::ground_blend_axis(iy, t, nt, &ty0, &ty1, &wy);
     const double dy = ground_seed::ground_cell_center(grid.origin.y(), iy, grid.resolution) - params.robot_y;
     for (int ix = 0; ix < n; ++ix) {
       const Column& col = columns[std::size_t(ix)];
-      // ground_plane_at, its operations in its order (the offsets from the robot made once).
-      const auto z = [&](int tx, int ty) {
-        const Plane& p = tiles[std::size_t(ty) * nt + tx].plane;
-        return p.a * col.dx + p.b * dy + p.c;
-      };
-      const double wx = col.wx;
-      const double g = (1 - wy) * ((1 - wx) * z(col.tx0, ty0) + wx * z(col.tx1, ty0)) +
-                       wy * ((1 - wx) * z(col.tx0, ty1) + wx * z(col.tx1, ty1));
       const int i = grid.index(ix, iy);
-      ground[i] = float(g);
-      const float h = height[i];
-      if (h != h)
-        cls[i] = CellClass::unknown;
-      else if (h - float(g) > above)
-        cls[i] = CellClass::above;
-      else if (float(g) - h > below)
-        cls[i] = CellClass::below;
-      else
-        cls[i] = CellClass::ground;
+      ground[i] =
+          float(ground_seed::blended_ground(planes.data(), nt, col.tx0, col.tx1, col.wx, ty0, ty1, wy, col.dx, dy));
+      cls[i] = CellClass(ground_seed::ground_class(height[i], ground[i], above, below));
     }
   }
 }
