@@ -30,8 +30,7 @@ inline int reduce_int_sum(int v, __local int* tmp) {
 // Work-group g walks the ring's perimeter: 8k tiles, 2k per side (one tile for k = 0).
 __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
     __global const float* height, __global const float* variance, __constant real* G, __constant int* I, int k,
-    __global real* tile_plane,
-    __global int* tile_flags, __global real* residual, __global real* lowest) {
+    __global real* tile_plane, __global int* tile_flags, __global real* residual, __global real* lowest) {
   __local int itmp[GWG];
   __local real plane[3];
   __local int rings_shared[1];
@@ -111,14 +110,15 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
   const real band = G[G_SEED_BAND] + G[G_MAX_GRADE] * ((real)t * RES) * (real)max(0, rings - 1);
   __global real* res = residual + (long)tile * t * t;
 
-  // Candidates: known cells on no step within the band around the prediction (kernels/ground_seed.cl);
-  // residual NaN otherwise.
+  // Candidates: known cells on no step within the band around the prediction
+  // (kernels/ground_seed.cl); residual NaN otherwise.
   int candidates = 0;
   FOR_TILE_CELLS(c, ix, iy) {
     const float h = height[iy * N + ix];
     real r = (real)NAN;
     if (h == h) {
-      const real rr = h - plane_at(pa, pb, pc, ground_cell_center(ox, ix, RES), ground_cell_center(oy, iy, RES), G);
+      const real x = ground_cell_center(ox, ix, RES), y = ground_cell_center(oy, iy, RES);
+      const real rr = h - plane_at(pa, pb, pc, x, y, G);
       if (fabs(rr) < band && !ground_on_step(height, variance, N, ix, iy, G[G_STEP_RISE], G[G_GATE])) {
         r = rr;
         ++candidates;

@@ -37,7 +37,8 @@ inline int ground_on_step(RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const
     const float hj = height[j];
     if (hj != hj) continue;
     const real step = h - (real)hj;
-    if (step > rise && step > rise + gate * sqrt(v + (real)variance[j])) return 1;  // the root only past the grade
+    // The square root only for a rise past the grade (gate and root are never negative).
+    if (step > rise && step > rise + gate * sqrt(v + (real)variance[j])) return 1;
   }
   return 0;
 }
