@@ -54,7 +54,7 @@ struct TileFit {
     std::vector<double>& sorted = sorted_tl;
     residuals.assign(std::size_t(cells), std::numeric_limits<double>::quiet_NaN());
     sorted.clear();
-    const double rise = config.max_grade * grid.resolution;
+    const double rise = ground_step_rise(config, grid.resolution);
     for (int iy = y0; iy < y1; ++iy)
       for (int ix = x0; ix < x1; ++ix) {
         const float h = height[grid.index(ix, iy)];

@@ -170,7 +170,7 @@ struct Pipeline::Impl {
     split_non_convex(frame, config.cluster.max_ground_area, config.cluster.min_cells, layers.label, roots,
                      result.positives);
     merge_covered_boxes(config.ground.above_threshold, layers.label, roots, result.positives);
-    keep_standing_out(frame, config.ground.above_threshold, config.ground.max_grade * frame.grid.resolution,
+    keep_standing_out(frame, config.ground.above_threshold, ground_step_rise(config.ground, frame.grid.resolution),
                       config.mapper.mahalanobis_gate, layers.label, roots, result.positives);
     result.timing_ms.positive = ms_since(t);
 

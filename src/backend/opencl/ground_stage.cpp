@@ -55,7 +55,7 @@ void GroundStage::run(const GroundConfig& gc, double gate, const GroundPrior& pr
   g[G_ROBOT_C] = prior.base_height;
   g[G_ABOVE] = gc.above_threshold;
   g[G_BELOW] = gc.below_threshold;
-  g[G_STEP_RISE] = gc.max_grade * grid.resolution;
+  g[G_STEP_RISE] = ground_step_rise(gc, grid.resolution);
   g[G_GATE] = gate;
   q_.write_reals_async(params_, g.data(), g.size());
   ints[I_T] = t;
