@@ -37,6 +37,8 @@ inline real cell_center_x(int ox, int ix) { return ((real)(ox + ix) + (real)0.5)
 // OpenCL 1.2. Non-negative floats order like their bit patterns read as signed ints (and the
 // positive quiet NaN of an empty cell lies above +inf, so any number replaces it); negative
 // floats order in reverse as unsigned ints and lie above every non-negative one.
+inline float load_float(volatile __global const float* address) { return *address; }
+
 inline void atomic_min_float(volatile __global float* address, float value) {
   if (as_int(value) >= 0)
     atomic_min((volatile __global int*)address, as_int(value));

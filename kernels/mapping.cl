@@ -206,7 +206,7 @@ inline WalkParams walk_params(__constant real* P, int ox, int oy, int tiles) {
 }
 
 // The highest known surface and free-space proof of each walk tile, then (tile_top_all, one
-// work-item) the highest surface of the map.
+// work-item) the highest surface of the map and the sector tables.
 __kernel void tile_tops(__global const float* height, __global const float* free_height, __constant real* P, int ox,
                         int oy, int tiles, __global float* tile_top, __global float* tile_free) {
   const int t = get_global_id(0);
@@ -218,13 +218,15 @@ __kernel void tile_tops(__global const float* height, __global const float* free
 }
 
 __kernel void tile_top_all(__global float* tile_top, __global const float* tile_free, int tiles, __constant real* P,
-                           int ox, int oy, __global float* sector_table, __global float* sector_free) {
+                           int ox, int oy, __global const float* height, __global const float* free_height,
+                           __global float* sector_table, __global float* sector_free) {
   if (get_global_id(0) != 0) return;
   float top = -INFINITY;
   for (int t = 0; t < tiles * tiles; ++t) top = fmax(top, tile_top[t]);
   tile_top[tiles * tiles] = top;
   const WalkParams w = walk_params(P, ox, oy, tiles);
-  walk_sector_table(N, tiles, w.sensor_x, w.sensor_y, tile_top, tile_free, sector_table, sector_free);
+  walk_sector_table(N, tiles, w.sensor_x, w.sensor_y, tile_top, sector_table);
+  walk_sector_free(w, tile_free, height, free_height, sector_free);
 }
 
 // Pass 3, per ray, on the map as it was before this scan (kernels/ray_walk.cl): free space below

@@ -33,7 +33,8 @@
 // skipped in the same way.
 //
 // The side that includes this file defines RELIEF_GLOBAL (an address-space qualifier), `real`,
-// floor/fabs/fmin/fmax/sqrt for `real`, INFINITY, atomic_min_float and mark_seen_through.
+// floor/fabs/fmin/fmax/sqrt for `real`, INFINITY, load_float (a read of a float that other rays
+// may be lowering), atomic_min_float and mark_seen_through.
 
 #define RELIEF_WALK_TILE 8
 // How far behind the surface it hit range noise may put a return, in σ_r: 3 σ of the distance
@@ -136,21 +137,33 @@ inline real walk_allowance(const WalkParams w, real pose_variance) {
   return pose_variance > 0 ? w.gate * sqrt(pose_variance) : (real)0;
 }
 
+// The free-space proof (free_height: the lowest height a ray crossed the cell at) of local cell
+// (ix, iy) that a ray could still usefully lower: +inf when it has none, -inf when no lower one
+// would change what is read. What matters: the whole proof of an unknown cell (the hole
+// detector's and the ring gaps' evidence), and of a known cell only whether some ray crossed it
+// within `margin` of its surface (the moved-in rule reads no more: in_own_shadow in
+// src/geometry/non_convex.cpp asks for a crossing in the lower half of an obstacle's height, and an
+// obstacle stands more than twice the margin tall). "Within" by the ray's height: the proof may
+// lie above it by what the pose's noise adds to every proof there (walk_cell).
+inline float walk_open_proof(int ix, int iy, float h, float f, const WalkParams w) {
+  if (f != f) return INFINITY;
+  if (h != h) return f;
+  real done = (real)h + w.clear_margin;
+  if (w.sensor_variance + w.tilt_variance > 0) {
+    const real ex = ((real)ix + (real)0.5 - w.sensor_x) * w.resolution;
+    const real ey = ((real)iy + (real)0.5 - w.sensor_y) * w.resolution;
+    done += walk_allowance(w, w.sensor_variance + (ex * ex + ey * ey) * w.tilt_variance);
+  }
+  return (real)f <= done ? -INFINITY : f;
+}
+
 // What the walk needs to know of tile (tx, ty), in one pass over its cells: *top, its highest
-// known surface (-inf when it has none), and *proof, its highest free-space proof (free_height,
-// the lowest height a ray crossed each cell at) that a ray could still usefully lower (+inf when
-// one of its cells has none). A ray that crosses the tile no lower than *proof can lower no proof
-// that matters, and where it sees through nothing either the tile is skipped. What matters: the
-// whole proof of an unknown cell (the hole detector's and the ring gaps' evidence), and of a
-// known cell only whether some ray crossed it within `margin` of its surface (the moved-in rule
-// reads no more: in_own_shadow in src/geometry/non_convex.cpp asks for a crossing in the lower
-// half of an obstacle's height, and an obstacle stands more than twice the margin tall). A known
-// cell whose proof is that low already counts as -inf; "that low" by the ray's height, so the
-// proof may lie above it by what the pose's noise adds to every proof there (walk_cell).
+// known surface (-inf when it has none), and *proof, the highest walk_open_proof of its cells. A
+// ray that crosses the tile no lower than *proof can lower no proof that matters, and where it
+// sees through nothing either the tile is skipped.
 inline void walk_tile_summary(int tx, int ty, const WalkParams w, RELIEF_GLOBAL const float* height,
                               RELIEF_GLOBAL const float* free_height, float* top, float* proof) {
   const int n = w.n;
-  const int noisy = w.sensor_variance + w.tilt_variance > 0;
   float highest = -INFINITY, open = -INFINITY;
   const int x0 = tx * RELIEF_WALK_TILE, y0 = ty * RELIEF_WALK_TILE;
   const int x1 = x0 + RELIEF_WALK_TILE, y1 = y0 + RELIEF_WALK_TILE;
@@ -161,17 +174,7 @@ inline void walk_tile_summary(int tx, int ty, const WalkParams w, RELIEF_GLOBAL 
     for (int ix = x0; ix < x1 && ix < n; ++ix) {
       const float h = height[row + col], f = free_height[row + col];
       if (h > highest) highest = h;
-      if (f != f) {
-        open = INFINITY;
-      } else if (f > open) {
-        real done = (real)h + w.clear_margin;
-        if (noisy) {
-          const real ex = ((real)ix + (real)0.5 - w.sensor_x) * w.resolution;
-          const real ey = ((real)iy + (real)0.5 - w.sensor_y) * w.resolution;
-          done += walk_allowance(w, w.sensor_variance + (ex * ex + ey * ey) * w.tilt_variance);
-        }
-        if (!((real)f <= done)) open = f;
-      }
+      if (!(f <= open)) open = fmax(open, walk_open_proof(ix, iy, h, f, w));
       col = walk_wrap_step(col + 1, n);
     }
   }
@@ -238,8 +241,11 @@ inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int slot
   // frames is the frame that erred lowest: a proof must hold wherever the pose may have put the
   // ray. Range noise and divergence are not counted: they move one ray, not the scan.
   if (t_enter < t_free) {
-    const real proof = r.z0 + r.dz * t_exit + walk_allowance(w, walk_pose_variance(r, t_exit));
-    atomic_min_float(&free_height[slot], (float)proof);
+    // The allowance is never negative: a cell whose proof is no higher than the ray keeps it, and
+    // the square root is not taken.
+    const real z = r.z0 + r.dz * t_exit;
+    if (!(load_float(&free_height[slot]) <= (float)z))
+      atomic_min_float(&free_height[slot], (float)(z + walk_allowance(w, walk_pose_variance(r, t_exit))));
   }
   walk_see_through(r, w, slot, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, seen_through);
 }
@@ -256,50 +262,57 @@ inline int walk_sector(real x, real y) {
   return walk_clamp(k, 0, RELIEF_WALK_SECTORS - 1);
 }
 
-// Range bins of the sector table for a map of n cells: tiles from the sensor to the far corner.
+// Range bins of the sector tables for a map of n cells: tiles from the sensor to the far corner.
 inline int walk_range_bins(int n) { return (int)((real)1.5 * (real)n / (real)RELIEF_WALK_TILE) + 2; }
+
+// The sectors [*first, *first + *count) (modulo RELIEF_WALK_SECTORS) that the square
+// [x0, x1] x [y0, y1] (cell units, relative to the sensor) overlaps, widened by `slack` in
+// diamond units; all of them when the square holds the sensor. Returns the square's nearest
+// point's distance from the sensor, and its farthest corner's in *far.
+inline real walk_square_sectors(real x0, real y0, real x1, real y1, real slack, int* first, int* count, real* far) {
+  const int sectors = RELIEF_WALK_SECTORS;
+  const real nx = x0 > 0 ? x0 : (x1 < 0 ? x1 : (real)0), ny = y0 > 0 ? y0 : (y1 < 0 ? y1 : (real)0);
+  const real fx = fmax(fabs(x0), fabs(x1)), fy = fmax(fabs(y0), fabs(y1));
+  *far = sqrt(fx * fx + fy * fy);
+  *first = 0;
+  *count = sectors;
+  if (nx != 0 || ny != 0) {
+    // The square's corners seen from the sensor, relative to its centre's direction.
+    const real centre = walk_diamond((x0 + x1) / 2, (y0 + y1) / 2);
+    real lo = 0, hi = 0;
+    for (int c = 0; c < 4; ++c) {
+      real d = walk_diamond(c & 1 ? x1 : x0, c & 2 ? y1 : y0) - centre;
+      if (d > 2) d -= 4;
+      if (d < -2) d += 4;
+      lo = fmin(lo, d);
+      hi = fmax(hi, d);
+    }
+    *first = (int)floor((centre + lo - slack) * (real)(sectors / 4));
+    *count = (int)floor((centre + hi + slack) * (real)(sectors / 4)) - *first + 1;
+    if (*count > sectors) *count = sectors;
+  }
+  return sqrt(nx * nx + ny * ny);
+}
 
 // Fills table[sector * bins + bin] with the highest surface of the tiles that overlap the sector
 // and come within bin tiles of the sensor (sx, sy, in local cell units): a maximum over every
-// tile, then a running maximum outwards. And free_table[sector * bins + bin] with the highest
-// free-space proof (tile_free) of the tiles that overlap the sector and come nearest to the sensor
-// in that bin, no running maximum: the walk asks about the bins of its own free stretch only (the
-// cells around the sensor, where no ray runs low, hold none). One pass, for one work-item.
+// tile, then a running maximum outwards. One pass, for one work-item.
 inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL const float* tile_top,
-                              RELIEF_GLOBAL const float* tile_free, RELIEF_GLOBAL float* table,
-                              RELIEF_GLOBAL float* free_table) {
+                              RELIEF_GLOBAL float* table) {
   const int bins = walk_range_bins(n), sectors = RELIEF_WALK_SECTORS;
-  for (int k = 0; k < sectors * bins; ++k) table[k] = free_table[k] = -INFINITY;
+  for (int k = 0; k < sectors * bins; ++k) table[k] = -INFINITY;
   const real tile = (real)RELIEF_WALK_TILE;
   for (int t = 0; t < tiles * tiles; ++t) {
-    // Every tile: one without a surface has unknown cells, whose proofs count.
-    const float top = tile_top[t], proof = tile_free[t];
+    const float top = tile_top[t];
+    if (!(top > -INFINITY)) continue;
     const real x0 = (real)(t % tiles) * tile - sx, y0 = (real)(t / tiles) * tile - sy;
-    const real x1 = x0 + tile, y1 = y0 + tile;
-    // Nearest point of the tile to the sensor.
-    const real nx = x0 > 0 ? x0 : (x1 < 0 ? x1 : (real)0), ny = y0 > 0 ? y0 : (y1 < 0 ? y1 : (real)0);
-    const int bin = walk_clamp((int)floor(sqrt(nx * nx + ny * ny) / tile), 0, bins - 1);
-    int first = 0, count = sectors;
-    if (nx != 0 || ny != 0) {
-      // The tile's corners seen from the sensor, relative to its centre's direction.
-      const real centre = walk_diamond(x0 + tile / 2, y0 + tile / 2);
-      real lo = 0, hi = 0;
-      for (int c = 0; c < 4; ++c) {
-        real d = walk_diamond(c & 1 ? x1 : x0, c & 2 ? y1 : y0) - centre;
-        if (d > 2) d -= 4;
-        if (d < -2) d += 4;
-        lo = fmin(lo, d);
-        hi = fmax(hi, d);
-      }
-      first = (int)floor((centre + lo) * (real)(sectors / 4));
-      count = (int)floor((centre + hi) * (real)(sectors / 4)) - first + 1;
-      if (count > sectors) count = sectors;
-    }
+    int first, count;
+    real far;
+    const real near = walk_square_sectors(x0, y0, x0 + tile, y0 + tile, 0, &first, &count, &far);
+    const int bin = walk_clamp((int)floor(near / tile), 0, bins - 1);
     for (int k = 0; k < count; ++k) {
-      const int sector = walk_wrap(first + k, sectors);
-      const int at = sector * bins + bin;
+      const int at = walk_wrap(first + k, sectors) * bins + bin;
       if (top > table[at]) table[at] = top;
-      if (proof > free_table[at]) free_table[at] = proof;
     }
   }
   for (int sector = 0; sector < sectors; ++sector)
@@ -308,12 +321,79 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
         table[sector * bins + b] = table[sector * bins + b - 1];
 }
 
+// How far (cells, and diamond units of angle) a cell is registered beyond its own extent in
+// walk_sector_free: the ray's distance from the sensor and its sector are computed along the ray,
+// the cell's from its corners, and the two may round apart.
+#define RELIEF_WALK_SLACK 1e-3
+
+// Registers `proof` in free_table at every sector and range bin that the square [x0, x1] x [y0, y1]
+// (cell units, relative to the sensor) overlaps, each widened by RELIEF_WALK_SLACK; returns how many
+// sectors that was.
+inline int walk_register_proof(real x0, real y0, real x1, real y1, float proof, int bins,
+                               RELIEF_GLOBAL float* free_table) {
+  const real tile = (real)RELIEF_WALK_TILE, slack = (real)RELIEF_WALK_SLACK;
+  int first, count;
+  real far;
+  const real near = walk_square_sectors(x0, y0, x1, y1, slack, &first, &count, &far);
+  const int b0 = walk_clamp((int)floor((near - slack) / tile), 0, bins - 1);
+  const int b1 = walk_clamp((int)floor((far + slack) / tile), 0, bins - 1);
+  for (int k = 0; k < count; ++k) {
+    RELIEF_GLOBAL float* of_sector = free_table + walk_wrap(first + k, RELIEF_WALK_SECTORS) * bins;
+    for (int b = b0; b <= b1; ++b)
+      if (proof > of_sector[b]) of_sector[b] = proof;
+  }
+  return count;
+}
+
+// A tile that spans more sectors than this (one near the sensor) is registered cell by cell in
+// walk_sector_free: what that costs is a few cells' sectors, what it saves is the walk of every
+// ground ray whose free stretch the tile's extent would cover. Farther out a tile is as sharp.
+#define RELIEF_WALK_CELL_SECTORS 16
+
+// Fills free_table[sector * bins + bin] with the highest walk_open_proof of the cells that
+// overlap the sector and reach into the bin's ring ([bin, bin + 1) tiles from the sensor, each
+// cell over the whole range of distances it spans): a ray that crosses a cell at distance d from
+// the sensor finds it in the bin of d. Near the sensor by cells, not tiles: the cells there that
+// no ray can cross below the trace height (under and around the robot) hold no proof (+inf) for
+// ever, and a tile's extent would spread them over the free stretch of every ground ray. Only
+// the tiles whose summary holds such a proof are read (`tile_free`). One pass, for one work-item.
+inline void walk_sector_free(const WalkParams w, RELIEF_GLOBAL const float* tile_free,
+                             RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* free_height,
+                             RELIEF_GLOBAL float* free_table) {
+  const int n = w.n, bins = walk_range_bins(n), sectors = RELIEF_WALK_SECTORS;
+  for (int k = 0; k < sectors * bins; ++k) free_table[k] = -INFINITY;
+  const real tile = (real)RELIEF_WALK_TILE;
+  for (int t = 0; t < w.tiles * w.tiles; ++t) {
+    const float tile_proof = tile_free[t];
+    if (!(tile_proof > -INFINITY)) continue;
+    const int x0 = (t % w.tiles) * RELIEF_WALK_TILE, y0 = (t / w.tiles) * RELIEF_WALK_TILE;
+    const real rx = (real)x0 - w.sensor_x, ry = (real)y0 - w.sensor_y;
+    int first, count;
+    real far;
+    walk_square_sectors(rx, ry, rx + tile, ry + tile, 0, &first, &count, &far);
+    if (count <= RELIEF_WALK_CELL_SECTORS) {
+      walk_register_proof(rx, ry, rx + tile, ry + tile, tile_proof, bins, free_table);
+      continue;
+    }
+    for (int iy = y0; iy < y0 + RELIEF_WALK_TILE && iy < n; ++iy) {
+      const int row = walk_wrap(w.oy + iy, n) * n;
+      for (int ix = x0; ix < x0 + RELIEF_WALK_TILE && ix < n; ++ix) {
+        const int slot = row + walk_wrap(w.ox + ix, n);
+        const float proof = walk_open_proof(ix, iy, height[slot], free_height[slot], w);
+        if (!(proof > -INFINITY)) continue;
+        const real cx = (real)ix - w.sensor_x, cy = (real)iy - w.sensor_y;
+        walk_register_proof(cx, cy, cx + 1, cy + 1, proof, bins, free_table);
+      }
+    }
+  }
+}
+
 // Walks one ray. `tile_top` holds the highest known surface of each tile (-inf when none),
 // tiles * tiles entries in local order (ty * tiles + tx), then the highest of them all;
 // `tile_free` each tile's highest free-space proof still to be lowered (walk_tile_summary), in the
 // same order. Both are taken from the map before the scan: proofs only fall during the walk, so a
 // tile skipped on them is one in which the walk would change nothing that is read.
-// `sector_table` and `sector_free` are walk_sector_table's two tables.
+// `sector_table` is walk_sector_table's table, `sector_free` walk_sector_free's.
 inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const float* tile_top,
                      RELIEF_GLOBAL const float* tile_free, RELIEF_GLOBAL const float* sector_table,
                      RELIEF_GLOBAL const float* sector_free,
@@ -373,9 +453,12 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     if (tx < ty) cx += step_x; else cy += step_y;
     if (cx < 0 || cy < 0 || cx >= w.n || cy >= w.n) return;
   }
-  // The lowest range bin that a tile crossed in the free stretch can lie in: one the ray crosses at
-  // distance d from the sensor comes as near as d less its diagonal.
-  const int free_bin = walk_clamp((int)floor(((real)1 - t_free) * length / (real)tile) - 2, 0, bins - 1);
+  // The lowest range bin of sector_free that a cell crossed in the free stretch is found in: the
+  // free stretch begins (1 - t_free) length from the sensor, and walk_sector_free registers each
+  // cell RELIEF_WALK_SLACK beyond its extent.
+  const real slack = (real)RELIEF_WALK_SLACK;
+  const int free_bin =
+      walk_clamp((int)floor((((real)1 - t_free) * length - (real)2 * slack) / (real)tile), 0, bins - 1);
   // The highest proof of the free stretch's bins from free_bin out to where it was first asked
   // for (NaN: not yet). The bins still ahead only get fewer, so it stays an upper bound.
   real proof = NAN;
@@ -396,12 +479,12 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
           for (int b = free_bin; b <= bin; ++b) proof = fmax(proof, (real)sector_proof[b]);
         }
         if (z + least_allowance >= proof) return;
-        // Bin by bin: the ray rises on its way in, and crosses the tiles of bin b no farther from
-        // the sensor than its far side and their diagonal, (b + 3) tiles. Not where a bin holds a
-        // cell with no proof at all (+inf; a new map's first scan), which no ray height passes.
+        // Bin by bin: the ray rises on its way in, and meets the cells it finds in bin b no
+        // farther from the sensor than the bin's far side. Not where a bin holds a cell with no
+        // proof at all (+inf; a new map's first scan), which no ray height passes.
         int open = proof < (real)INFINITY;
         for (int b = free_bin; b <= bin && open; ++b) {
-          const real t_far = fmax(t_enter, (real)1 - (real)(b + 3) * (real)tile / length);
+          const real t_far = fmax(t_enter, (real)1 - ((real)(b + 1) * (real)tile + slack) / length);
           open = r.z0 + r.dz * t_far + least_allowance >= (real)sector_proof[b];
         }
         if (open) return;
@@ -419,10 +502,13 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     // Where the ray may be below the ground, its crossing is a proof only if it is lower than one
     // a cell already holds: on ground seen before (most of a ground return's last metres) the
     // tile holds lower proofs from the rays that ended in it, and is skipped.
+    // The pose's allowance (never negative) is added only where it can decide.
     const int t_index = ty * w.tiles + tx;
-    const real allowance = t_enter < t_free ? walk_allowance(w, walk_pose_variance(r, tile_exit)) : (real)0;
-    if ((t_enter < t_free && z_low + allowance < (real)tile_free[t_index]) ||
-        z_low < (real)tile_top[t_index] - w.clear_margin) {
+    const real tile_proof = (real)tile_free[t_index];
+    int by_cell = z_low < (real)tile_top[t_index] - w.clear_margin;
+    if (!by_cell && t_enter < t_free && z_low < tile_proof)
+      by_cell = tile_proof == (real)INFINITY || z_low + walk_allowance(w, walk_pose_variance(r, tile_exit)) < tile_proof;
+    if (by_cell) {
       // Cell by cell through this tile; the storage column and row follow the steps.
       int col = walk_wrap(w.ox + cx, w.n), row = walk_wrap(w.oy + cy, w.n);
       while (cx >= x_lo && cx <= x_hi && cy >= y_lo && cy <= y_hi && t_enter < t1) {

@@ -249,7 +249,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   s.sector_table.resize(std::size_t(RELIEF_WALK_SECTORS) * walk::walk_range_bins(n));
   s.sector_free.resize(s.sector_table.size());
   walk::walk_sector_table(n, tiles, walk_params.sensor_x, walk_params.sensor_y, s.tile_top.data(),
-                          s.tile_free.data(), s.sector_table.data(), s.sector_free.data());
+                          s.sector_table.data());
+  walk::walk_sector_free(walk_params, s.tile_free.data(), height, free_height, s.sector_free.data());
   std::fill(s.seen_through.begin(), s.seen_through.end(), 0);
   const Eigen::Vector3d sensor_w = terms.translation;
   std::int64_t walked = 0;

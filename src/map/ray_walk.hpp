@@ -24,6 +24,11 @@ inline void atomic_min_float(float* address, float value) {
   }
 }
 
+// A relaxed read of a float that other threads may be lowering with atomic_min_float.
+inline float load_float(const float* address) {
+  return std::atomic_ref<float>(*const_cast<float*>(address)).load(std::memory_order_relaxed);
+}
+
 inline void mark_seen_through(int* flag) { std::atomic_ref<int>(*flag).store(1, std::memory_order_relaxed); }
 
 #define RELIEF_GLOBAL

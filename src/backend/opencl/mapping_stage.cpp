@@ -170,8 +170,8 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
     set_args(k_tile_tops_.get(), height_.get(), free_height_.get(), params_.get(), ox, oy, tiles, tile_top_.get(),
              tile_free_.get());
     q_.launch(k_tile_tops_.get(), std::size_t(tiles) * tiles, wg);
-    set_args(k_tile_top_all_.get(), tile_top_.get(), tile_free_.get(), tiles, params_.get(), ox, oy,
-             sector_table_.get(), sector_free_.get());
+    set_args(k_tile_top_all_.get(), tile_top_.get(), tile_free_.get(), tiles, params_.get(), ox, oy, height_.get(),
+             free_height_.get(), sector_table_.get(), sector_free_.get());
     q_.launch(k_tile_top_all_.get(), 1, 1);
     set_args(k_walk_.get(), points_.get(), point_cell_.get(), measured_.get(), icount, params_.get(), ox, oy, tiles,
              tile_top_.get(), tile_free_.get(), sector_table_.get(), sector_free_.get(), height_.get(),
