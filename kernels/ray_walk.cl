@@ -327,10 +327,9 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
 #define RELIEF_WALK_SLACK 1e-3
 
 // Registers `proof` in free_table at every sector and range bin that the square [x0, x1] x [y0, y1]
-// (cell units, relative to the sensor) overlaps, each widened by RELIEF_WALK_SLACK; returns how many
-// sectors that was.
-inline int walk_register_proof(real x0, real y0, real x1, real y1, float proof, int bins,
-                               RELIEF_GLOBAL float* free_table) {
+// (cell units, relative to the sensor) overlaps, each widened by RELIEF_WALK_SLACK.
+inline void walk_register_proof(real x0, real y0, real x1, real y1, float proof, int bins,
+                                RELIEF_GLOBAL float* free_table) {
   const real tile = (real)RELIEF_WALK_TILE, slack = (real)RELIEF_WALK_SLACK;
   int first, count;
   real far;
@@ -342,7 +341,6 @@ inline int walk_register_proof(real x0, real y0, real x1, real y1, float proof, 
     for (int b = b0; b <= b1; ++b)
       if (proof > of_sector[b]) of_sector[b] = proof;
   }
-  return count;
 }
 
 // A tile that spans more sectors than this (one near the sensor) is registered cell by cell in
