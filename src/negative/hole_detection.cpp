@@ -178,11 +178,13 @@ Holes discover(const FrameLayers& frame, const NegativeConfig& config) {
   std::vector<std::uint8_t> hole(cells, 0);
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < int(cells); ++i) {
-    if (!searched(i)) continue;
     const bool unknown = frame.cls[i] == CellClass::unknown;
     const float below_ground = frame.ground[i] - frame.free_height[i];  // NaN: never crossed
-    holes.proven[i] = frame.cls[i] == CellClass::below || (unknown && below_ground > config.hole_depth);
-    hole[i] = holes.proven[i] || (unknown && below_ground > config.edge_margin);
+    const bool proven = frame.cls[i] == CellClass::below || (unknown && below_ground > config.hole_depth);
+    // The distance last: most cells are no candidate at all.
+    if (!(proven || (unknown && below_ground > config.edge_margin)) || !searched(i)) continue;
+    holes.proven[i] = proven;
+    hole[i] = 1;
   }
   const std::vector<std::int32_t> roots = cluster_cells(grid, hole, kJoinCells * grid.resolution, 1, holes.label);
   holes.groups.resize(roots.size());
@@ -315,6 +317,27 @@ Depth depth_of(const FrameLayers& frame, const std::vector<int>& members, const 
   return depth;
 }
 
+// Calls visit(i), in index order, for every cell whose centre may lie at offsets s along
+// fit.normal in [s0, s1] and t along fit.along in [t0, t1] from `origin`: the cells of the
+// rectangle's bounding box and one more on each side. The caller tests each cell itself; this
+// only spares it the rest of the map.
+template <class Visit>
+void for_cells_near(const Grid& grid, const Eigen::Vector2d& origin, const EdgeFit& fit, double s0, double s1,
+                    double t0, double t1, Visit&& visit) {
+  Eigen::Vector2d lo = origin, hi = origin;
+  for (const double s : {s0, s1})
+    for (const double t : {t0, t1}) {
+      const Eigen::Vector2d corner = origin + s * fit.normal + t * fit.along;
+      lo = lo.cwiseMin(corner);
+      hi = hi.cwiseMax(corner);
+    }
+  const Eigen::Vector2i a = grid.cell_of(lo), b = grid.cell_of(hi);
+  const int x0 = std::max(0, a.x() - 1), y0 = std::max(0, a.y() - 1);
+  const int x1 = std::min(grid.size - 1, b.x() + 1), y1 = std::min(grid.size - 1, b.y() + 1);
+  for (int iy = y0; iy <= y1; ++iy)
+    for (int ix = x0; ix <= x1; ++ix) visit(grid.index(ix, iy));
+}
+
 // 4. Type confirmation, for holes wider than the wheelbase: a far side at the base height within
 // max_trench_span beyond the edge (P_T, at least N cells) makes a trench, unless the hole visibly
 // ends at both of its sides (a pit the robot can drive around). Returns the span of a trench: the
@@ -325,18 +348,18 @@ std::optional<double> trench_span(const FrameLayers& frame, const Holes& holes, 
   if (edge.width <= robot.wheelbase) return std::nullopt;
   const Grid& grid = frame.grid;
   const int n = grid.size;
-  const int cells = n * n;
   const double res = grid.resolution;
   const auto is_member = [&](int i) { return holes.label[i] == group.root; };
   const auto at_base = [&](int i) { return std::abs(frame.height[i] - edge.base_height) <= config.th_height; };
   std::vector<double> far_edge;
   int far_count = 0;
-  for (int i = 0; i < cells; ++i) {
-    if (frame.cls[i] == CellClass::unknown || is_member(i)) continue;
+  const double far_limit = config.max_trench_span + res, half_width = 0.5 * edge.width;
+  for_cells_near(grid, edge.center, fit, res, far_limit, -half_width, half_width, [&](int i) {
+    if (frame.cls[i] == CellClass::unknown || is_member(i)) return;
     const Eigen::Vector2d d = grid.center(i) - edge.center;
     const double s = d.dot(fit.normal), t = d.dot(fit.along);
-    if (s <= res || s > config.max_trench_span + res || std::abs(t) > 0.5 * edge.width) continue;
-    if (!at_base(i)) continue;
+    if (s <= res || s > far_limit || std::abs(t) > half_width) return;
+    if (!at_base(i)) return;
     ++far_count;  // P_T
     for (int k = 0; k < 4; ++k) {
       const int jx = i % n + kDx[k], jy = i / n + kDy[k];
@@ -345,7 +368,7 @@ std::optional<double> trench_span(const FrameLayers& frame, const Holes& holes, 
       if (u.dot(fit.normal) > -kFacingCos) continue;
       far_edge.push_back((frame.surface_end(i, u) - edge.center).dot(fit.normal));
     }
-  }
+  });
   if (far_count < config.trench_min_cells || far_edge.empty()) return std::nullopt;
   // The hole's extent along the edge, and across it up to where a trench's far side may be.
   double t_lo = 1e300, t_hi = -1e300, s_hi = res;
@@ -359,13 +382,14 @@ std::optional<double> trench_span(const FrameLayers& frame, const Holes& holes, 
   // the base height. A trench runs on into the distance, the map's edge or unseen space.
   const auto closed_end = [&](double end, double outward) {
     int strip = 0, ground = 0;
-    for (int i = 0; i < cells; ++i) {
+    const double near_t = end + outward * res, far_t = end + outward * kEndStripCells * res;
+    for_cells_near(grid, edge.center, fit, 0, s_hi, std::min(near_t, far_t), std::max(near_t, far_t), [&](int i) {
       const Eigen::Vector2d d = grid.center(i) - edge.center;
       const double beyond = outward * (d.dot(fit.along) - end), across = d.dot(fit.normal);
-      if (beyond <= res || beyond > kEndStripCells * res || across < 0 || across > s_hi) continue;
+      if (beyond <= res || beyond > kEndStripCells * res || across < 0 || across > s_hi) return;
       ++strip;
       ground += !is_member(i) && frame.cls[i] != CellClass::unknown && at_base(i);
-    }
+    });
     return strip > 0 && 2 * ground >= strip;
   };
   if (closed_end(t_lo, -1) && closed_end(t_hi, 1)) return std::nullopt;
