@@ -146,35 +146,38 @@ class RingGapWalk {
 // The bearings that each cluster covers, seen from the sensor: per root, the signed angles of its
 // members' returns about the bearing of the root's own returns.
 struct Bearings {
-  std::vector<Eigen::Vector2d> reference;  // unit, per root
-  std::vector<double> lo, hi;              // rad about the reference
-  std::vector<int> lo_cell, hi_cell;       // the first members at those bearings
+  struct Span {
+    Eigen::Vector2d reference;  // unit
+    double lo = 0, hi = 0;      // rad about the reference
+    int lo_cell, hi_cell;       // the first members at those bearings
+  };
+  std::vector<std::int32_t> slot;  // per cell: its span if it is a root, -1 elsewhere
+  std::vector<Span> spans;         // one per root, in increasing order of root
 
-  Bearings(const RingGapWalk& walk, const std::vector<std::int32_t>& label)
-      : reference(label.size()), lo(label.size(), 0), hi(label.size(), 0), lo_cell(label.size(), -1),
-        hi_cell(label.size(), -1) {
+  Bearings(const RingGapWalk& walk, const std::vector<std::int32_t>& label) : slot(label.size(), -1) {
     const Eigen::Vector2d& sensor = walk.sensor_local();
     for (std::size_t i = 0; i < label.size(); ++i)
       if (label[i] == std::int32_t(i)) {
-        reference[i] = (walk.returns(int(i)) - sensor).normalized();
-        lo_cell[i] = hi_cell[i] = int(i);
+        slot[i] = std::int32_t(spans.size());
+        spans.push_back({(walk.returns(int(i)) - sensor).normalized(), 0, 0, int(i), int(i)});
       }
     for (std::size_t i = 0; i < label.size(); ++i) {
       if (label[i] < 0) continue;
-      const std::size_t r = std::size_t(label[i]);
-      const double angle = about(reference[r], walk.returns(int(i)) - sensor);
-      if (angle < lo[r]) lo[r] = angle, lo_cell[r] = int(i);
-      if (angle > hi[r]) hi[r] = angle, hi_cell[r] = int(i);
+      Span& r = spans[std::size_t(slot[std::size_t(label[i])])];
+      const double angle = about(r.reference, walk.returns(int(i)) - sensor);
+      if (angle < r.lo) r.lo = angle, r.lo_cell = int(i);
+      if (angle > r.hi) r.hi = angle, r.hi_cell = int(i);
     }
   }
+  const Span& of(std::int32_t root) const { return spans[std::size_t(slot[std::size_t(root)])]; }
   static double about(const Eigen::Vector2d& reference, const Eigen::Vector2d& v) {
     return std::atan2(reference.x() * v.y() - reference.y() * v.x(), reference.dot(v));
   }
   // Whether cluster b lies within the bearings of cluster a, `slack` rad allowed on either side.
   bool within(std::int32_t a, std::int32_t b, double slack) const {
-    const double offset = about(reference[std::size_t(a)], reference[std::size_t(b)]);
-    return lo[std::size_t(b)] + offset >= lo[std::size_t(a)] - slack &&
-           hi[std::size_t(b)] + offset <= hi[std::size_t(a)] + slack;
+    const Span &sa = of(a), &sb = of(b);
+    const double offset = about(sa.reference, sb.reference);
+    return sb.lo + offset >= sa.lo - slack && sb.hi + offset <= sa.hi + slack;
   }
 };
 
@@ -223,14 +226,14 @@ class ShadowJoins {
     for (std::size_t a = 0; a < parts_.size(); ++a)
       for (std::size_t b = a + 1; b < parts_.size(); ++b) {
         const Part &pa = parts_[a], &pb = parts_[b];
-        const std::size_t ra = std::size_t(pa.root), rb = std::size_t(pb.root);
-        if (!bb.reference[ra].allFinite() || !bb.reference[rb].allFinite()) continue;
-        const double offset = Bearings::about(bb.reference[ra], bb.reference[rb]);
+        const Bearings::Span &sa = bb.of(pa.root), &sb = bb.of(pb.root);
+        if (!sa.reference.allFinite() || !sb.reference.allFinite()) continue;
+        const double offset = Bearings::about(sa.reference, sb.reference);
         int end_a, end_b;
-        if (bb.lo[rb] + offset > bb.hi[ra] && bb.lo[rb] + offset - bb.hi[ra] < kMaxGap) {
-          end_a = bb.hi_cell[ra], end_b = bb.lo_cell[rb];  // b beside a, counter-clockwise
-        } else if (bb.hi[rb] + offset < bb.lo[ra] && bb.lo[ra] - (bb.hi[rb] + offset) < kMaxGap) {
-          end_a = bb.lo_cell[ra], end_b = bb.hi_cell[rb];
+        if (sb.lo + offset > sa.hi && sb.lo + offset - sa.hi < kMaxGap) {
+          end_a = sa.hi_cell, end_b = sb.lo_cell;  // b beside a, counter-clockwise
+        } else if (sb.hi + offset < sa.lo && sa.lo - (sb.hi + offset) < kMaxGap) {
+          end_a = sa.lo_cell, end_b = sb.hi_cell;
         } else {
           continue;  // overlapping bearings, or b beyond a quarter turn
         }
