@@ -12,7 +12,8 @@
 // area, each part's the smallest aligned with one of those axes: the corner of an L, the slot
 // between a car and its kerb, the middle of a hedge along a bend. A cut
 // that leaves a part of fewer than min_cells cells, whose parts' boxes do not cover less ground
-// together, or that does not cut the area boxed to kHollow of it, is not made.
+// together, or whose parts' boxes are larger together than the whole's, is not made. The refit
+// comes first, so a box fitted askew on a partial view is refitted rather than cut up.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -226,12 +227,6 @@ std::optional<Cut> best_cut(const Grid& grid, const std::vector<int>& members, c
   return cut;
 }
 
-// A cut is made only where the parts' boxes take at most this share of the whole's: the best cut of
-// a convex shape keeps more (a rectangle all of it, a triangle three quarters), so what is cut is
-// hollow (an L, a kerb beside a car, a hedge along a bend: 0.5–0.7 cut at its middle), not a box
-// whose rectangle was fitted askew on a partial view.
-constexpr double kHollow = 0.7;
-
 struct Part {
   std::vector<int> members;  // increasing cell order; members.front() is the label
   PositiveObstacle box;
@@ -302,7 +297,7 @@ void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_
           p->ground = ground_covered(frame, label, p->members.front(), p->box);
         }
         const auto area = [](const PositiveObstacle& b) { return b.length * b.width; };
-        if (near.ground + far.ground < part.ground && area(near.box) + area(far.box) <= kHollow * area(part.box)) {
+        if (near.ground + far.ground < part.ground && area(near.box) + area(far.box) <= area(part.box)) {
           open.push_back(std::move(near));
           open.push_back(std::move(far));
           continue;

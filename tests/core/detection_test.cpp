@@ -485,6 +485,32 @@ TEST(PositiveObstacles, AHedgeAlongABendIsSeveralBoxesThatCoverNoOpenGround) {
   EXPECT_EQ(cells, std::count(blocks.member.begin(), blocks.member.end(), 1));
 }
 
+TEST(PositiveObstacles, AHedgeAlongASmoothArcIsBoxesThatCoverNoOpenGround) {
+  // An arc of 9 m radius over 60 degrees, 0.6 m wide: no straight run anywhere, so the halves of
+  // its box are bent too and must be cut again, into parts whose boxes keep more than 0.7 of
+  // their half's area (a bound on the cut once, which left 0.8 and 1.6 m² of road under them).
+  Blocks blocks;
+  const Eigen::Vector2d centre(0.0, -8.0);
+  const double pi = std::acos(-1.0);
+  for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
+    const Eigen::Vector2d d = c - centre;
+    const double bearing = std::atan2(d.x(), d.y());
+    if (std::abs(d.norm() - 9.0) > 0.3 || std::abs(bearing) > pi / 6) return;
+    blocks.frame.height[i] = 1.0f;
+    blocks.frame.cls[i] = CellClass::above;
+    blocks.member[i] = 1;
+  });
+  std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  EXPECT_GE(boxes.size(), 2u);
+  int cells = 0;
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    EXPECT_LE(ground_under(blocks.frame, boxes[k]), 0.5) << k << ": " << boxes[k].length << " x " << boxes[k].width;
+    cells += boxes[k].cells;
+  }
+  EXPECT_EQ(cells, std::count(blocks.member.begin(), blocks.member.end(), 1));
+}
+
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
   Blocks blocks;
   blocks.add(-3.0, 2.0, 5.0, 2.2, 0.14);  // the kerb, 8 m
