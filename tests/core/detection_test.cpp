@@ -457,6 +457,20 @@ TEST(PositiveObstacles, AnLShapedWallIsTwoBoxesThatCoverNoOpenGround) {
   EXPECT_EQ(labelled, boxes[0].cells + boxes[1].cells);
 }
 
+// A hedge planted in `blocks` is several boxes, none over more than 0.5 m² of open ground, that
+// hold every one of its cells.
+void expect_boxes_over_no_open_ground(const Blocks& blocks) {
+  std::vector<std::int32_t> label, roots;
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  EXPECT_GE(boxes.size(), 2u);
+  int cells = 0;
+  for (std::size_t k = 0; k < boxes.size(); ++k) {
+    EXPECT_LE(ground_under(blocks.frame, boxes[k]), 0.5) << k << ": " << boxes[k].length << " x " << boxes[k].width;
+    cells += boxes[k].cells;
+  }
+  EXPECT_EQ(cells, std::count(blocks.member.begin(), blocks.member.end(), 1));
+}
+
 TEST(PositiveObstacles, AHedgeAlongABendIsSeveralBoxesThatCoverNoOpenGround) {
   // Planted as straight runs: five of 2 m, 0.6 m wide, each turned 0.2 rad from the last (0.8 rad
   // in all, as the street scenes' hedges); one box around it is 9 x 1.9 m over open ground.
@@ -474,15 +488,7 @@ TEST(PositiveObstacles, AHedgeAlongABendIsSeveralBoxesThatCoverNoOpenGround) {
     });
     start += 2.0 * along;
   }
-  std::vector<std::int32_t> label, roots;
-  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
-  EXPECT_GE(boxes.size(), 2u);
-  int cells = 0;
-  for (std::size_t k = 0; k < boxes.size(); ++k) {
-    EXPECT_LE(ground_under(blocks.frame, boxes[k]), 0.5) << k << ": " << boxes[k].length << " x " << boxes[k].width;
-    cells += boxes[k].cells;
-  }
-  EXPECT_EQ(cells, std::count(blocks.member.begin(), blocks.member.end(), 1));
+  expect_boxes_over_no_open_ground(blocks);
 }
 
 TEST(PositiveObstacles, AHedgeAlongASmoothArcIsBoxesThatCoverNoOpenGround) {
@@ -500,15 +506,7 @@ TEST(PositiveObstacles, AHedgeAlongASmoothArcIsBoxesThatCoverNoOpenGround) {
     blocks.frame.cls[i] = CellClass::above;
     blocks.member[i] = 1;
   });
-  std::vector<std::int32_t> label, roots;
-  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
-  EXPECT_GE(boxes.size(), 2u);
-  int cells = 0;
-  for (std::size_t k = 0; k < boxes.size(); ++k) {
-    EXPECT_LE(ground_under(blocks.frame, boxes[k]), 0.5) << k << ": " << boxes[k].length << " x " << boxes[k].width;
-    cells += boxes[k].cells;
-  }
-  EXPECT_EQ(cells, std::count(blocks.member.begin(), blocks.member.end(), 1));
+  expect_boxes_over_no_open_ground(blocks);
 }
 
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
