@@ -331,9 +331,13 @@ void for_cells_near(const Grid& grid, const Eigen::Vector2d& origin, const EdgeF
       lo = lo.cwiseMin(corner);
       hi = hi.cwiseMax(corner);
     }
-  const Eigen::Vector2i a = grid.cell_of(lo), b = grid.cell_of(hi);
-  const int x0 = std::max(0, a.x() - 1), y0 = std::max(0, a.y() - 1);
-  const int x1 = std::min(grid.size - 1, b.x() + 1), y1 = std::min(grid.size - 1, b.y() + 1);
+  // Local cells, clamped to the grid while still real numbers.
+  const auto cell = [&](double v, int origin) {
+    return int(std::clamp(std::floor(v / grid.resolution) - origin, -1.0, double(grid.size)));
+  };
+  const int x0 = std::max(0, cell(lo.x(), grid.origin.x()) - 1), y0 = std::max(0, cell(lo.y(), grid.origin.y()) - 1);
+  const int x1 = std::min(grid.size - 1, cell(hi.x(), grid.origin.x()) + 1);
+  const int y1 = std::min(grid.size - 1, cell(hi.y(), grid.origin.y()) + 1);
   for (int iy = y0; iy <= y1; ++iy)
     for (int ix = x0; ix <= x1; ++ix) visit(grid.index(ix, iy));
 }
