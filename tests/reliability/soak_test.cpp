@@ -13,6 +13,7 @@
 #include <sstream>
 #include <numbers>
 
+#include "address_sanitizer.hpp"
 #include "reliability_support.hpp"
 
 using namespace relief;
@@ -156,9 +157,14 @@ TEST(Soak, LapsOfACircuitKeepTheMapSoundTheMemoryFlatAndFindEveryBox) {
   EXPECT_GE(int(passes.size()), kBoxes * frames / 400 * 9 / 10) << "the drive passed too few boxes";
   EXPECT_EQ(false_detections, 0) << false_report.str();
   EXPECT_GE(wraps, frames / 100) << "the map's buffer should wrap over and over";
-  // Flat after warm-up: the scratch buffers are sized by then and nothing else may grow.
+  // Flat after warm-up: the scratch buffers are sized by then and nothing else may grow. Not under
+  // AddressSanitizer, which holds freed blocks back in its quarantine (256 MB by default) and so
+  // grows resident memory by what a frame frees until that is full, however little that is (with
+  // ASAN_OPTIONS=quarantine_size_mb=8 the growth is under 1 MB; the Release suite holds the bound).
+#ifndef RELIEF_TEST_ASAN
   EXPECT_LT(resident_end - resident_warm, 4 << 20)
       << "resident memory grew from " << resident_warm << " to " << resident_end << " bytes";
+#endif
 
   std::printf("soak: %d frames (%.1f laps, %.0f m) in %.1f s; %d buffer wraps; %d/%d box passes found; "
               "%d false detections; resident %.1f MiB after %d frames, %.1f MiB at the end\n",
