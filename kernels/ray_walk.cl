@@ -326,14 +326,12 @@ inline void walk_sector_table(int n, int tiles, real sx, real sy, RELIEF_GLOBAL 
 // the cell's from its corners, and the two may round apart.
 #define RELIEF_WALK_SLACK 1e-3
 
-// Registers `proof` in free_table at every sector and range bin that the square [x0, x1] x [y0, y1]
-// (cell units, relative to the sensor) overlaps, each widened by RELIEF_WALK_SLACK.
-inline void walk_register_proof(real x0, real y0, real x1, real y1, float proof, int bins,
+// Registers `proof` in free_table at the sectors [first, first + count) (modulo
+// RELIEF_WALK_SECTORS) and the range bins from distance `near` to `far` (cells from the sensor),
+// each widened by RELIEF_WALK_SLACK: what walk_square_sectors gives for a square.
+inline void walk_register_proof(int first, int count, real near, real far, float proof, int bins,
                                 RELIEF_GLOBAL float* free_table) {
   const real tile = (real)RELIEF_WALK_TILE, slack = (real)RELIEF_WALK_SLACK;
-  int first, count;
-  real far;
-  const real near = walk_square_sectors(x0, y0, x1, y1, slack, &first, &count, &far);
   const int b0 = walk_clamp((int)floor((near - slack) / tile), 0, bins - 1);
   const int b1 = walk_clamp((int)floor((far + slack) / tile), 0, bins - 1);
   for (int k = 0; k < count; ++k) {
@@ -360,17 +358,17 @@ inline void walk_sector_free(const WalkParams w, RELIEF_GLOBAL const float* tile
                              RELIEF_GLOBAL float* free_table) {
   const int n = w.n, bins = walk_range_bins(n), sectors = RELIEF_WALK_SECTORS;
   for (int k = 0; k < sectors * bins; ++k) free_table[k] = -INFINITY;
-  const real tile = (real)RELIEF_WALK_TILE;
+  const real tile = (real)RELIEF_WALK_TILE, slack = (real)RELIEF_WALK_SLACK;
+  int first, count;
+  real near, far;
   for (int t = 0; t < w.tiles * w.tiles; ++t) {
     const float tile_proof = tile_free[t];
     if (!(tile_proof > -INFINITY)) continue;
     const int x0 = (t % w.tiles) * RELIEF_WALK_TILE, y0 = (t / w.tiles) * RELIEF_WALK_TILE;
     const real rx = (real)x0 - w.sensor_x, ry = (real)y0 - w.sensor_y;
-    int first, count;
-    real far;
-    walk_square_sectors(rx, ry, rx + tile, ry + tile, 0, &first, &count, &far);
+    near = walk_square_sectors(rx, ry, rx + tile, ry + tile, slack, &first, &count, &far);
     if (count <= RELIEF_WALK_CELL_SECTORS) {
-      walk_register_proof(rx, ry, rx + tile, ry + tile, tile_proof, bins, free_table);
+      walk_register_proof(first, count, near, far, tile_proof, bins, free_table);
       continue;
     }
     for (int iy = y0; iy < y0 + RELIEF_WALK_TILE && iy < n; ++iy) {
@@ -380,7 +378,8 @@ inline void walk_sector_free(const WalkParams w, RELIEF_GLOBAL const float* tile
         const float proof = walk_open_proof(ix, iy, height[slot], free_height[slot], w);
         if (!(proof > -INFINITY)) continue;
         const real cx = (real)ix - w.sensor_x, cy = (real)iy - w.sensor_y;
-        walk_register_proof(cx, cy, cx + 1, cy + 1, proof, bins, free_table);
+        near = walk_square_sectors(cx, cy, cx + 1, cy + 1, slack, &first, &count, &far);
+        walk_register_proof(first, count, near, far, proof, bins, free_table);
       }
     }
   }

@@ -15,11 +15,6 @@ struct GroundPrior {
   Eigen::Vector3d up;     // ground normal under the robot (the sensor's z axis)
 };
 
-// Ground plane fitting per segment (Zermas et al. 2017, GPF) on the map cells, with segments as
-// square tiles processed outward from the robot. Writes the ground model's height under every
-// cell (also under obstacles and unknown cells: the paper's second change) and the class of
-// every cell. `height` and `variance` are the unwrapped layers; a cell that stands more than
-// `gate` σ above a neighbour, beyond the grade, is no candidate (kernels/ground_seed.cl).
 // The most the ground may rise from one cell to the next, the `rise` of ground_on_step
 // (kernels/ground_seed.cl): max_grade over one cell. Beyond it (and the heights' noise) a cell
 // stands on a step.
@@ -27,6 +22,11 @@ inline double ground_step_rise(const GroundConfig& config, double resolution) {
   return config.max_grade * resolution;
 }
 
+// Ground plane fitting per segment (Zermas et al. 2017, GPF) on the map cells, with segments as
+// square tiles processed outward from the robot. Writes the ground model's height under every
+// cell (also under obstacles and unknown cells: the paper's second change) and the class of
+// every cell. `height` and `variance` are the unwrapped layers; a cell that stands more than
+// `gate` σ above a neighbour, beyond the grade, is no candidate (kernels/ground_seed.cl).
 void segment_ground(const GroundConfig& config, const Grid& grid, const float* height, const float* variance,
                     double gate, const GroundPrior& prior, float* ground, CellClass* cls);
 
