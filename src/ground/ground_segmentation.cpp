@@ -49,9 +49,10 @@ struct TileFit {
     const double band = config.seed_band + config.max_grade * side * std::max(0, rings - 1);
     // Scratch reused across tiles and frames (one set per thread): no allocation per tile. Each
     // thread_local is looked up once here (in a shared library every use is a call).
-    thread_local std::vector<double> residuals_tl, sorted_tl;
+    thread_local std::vector<double> residuals_tl, sorted_tl, scratch_tl;
     std::vector<double>& residuals = residuals_tl;
     std::vector<double>& sorted = sorted_tl;
+    std::vector<double>& scratch = scratch_tl;
     residuals.assign(std::size_t(cells), std::numeric_limits<double>::quiet_NaN());
     sorted.clear();
     const double rise = ground_step_rise(config, grid.resolution);
@@ -71,7 +72,7 @@ struct TileFit {
     Tile tile{predicted, false, rings};
     if (int(sorted.size()) < config.min_support) return tile;
     // The lowest point representative, at the level that continues the predicted ground.
-    std::sort(sorted.begin(), sorted.end());
+    sort_residuals(sorted, scratch);
     const double lpr = ground_seed::seed_lpr(sorted.data(), int(sorted.size()), config.th_seeds, config.n_lpr,
                                              config.min_support);
     double plane[3];
@@ -83,6 +84,31 @@ struct TileFit {
 };
 
 }  // namespace
+
+void sort_residuals(std::vector<double>& values, std::vector<double>& scratch) {
+  const std::size_t m = values.size();
+  if (m < 2) return;
+  const auto [lo_it, hi_it] = std::minmax_element(values.begin(), values.end());
+  const double lo = *lo_it, span = *hi_it - lo;
+  if (!(span > 0)) return;  // all equal
+  constexpr int kBuckets = 128;
+  const double scale = kBuckets / span;
+  // In doubles first: a span so small that the scale overflows puts every value in the last
+  // bucket (NaN and inf compare as no smaller), and the insertion pass sorts them there.
+  const auto bucket = [&](double x) { return int(std::min(double(kBuckets - 1), (x - lo) * scale)); };
+  int start[kBuckets + 1] = {};
+  for (const double x : values) ++start[bucket(x) + 1];
+  for (int b = 0; b < kBuckets; ++b) start[b + 1] += start[b];
+  scratch.resize(m);
+  for (const double x : values) scratch[std::size_t(start[bucket(x)]++)] = x;
+  for (std::size_t i = 1; i < m; ++i) {  // within each bucket
+    const double x = scratch[i];
+    std::size_t j = i;
+    for (; j > 0 && scratch[j - 1] > x; --j) scratch[j] = scratch[j - 1];
+    scratch[j] = x;
+  }
+  values.swap(scratch);
+}
 
 void segment_ground(const GroundConfig& config, const Grid& grid, const float* height, const float* variance,
                     double gate, const GroundPrior& prior, float* ground, CellClass* cls) {

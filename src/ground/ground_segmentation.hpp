@@ -22,6 +22,13 @@ inline double ground_step_rise(const GroundConfig& config, double resolution) {
   return config.max_grade * resolution;
 }
 
+// Sorts `values` (finite) in increasing order, as std::sort does (values that compare equal are
+// equal, but for the sign of a zero): counted into buckets over [min, max], which leaves them
+// nearly sorted, then an insertion pass; `scratch` is reused storage. A tile's candidates'
+// residuals, whose lowest point representative reads them sorted (kernels/ground_seed.cl): on
+// tiles of about 100 cells std::sort mispredicted a branch at nearly every step.
+void sort_residuals(std::vector<double>& values, std::vector<double>& scratch);
+
 // Ground plane fitting per segment (Zermas et al. 2017, GPF) on the map cells, with segments as
 // square tiles processed outward from the robot. Writes the ground model's height under every
 // cell (also under obstacles and unknown cells: the paper's second change) and the class of

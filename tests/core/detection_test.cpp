@@ -1,6 +1,7 @@
 // Each detection stage on hand-built maps whose answer is known exactly.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -179,6 +180,37 @@ TEST(GroundSegmentation, AFewCellsOfTheRoadBesideAKerbKeepTheRoadLevel) {
   EXPECT_EQ(map.cls[map.at(3.55, 3.15)], CellClass::above) << "the kerb";
 }
 
+
+// The tiles' residuals are sorted by buckets and an insertion pass; what the lowest point
+// representative reads must be std::sort's order: crowded values, repeats, one outlier that
+// leaves the rest in one bucket, spans so small that the scale overflows, and every size a tile has.
+TEST(GroundSegmentation, TheResidualSortGivesStdSortsOrder) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  std::vector<double> scratch;
+  const auto check = [&](std::vector<double> values, const char* what) {
+    std::vector<double> expected = values;
+    std::sort(expected.begin(), expected.end());
+    sort_residuals(values, scratch);
+    ASSERT_EQ(values.size(), expected.size()) << what;
+    for (std::size_t i = 0; i < values.size(); ++i) ASSERT_EQ(values[i], expected[i]) << what << ", index " << i;
+  };
+  for (std::size_t m : {0, 1, 2, 3, 17, 100, 400}) {
+    std::vector<double> gaussian(m), repeats(m), outlier(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      gaussian[i] = noise(rng);
+      repeats[i] = std::round(noise(rng) * 200) / 200;  // a handful of distinct values
+      outlier[i] = noise(rng) * 1e-3;
+    }
+    if (m > 0) outlier[m / 2] = 1e3;
+    check(gaussian, "gaussian");
+    check(repeats, "repeats");
+    check(outlier, "one outlier");
+  }
+  check({1e-310, 0.0, 3e-310, 2e-310, 0.0}, "subnormal span");
+  check({0.5, 0.5, 0.5}, "all equal");
+  check({3, 2, 1, 0, -1, -2, -3}, "reversed");
+}
 TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   FrameLayers f = flat_frame();
   const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;
