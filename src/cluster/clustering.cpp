@@ -1,5 +1,6 @@
 #include "cluster/clustering.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 
@@ -19,19 +20,38 @@ void link_cells(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t 
   else if (b < a) parent[a] = b;
 }
 
-std::vector<std::int32_t> label_components(std::vector<std::int32_t>& parent, const std::vector<std::uint8_t>& member,
-                                           int min_cells, std::vector<std::int32_t>& label) {
-  const std::size_t cells = member.size();
-  std::vector<std::int32_t> root(cells, -1), size(cells, 0);
-  for (std::size_t i = 0; i < cells; ++i)
-    if (member[i]) ++size[root[i] = find_root(parent, std::int32_t(i))];
-  label.resize(cells);
+std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member) {
+  std::vector<std::int32_t> members;
+  for (std::size_t i = 0; i < member.size(); ++i)
+    if (member[i]) members.push_back(std::int32_t(i));
+  return members;
+}
+
+std::vector<std::int32_t> label_members(std::vector<std::int32_t>& parent, const std::vector<std::int32_t>& members,
+                                        std::size_t cells, int min_cells, std::vector<std::int32_t>& label) {
+  // Each member's root, as its position among the members: a root is the smallest member of its
+  // component, so it is a member too and comes first.
+  const std::size_t m = members.size();
+  std::vector<std::int32_t> root_at(m), size(m, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::int32_t root = find_root(parent, members[k]);
+    root_at[k] = std::int32_t(std::lower_bound(members.begin(), members.begin() + std::ptrdiff_t(k) + 1, root) -
+                              members.begin());
+    ++size[std::size_t(root_at[k])];
+  }
+  label.assign(cells, -1);
   std::vector<std::int32_t> kept;
-  for (std::size_t i = 0; i < cells; ++i) {
-    label[i] = member[i] && size[root[i]] >= min_cells ? root[i] : -1;
-    if (label[i] == std::int32_t(i)) kept.push_back(std::int32_t(i));
+  for (std::size_t k = 0; k < m; ++k) {
+    if (size[std::size_t(root_at[k])] < min_cells) continue;
+    label[std::size_t(members[k])] = members[std::size_t(root_at[k])];
+    if (root_at[k] == std::int32_t(k)) kept.push_back(members[k]);
   }
   return kept;
+}
+
+std::vector<std::int32_t> label_components(std::vector<std::int32_t>& parent, const std::vector<std::uint8_t>& member,
+                                           int min_cells, std::vector<std::int32_t>& label) {
+  return label_members(parent, member_cells(member), member.size(), min_cells, label);
 }
 
 std::vector<Eigen::Vector2i> neighbour_offsets(const Grid& grid, double radius, bool half) {
@@ -45,27 +65,31 @@ std::vector<Eigen::Vector2i> neighbour_offsets(const Grid& grid, double radius, 
   return offsets;
 }
 
-std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std::uint8_t>& member,
-                                        double radius, int min_cells, std::vector<std::int32_t>& label) {
+std::vector<std::int32_t> cluster_members(const Grid& grid, const std::vector<std::uint8_t>& member,
+                                          const std::vector<std::int32_t>& members, double radius, int min_cells,
+                                          std::vector<std::int32_t>& label) {
   const int n = grid.size;
-  const std::size_t cells = std::size_t(n) * n;
   // Half of the offsets: the other half is seen from the other cell.
   const std::vector<Eigen::Vector2i> offsets = neighbour_offsets(grid, radius, true);
 
-  // Union-find whose root is always the smallest index: the canonical label.
+  // Union-find whose root is always the smallest index: the canonical label. Only the members'
+  // entries are read: links join members only.
   std::vector<std::int32_t>& parent = label;
-  parent.resize(cells);
-  std::iota(parent.begin(), parent.end(), 0);
-  for (int iy = 0; iy < n; ++iy)
-    for (int ix = 0; ix < n; ++ix) {
-      const int i = grid.index(ix, iy);
-      if (!member[i]) continue;
-      for (const Eigen::Vector2i& o : offsets) {
-        const int jx = ix + o.x(), jy = iy + o.y();
-        if (grid.contains(jx, jy) && member[grid.index(jx, jy)]) link_cells(parent, i, grid.index(jx, jy));
-      }
+  parent.resize(member.size());
+  for (const std::int32_t i : members) parent[std::size_t(i)] = i;
+  for (const std::int32_t i : members) {
+    const int ix = i % n, iy = i / n;
+    for (const Eigen::Vector2i& o : offsets) {
+      const int jx = ix + o.x(), jy = iy + o.y();
+      if (grid.contains(jx, jy) && member[grid.index(jx, jy)]) link_cells(parent, i, grid.index(jx, jy));
     }
-  return label_components(parent, member, min_cells, label);
+  }
+  return label_members(parent, members, member.size(), min_cells, label);
+}
+
+std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std::uint8_t>& member,
+                                        double radius, int min_cells, std::vector<std::int32_t>& label) {
+  return cluster_members(grid, member, member_cells(member), radius, min_cells, label);
 }
 
 }  // namespace relief

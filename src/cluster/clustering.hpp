@@ -17,6 +17,13 @@ std::vector<Eigen::Vector2i> neighbour_offsets(const Grid& grid, double radius, 
 // increasing order.
 std::vector<std::int32_t> cluster_cells(const Grid& grid, const std::vector<std::uint8_t>& member,
                                         double radius, int min_cells, std::vector<std::int32_t>& label);
+// The same, given also the members' indices in increasing order (`member_cells`): the work is
+// then in the members, not in every cell of the grid.
+std::vector<std::int32_t> cluster_members(const Grid& grid, const std::vector<std::uint8_t>& member,
+                                          const std::vector<std::int32_t>& members, double radius, int min_cells,
+                                          std::vector<std::int32_t>& label);
+// The indices of the cells where `member` is true, in increasing order.
+std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member);
 
 // Union-find whose root is always the smallest index of its component, so that the labels it
 // gives are canonical whatever the order of the links: the root of i (halving the path), and the
@@ -28,5 +35,9 @@ void link_cells(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t 
 // Returns the kept roots in increasing order. `label` may be `parent` itself.
 std::vector<std::int32_t> label_components(std::vector<std::int32_t>& parent, const std::vector<std::uint8_t>& member,
                                            int min_cells, std::vector<std::int32_t>& label);
+// The same over the `members` (in increasing order) of a grid of `cells` cells; only the members'
+// entries of `parent` are read.
+std::vector<std::int32_t> label_members(std::vector<std::int32_t>& parent, const std::vector<std::int32_t>& members,
+                                        std::size_t cells, int min_cells, std::vector<std::int32_t>& label);
 
 }  // namespace relief

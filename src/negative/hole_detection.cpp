@@ -174,31 +174,35 @@ Holes discover(const FrameLayers& frame, const NegativeConfig& config) {
     return d <= config.detection_radius && d >= config.blind_radius;
   };
   Holes holes;
-  holes.proven.assign(cells, 0);
-  std::vector<std::uint8_t> hole(cells, 0);
+  holes.proven.resize(cells);
+  std::vector<std::uint8_t> hole(cells);
+  const CellClass* cls = frame.cls.data();
+  const float *ground = frame.ground.data(), *free_height = frame.free_height.data();
+  std::uint8_t *proven_out = holes.proven.data(), *hole_out = hole.data();
+  const double hole_depth = config.hole_depth, edge_margin = config.edge_margin;
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < int(cells); ++i) {
-    const bool unknown = frame.cls[i] == CellClass::unknown;
-    const float below_ground = frame.ground[i] - frame.free_height[i];  // NaN: never crossed
-    const bool proven = frame.cls[i] == CellClass::below || (unknown && below_ground > config.hole_depth);
+    const bool unknown = cls[i] == CellClass::unknown;
+    const float below_ground = ground[i] - free_height[i];  // NaN: never crossed
+    const bool proven = cls[i] == CellClass::below || (unknown && below_ground > hole_depth);
+    bool candidate = proven || (unknown && below_ground > edge_margin);
     // The distance last: most cells are no candidate at all.
-    if (!(proven || (unknown && below_ground > config.edge_margin)) || !searched(i)) continue;
-    holes.proven[i] = proven;
-    hole[i] = 1;
+    if (candidate && !searched(i)) candidate = false;
+    hole_out[i] = candidate;
+    proven_out[i] = proven && candidate;
   }
-  const std::vector<std::int32_t> roots = cluster_cells(grid, hole, kJoinCells * grid.resolution, 1, holes.label);
+  const std::vector<std::int32_t> members = member_cells(hole);
+  const std::vector<std::int32_t> roots =
+      cluster_members(grid, hole, members, kJoinCells * grid.resolution, 1, holes.label);
   holes.groups.resize(roots.size());
-  std::vector<std::int32_t> slot(cells, -1);
-  for (std::size_t k = 0; k < roots.size(); ++k) {
-    slot[roots[k]] = std::int32_t(k);
-    holes.groups[k].root = roots[k];
+  for (std::size_t k = 0; k < roots.size(); ++k) holes.groups[k].root = roots[k];
+  for (const std::int32_t i : members) {
+    const std::int32_t root = holes.label[std::size_t(i)];
+    if (root < 0) continue;
+    Holes::Group& group = holes.groups[std::size_t(std::lower_bound(roots.begin(), roots.end(), root) - roots.begin())];
+    group.members.push_back(i);
+    group.proven += holes.proven[std::size_t(i)];
   }
-  for (int i = 0; i < int(cells); ++i)
-    if (holes.label[i] >= 0) {
-      Holes::Group& group = holes.groups[slot[holes.label[i]]];
-      group.members.push_back(i);
-      group.proven += holes.proven[i];
-    }
   return holes;
 }
 
