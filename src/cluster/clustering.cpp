@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 
 namespace relief {
@@ -22,7 +23,17 @@ void link_cells(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t 
 
 std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member) {
   std::vector<std::int32_t> members;
-  for (std::size_t i = 0; i < member.size(); ++i)
+  const std::size_t cells = member.size();
+  std::size_t i = 0;
+  // Eight cells at a time where none is a member: most of the grid is none.
+  for (; i + 8 <= cells; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, member.data() + i, sizeof(word));
+    if (word == 0) continue;
+    for (std::size_t k = i; k < i + 8; ++k)
+      if (member[k]) members.push_back(std::int32_t(k));
+  }
+  for (; i < cells; ++i)
     if (member[i]) members.push_back(std::int32_t(i));
   return members;
 }
