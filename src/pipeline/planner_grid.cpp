@@ -44,8 +44,14 @@ void planner_grid(const FrameLayers& frame, const FrameResult& result, const Hol
   for (std::size_t k = 0; k < result.trenches.size() && k < holes.trenches.size(); ++k)
     for (int index : holes.trenches[k]) cover(index, cost_of(result.trenches[k].crossing));
 
-  for (int i = 0; i < cells; ++i)
-    if (cost[i] == kNothing) cost[i] = frame.cls[i] == CellClass::unknown ? std::int8_t(config.unknown_cost) : kFree;
+  // The rest: unknown or free. Written as a select on every cell, which the compiler vectorises.
+  const std::int8_t unknown_cost = std::int8_t(config.unknown_cost);
+  std::int8_t* out = cost.data();
+  const CellClass* cls = frame.cls.data();
+  for (int i = 0; i < cells; ++i) {
+    const std::int8_t rest = cls[i] == CellClass::unknown ? unknown_cost : kFree;
+    out[i] = out[i] == kNothing ? rest : out[i];
+  }
 }
 
 }  // namespace relief
