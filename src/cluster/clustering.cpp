@@ -38,6 +38,24 @@ std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member) 
   return members;
 }
 
+std::vector<std::int32_t> labelled_cells(const std::vector<std::int32_t>& label) {
+  std::vector<std::int32_t> members;
+  const std::size_t cells = label.size();
+  std::size_t i = 0;
+  // Eight cells at a time where none is labelled: -1 is every bit set, a label (>= 0) clears the
+  // sign bit, so the eight are all -1 exactly when their bitwise and is.
+  for (; i + 8 <= cells; i += 8) {
+    std::int32_t all = -1;
+    for (std::size_t k = i; k < i + 8; ++k) all &= label[k];
+    if (all == -1) continue;
+    for (std::size_t k = i; k < i + 8; ++k)
+      if (label[k] >= 0) members.push_back(std::int32_t(k));
+  }
+  for (; i < cells; ++i)
+    if (label[i] >= 0) members.push_back(std::int32_t(i));
+  return members;
+}
+
 std::vector<std::int32_t> label_members(std::vector<std::int32_t>& parent, const std::vector<std::int32_t>& members,
                                         std::size_t cells, int min_cells, std::vector<std::int32_t>& label) {
   // Each member's root, as its position among the members: a root is the smallest member of its

@@ -24,6 +24,8 @@ std::vector<std::int32_t> cluster_members(const Grid& grid, const std::vector<st
                                           std::vector<std::int32_t>& label);
 // The indices of the cells where `member` is true, in increasing order.
 std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member);
+// The indices of the cells with a label (>= 0; every other label is -1), in increasing order.
+std::vector<std::int32_t> labelled_cells(const std::vector<std::int32_t>& label);
 
 // Union-find whose root is always the smallest index of its component, so that the labels it
 // gives are canonical whatever the order of the links: the root of i (halving the path), and the

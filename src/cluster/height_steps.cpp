@@ -57,21 +57,21 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
       if (label[j] == label[i]) fn(j);
     }
   };
+  // The labelled cells, in increasing order: every pass below runs over them. The scratch arrays
+  // are grid-sized, and only the members' entries are set and read (a root, a part or an owner
+  // is always a member of the same cluster).
+  const std::vector<std::int32_t> members = labelled_cells(label);
   std::vector<std::int32_t>& part = scratch.part;
   part.resize(cells);
-  std::iota(part.begin(), part.end(), 0);
+  for (const std::int32_t i : members) part[std::size_t(i)] = i;
   bool any_step = false;
-  for (int iy = 0; iy < n; ++iy)
-    for (int ix = 0; ix < n; ++ix) {
-      const int i = grid.index(ix, iy);
-      if (label[i] < 0) continue;
-      each_neighbour(ix, iy, half, [&](int j) {
-        if (one_surface(i, j))
-          link_cells(part, i, j);
-        else
-          any_step = true;
-      });
-    }
+  for (const std::int32_t i : members)
+    each_neighbour(i % n, i / n, half, [&](int j) {
+      if (one_surface(i, j))
+        link_cells(part, i, j);
+      else
+        any_step = true;
+    });
   if (!any_step) return;  // the usual frame: no cluster holds a step
 
   // Per part (at its root): cells, cells that touch no other part, and whether it stands lower
@@ -79,47 +79,45 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
   std::vector<std::int32_t>& size = scratch.size;
   std::vector<std::int32_t>& own = scratch.own;
   std::vector<std::uint8_t>& below = scratch.below;
-  size.assign(cells, 0);
-  own.assign(cells, 0);
-  below.assign(cells, 0);
-  for (std::size_t c = 0; c < cells; ++c)
-    if (label[c] >= 0) part[c] = find_root(part, std::int32_t(c));
-  for (int iy = 0; iy < n; ++iy)
-    for (int ix = 0; ix < n; ++ix) {
-      const int i = grid.index(ix, iy);
-      if (label[i] < 0) continue;
-      ++size[part[i]];
-      bool touches = false;
-      each_neighbour(ix, iy, disc, [&](int j) {
-        if (part[j] == part[i]) return;
-        touches = true;
-        if (stand(i) < stand(j)) below[part[i]] = 1;
-      });
-      own[part[i]] += !touches;
-    }
-
-  // Parts of their own, counted per cluster (at the cluster's label).
   std::vector<std::uint8_t>& separate = scratch.separate;
   std::vector<std::int32_t>& separate_count = scratch.separate_count;
-  separate.assign(cells, 0);
-  separate_count.assign(cells, 0);
-  for (std::size_t c = 0; c < cells; ++c)
-    if (label[c] >= 0 && part[c] == std::int32_t(c) &&
-        ((!below[c] && size[c] >= min_cells) || own[c] >= min_cells)) {
+  std::vector<std::int32_t>& owner = scratch.owner;
+  std::vector<std::int32_t>& smallest = scratch.smallest;
+  for (auto* v : {&size, &own, &separate_count, &owner, &smallest}) v->resize(cells);
+  below.resize(cells);
+  separate.resize(cells);
+  for (const std::int32_t c : members) {
+    size[c] = own[c] = separate_count[c] = 0;
+    below[c] = separate[c] = 0;
+    owner[c] = smallest[c] = -1;
+    part[c] = find_root(part, c);
+  }
+  for (const std::int32_t i : members) {
+    ++size[part[i]];
+    bool touches = false;
+    each_neighbour(i % n, i / n, disc, [&](int j) {
+      if (part[j] == part[i]) return;
+      touches = true;
+      if (stand(i) < stand(j)) below[part[i]] = 1;
+    });
+    own[part[i]] += !touches;
+  }
+
+  // Parts of their own, counted per cluster (at the cluster's label).
+  for (const std::int32_t c : members)
+    if (part[c] == c && ((!below[c] && size[c] >= min_cells) || own[c] >= min_cells)) {
       separate[c] = 1;
       ++separate_count[label[c]];
     }
 
   // Every cell of a cluster that splits goes to a part of its own: the cells of those parts first,
   // then outwards over the cluster's links in increasing cell order (a breadth-first search).
-  std::vector<std::int32_t>& owner = scratch.owner;
   std::vector<std::int32_t>& queue = scratch.queue;
-  owner.assign(cells, -1);
   queue.clear();
-  for (std::size_t c = 0; c < cells; ++c)
-    if (label[c] >= 0 && separate_count[label[c]] >= 2 && separate[part[c]]) {
+  for (const std::int32_t c : members)
+    if (separate_count[label[c]] >= 2 && separate[part[c]]) {
       owner[c] = part[c];
-      queue.push_back(std::int32_t(c));
+      queue.push_back(c);
     }
   if (queue.empty()) return;
   for (std::size_t q = 0; q < queue.size(); ++q) {
@@ -131,11 +129,9 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
     });
   }
   // Canonical labels again: each new cluster's smallest cell.
-  std::vector<std::int32_t>& smallest = scratch.smallest;
-  smallest.assign(cells, -1);
-  for (std::size_t c = 0; c < cells; ++c)
+  for (const std::int32_t c : members)
     if (owner[c] >= 0) {
-      if (smallest[owner[c]] < 0) smallest[owner[c]] = std::int32_t(c);
+      if (smallest[owner[c]] < 0) smallest[owner[c]] = c;
       label[c] = smallest[owner[c]];
     }
 }
