@@ -33,7 +33,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <numeric>
 
 #include "cluster/clustering.hpp"
 #include "pipeline/stages.hpp"
@@ -151,25 +150,28 @@ struct Bearings {
     double lo = 0, hi = 0;      // rad about the reference
     int lo_cell, hi_cell;       // the first members at those bearings
   };
-  std::vector<std::int32_t> slot;  // per cell: its span if it is a root, -1 elsewhere
-  std::vector<Span> spans;         // one per root, in increasing order of root
+  std::vector<std::int32_t> roots;  // the labels that are roots, in increasing order
+  std::vector<Span> spans;          // one per root, in the same order
 
-  Bearings(const RingGapWalk& walk, const std::vector<std::int32_t>& label) : slot(label.size(), -1) {
+  // `members`: the labelled cells of `label`, in increasing order.
+  Bearings(const RingGapWalk& walk, const std::vector<std::int32_t>& label, const std::vector<std::int32_t>& members) {
     const Eigen::Vector2d& sensor = walk.sensor_local();
-    for (std::size_t i = 0; i < label.size(); ++i)
-      if (label[i] == std::int32_t(i)) {
-        slot[i] = std::int32_t(spans.size());
-        spans.push_back({(walk.returns(int(i)) - sensor).normalized(), 0, 0, int(i), int(i)});
+    for (const std::int32_t i : members)
+      if (label[std::size_t(i)] == i) {
+        roots.push_back(i);
+        spans.push_back({(walk.returns(i) - sensor).normalized(), 0, 0, i, i});
       }
-    for (std::size_t i = 0; i < label.size(); ++i) {
-      if (label[i] < 0) continue;
-      Span& r = spans[std::size_t(slot[std::size_t(label[i])])];
-      const double angle = about(r.reference, walk.returns(int(i)) - sensor);
-      if (angle < r.lo) r.lo = angle, r.lo_cell = int(i);
-      if (angle > r.hi) r.hi = angle, r.hi_cell = int(i);
+    for (const std::int32_t i : members) {
+      Span& r = spans[slot(label[std::size_t(i)])];
+      const double angle = about(r.reference, walk.returns(i) - sensor);
+      if (angle < r.lo) r.lo = angle, r.lo_cell = i;
+      if (angle > r.hi) r.hi = angle, r.hi_cell = i;
     }
   }
-  const Span& of(std::int32_t root) const { return spans[std::size_t(slot[std::size_t(root)])]; }
+  std::size_t slot(std::int32_t root) const {
+    return std::size_t(std::lower_bound(roots.begin(), roots.end(), root) - roots.begin());
+  }
+  const Span& of(std::int32_t root) const { return spans[slot(root)]; }
   static double about(const Eigen::Vector2d& reference, const Eigen::Vector2d& v) {
     return std::atan2(reference.x() * v.y() - reference.y() * v.x(), reference.dot(v));
   }
@@ -201,22 +203,18 @@ struct Bearings {
 // but the shadow between them, are one box.
 class ShadowJoins {
  public:
+  // `members`: the labelled cells, in increasing order.
   ShadowJoins(const FrameLayers& frame, const RingGapWalk& walk, double spacing, double gate,
-              const std::vector<std::uint8_t>& member, std::vector<std::int32_t>& parent)
+              const std::vector<std::int32_t>& members, std::vector<std::int32_t>& parent)
       : frame_(frame), walk_(walk), spacing_(spacing), gate_(gate), parent_(parent),
-        component_(components(member, parent)), bearings_(walk, component_) {
-    // One record per component, in increasing order of root.
-    std::vector<std::int32_t> slot(member.size(), -1);
-    for (std::size_t i = 0; i < member.size(); ++i) {
-      if (component_[i] != std::int32_t(i)) continue;
-      slot[i] = std::int32_t(parts_.size());
-      parts_.push_back({int(i), int(i), std::numeric_limits<double>::infinity()});
-    }
-    for (std::size_t i = 0; i < member.size(); ++i) {
-      if (component_[i] < 0) continue;
-      Part& p = parts_[std::size_t(slot[std::size_t(component_[i])])];
-      if (frame_.height[i] > frame_.height[std::size_t(p.top_cell)]) p.top_cell = int(i);
-      p.nearest = std::min(p.nearest, walk_.distance(int(i)));
+        component_(components(members, parent, parent.size())), bearings_(walk, component_, members) {
+    // One record per component, in increasing order of root (the bearings' order).
+    for (const std::int32_t i : members)
+      if (component_[std::size_t(i)] == i) parts_.push_back({i, i, std::numeric_limits<double>::infinity()});
+    for (const std::int32_t i : members) {
+      Part& p = parts_[bearings_.slot(component_[std::size_t(i)])];
+      if (frame_.height[std::size_t(i)] > frame_.height[std::size_t(p.top_cell)]) p.top_cell = i;
+      p.nearest = std::min(p.nearest, walk_.distance(i));
     }
   }
 
@@ -250,11 +248,10 @@ class ShadowJoins {
   };
   // The root of each member's component in `parent` (the ring gaps joined), -1 elsewhere: labels
   // as Bearings reads them.
-  static std::vector<std::int32_t> components(const std::vector<std::uint8_t>& member,
-                                              std::vector<std::int32_t>& parent) {
-    std::vector<std::int32_t> root(member.size(), -1);
-    for (std::size_t i = 0; i < member.size(); ++i)
-      if (member[i]) root[i] = find_root(parent, std::int32_t(i));
+  static std::vector<std::int32_t> components(const std::vector<std::int32_t>& members,
+                                              std::vector<std::int32_t>& parent, std::size_t cells) {
+    std::vector<std::int32_t> root(cells, -1);
+    for (const std::int32_t i : members) root[std::size_t(i)] = find_root(parent, i);
     return root;
   }
   // The widest gap between two bearings that is looked at: angles about a's reference lie in
@@ -374,29 +371,27 @@ class ShadowJoins {
 std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate,
                                            int min_cells, std::vector<std::int32_t>& label) {
   const std::size_t cells = label.size();
-  std::vector<std::uint8_t> member(cells);
+  // Only the members' entries of `parent` are read: the clusters' roots are their own parents.
+  const std::vector<std::int32_t> members = labelled_cells(label);
   std::vector<std::int32_t> parent(cells);
-  std::iota(parent.begin(), parent.end(), 0);
-  for (std::size_t i = 0; i < cells; ++i)
-    if ((member[i] = label[i] >= 0))
-      parent[i] = label[i];  // the clusters' roots are their own parents
+  for (const std::int32_t i : members) parent[std::size_t(i)] = label[std::size_t(i)];
   const RingGapWalk walk(frame, spacing, gate, label);
   if (spacing > 0) {
-    const Bearings bearings(walk, label);
+    const Bearings bearings(walk, label, members);
     std::vector<int> reached;
-    for (std::size_t i = 0; i < cells; ++i) {
-      if (!member[i]) continue;
-      walk.partners(int(i), reached);
+    for (const std::int32_t i : members) {
+      walk.partners(i, reached);
       // One cell at i's distance: how far a face's outermost returns may lie inside its ends.
-      const double slack = frame.grid.resolution / walk.distance(int(i));
+      const double slack = frame.grid.resolution / walk.distance(i);
       for (const int j : reached)
-        if (label[j] != label[i] && bearings.within(label[i], label[j], slack))
-          link_cells(parent, std::int32_t(i), j);
+        if (label[std::size_t(j)] != label[std::size_t(i)] &&
+            bearings.within(label[std::size_t(i)], label[std::size_t(j)], slack))
+          link_cells(parent, i, j);
     }
   }
   // Across shadows, between the clusters that the ring gaps made.
-  ShadowJoins(frame, walk, spacing, gate, member, parent).link_all();
-  return label_components(parent, member, min_cells, label);
+  ShadowJoins(frame, walk, spacing, gate, members, parent).link_all();
+  return label_members(parent, members, cells, min_cells, label);
 }
 
 }  // namespace relief
