@@ -180,7 +180,6 @@ TEST(GroundSegmentation, AFewCellsOfTheRoadBesideAKerbKeepTheRoadLevel) {
   EXPECT_EQ(map.cls[map.at(3.55, 3.15)], CellClass::above) << "the kerb";
 }
 
-
 // The tiles' residuals are sorted by buckets and an insertion pass; what the lowest point
 // representative reads must be std::sort's order: crowded values, repeats, one outlier that
 // leaves the rest in one bucket, spans so small that the scale overflows, and every size a tile has.
@@ -211,6 +210,7 @@ TEST(GroundSegmentation, TheResidualSortGivesStdSortsOrder) {
   check({0.5, 0.5, 0.5}, "all equal");
   check({3, 2, 1, 0, -1, -2, -3}, "reversed");
 }
+
 TEST(PositiveObstacles, ARotatedBoxIsRecoveredWithSubCellAccuracy) {
   FrameLayers f = flat_frame();
   const double yaw = 0.4, length = 1.23, width = 0.57, top = 0.45;
