@@ -21,39 +21,34 @@ void link_cells(std::vector<std::int32_t>& parent, std::int32_t i, std::int32_t 
   else if (b < a) parent[a] = b;
 }
 
-std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member) {
-  std::vector<std::int32_t> members;
-  const std::size_t cells = member.size();
+namespace {
+
+// The indices of the entries of `v` other than `none`, in increasing order; eight at a time where
+// all are `none` (most of a grid is no member).
+template <class T>
+std::vector<std::int32_t> cells_other_than(const std::vector<T>& v, T none) {
+  std::vector<std::int32_t> cells;
+  T nones[8];
+  std::fill(std::begin(nones), std::end(nones), none);
   std::size_t i = 0;
-  // Eight cells at a time where none is a member: most of the grid is none.
-  for (; i + 8 <= cells; i += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, member.data() + i, sizeof(word));
-    if (word == 0) continue;
+  for (; i + 8 <= v.size(); i += 8) {
+    if (std::memcmp(v.data() + i, nones, sizeof(nones)) == 0) continue;
     for (std::size_t k = i; k < i + 8; ++k)
-      if (member[k]) members.push_back(std::int32_t(k));
+      if (v[k] != none) cells.push_back(std::int32_t(k));
   }
-  for (; i < cells; ++i)
-    if (member[i]) members.push_back(std::int32_t(i));
-  return members;
+  for (; i < v.size(); ++i)
+    if (v[i] != none) cells.push_back(std::int32_t(i));
+  return cells;
+}
+
+}  // namespace
+
+std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member) {
+  return cells_other_than<std::uint8_t>(member, 0);
 }
 
 std::vector<std::int32_t> labelled_cells(const std::vector<std::int32_t>& label) {
-  std::vector<std::int32_t> members;
-  const std::size_t cells = label.size();
-  std::size_t i = 0;
-  // Eight cells at a time where none is labelled: -1 is every bit set, a label (>= 0) clears the
-  // sign bit, so the eight are all -1 exactly when their bitwise and is.
-  for (; i + 8 <= cells; i += 8) {
-    std::int32_t all = -1;
-    for (std::size_t k = i; k < i + 8; ++k) all &= label[k];
-    if (all == -1) continue;
-    for (std::size_t k = i; k < i + 8; ++k)
-      if (label[k] >= 0) members.push_back(std::int32_t(k));
-  }
-  for (; i < cells; ++i)
-    if (label[i] >= 0) members.push_back(std::int32_t(i));
-  return members;
+  return cells_other_than<std::int32_t>(label, -1);  // every other label is -1
 }
 
 std::vector<std::int32_t> label_members(std::vector<std::int32_t>& parent, const std::vector<std::int32_t>& members,
