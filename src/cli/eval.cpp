@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <numeric>
 #include <tuple>
+
+#include "sim/polygon.hpp"
 
 namespace relief::cli {
 
@@ -35,6 +38,37 @@ void add(std::vector<double>& abs_err, std::vector<double>& rel_err, double dete
   rel_err.push_back(truth != 0 ? std::abs(detected - truth) / std::abs(truth) : 0.0);
 }
 
+// A truth box's footprint, from its centre, sizes and yaw (CCW), grown by `margin` on every side.
+sim::Polygon footprint(const PositiveObstacle& box, double margin) {
+  const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
+  const Eigen::Vector2d c = box.center.head<2>(), l = (0.5 * box.length + margin) * along,
+                        w = (0.5 * box.width + margin) * across;
+  return {c - l - w, c + l - w, c + l + w, c - l + w};
+}
+
+// Which obstacle each truth box belongs to: boxes of one kind whose footprints overlap are one
+// (a hedge planted as overlapping runs along a curve, an L of two walls). The lowest index of
+// each group names it.
+std::vector<std::size_t> truth_objects(const sim::GroundTruth& truth) {
+  const std::size_t n = truth.positives.size();
+  std::vector<std::size_t> object(n);
+  std::iota(object.begin(), object.end(), std::size_t(0));
+  const auto root = [&](std::size_t t) {
+    while (object[t] != t) t = object[t] = object[object[t]];
+    return t;
+  };
+  const auto kind = [&](std::size_t t) { return t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""; };
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n; ++b)
+      if (kind(a) == kind(b) &&
+          sim::convex_overlap(footprint(truth.positives[a], 0), footprint(truth.positives[b], 0))) {
+        const std::size_t ra = root(a), rb = root(b);
+        object[std::max(ra, rb)] = std::min(ra, rb);
+      }
+  for (std::size_t t = 0; t < n; ++t) object[t] = root(t);
+  return object;
+}
+
 }  // namespace
 
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
@@ -61,20 +95,41 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
   std::vector<int> match(truth.positives.size(), -1);
   for (const auto& [d, t, k] : pairs)
     if (match[t] < 0 && !used_pos[k]) match[t] = int(k), used_pos[k] = true;
+  // An obstacle of several boxes is scored once: in range when one of its boxes is, found when
+  // one of them was matched; the sizes are those of every box matched in range.
+  const std::vector<std::size_t> object = truth_objects(truth);
+  std::vector<int> object_state(truth.positives.size(), 0);  // at its first box: 1 scored, 2 found
   for (std::size_t t = 0; t < truth.positives.size(); ++t) {
     const PositiveObstacle& box = truth.positives[t];
     if (!in_range(box.center.head<2>()) || box.height < min_height) continue;
-    KindScore& kind = s.by_kind[t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""];
-    ++s.truths, ++kind.truths;
+    object_state[object[t]] = std::max(object_state[object[t]], match[t] < 0 ? 1 : 2);
     if (match[t] < 0) continue;
-    ++s.found, ++kind.found;
     const PositiveObstacle& d = result.positives[std::size_t(match[t])];
+    KindScore& kind = s.by_kind[t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""];
     add(s.length_err, s.length_rel, d.length, box.length);
     add(s.width_err, s.width_rel, d.width, box.width);
     add(s.height_err, s.height_rel, d.height, box.height);
     kind.length_err.push_back(s.length_err.back());
     kind.width_err.push_back(s.width_err.back());
     kind.height_err.push_back(s.height_err.back());
+  }
+  for (std::size_t t = 0; t < truth.positives.size(); ++t) {
+    if (object_state[t] == 0) continue;
+    KindScore& kind = s.by_kind[t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""];
+    ++s.truths, ++kind.truths;
+    if (object_state[t] == 2) ++s.found, ++kind.found;
+  }
+  // A detection left over whose centre lies on a truth obstacle (within kPieceMargin of its
+  // footprint) is a piece of it, not a false obstacle: an obstacle reported in parts.
+  for (std::size_t k = 0; k < result.positives.size(); ++k) {
+    if (used_pos[k]) continue;
+    const Eigen::Vector2d c = result.positives[k].center.head<2>();
+    for (const PositiveObstacle& box : truth.positives)
+      if (box.height >= min_height && sim::contains_convex(footprint(box, kPieceMargin), c)) {
+        used_pos[k] = true;
+        ++s.pieces;
+        break;
+      }
   }
   const auto match_edge = [&](const HoleEdge& edge, auto& list, std::vector<bool>& used) {
     for (std::size_t k = 0; k < list.size(); ++k)

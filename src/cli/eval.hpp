@@ -16,9 +16,15 @@ struct KindScore {
   std::vector<double> length_err, width_err, height_err;  // |detected - truth|
 };
 
+// How far (m) a piece's centre may lie outside the truth's footprint: a cell of spill past a face
+// or a rim and the range noise beyond it (docs/evaluation.md, "Scoring").
+inline constexpr double kPieceMargin = 0.2;
+
 struct SceneScore {
   std::string type;
-  int truths = 0, found = 0, false_obstacles = 0;
+  // pieces: detections beside the one matched that lie on a truth obstacle (an obstacle reported
+  // in parts); false_obstacles: those that lie on none.
+  int truths = 0, found = 0, pieces = 0, false_obstacles = 0;
   std::vector<double> length_err, width_err, height_err, depth_err, span_err;  // |detected - truth|
   std::vector<double> length_rel, width_rel, height_rel, depth_rel, span_rel;  // relative
   // Holes whose floor was not seen report the depth the rays prove, flagged as a lower bound:
@@ -35,12 +41,14 @@ struct SceneScore {
 };
 
 // Matches truth obstacles to detections, each truth and each detection at most once: positives by
-// footprint centre within max(0.5 m, half the truth length), the nearest pairs first; holes and
+// footprint centre within max(0.5 m, half the truth length), the nearest pairs first, truth boxes
+// of one kind whose footprints overlap scored as one obstacle (found when one of them is); holes and
 // trenches by edge (the detected edge centre within 0.5 m of the truth edge segment, normals
 // within 45°), a hole's wrong type taken too so that it is not also false. A truth within
 // `radius` of the robot is scored, found when matched with the right type; one farther out is
-// not scored, but its match is not false either. A detection that matches no truth is false,
-// wherever it lies. A truth box lower than `min_height` (the detector's obstacle threshold) is
+// not scored, but its match is not false either. A positive detection that matches no truth is a
+// piece when its centre lies within kPieceMargin of a truth box's footprint, else false (as is
+// every hole or trench that matches none), wherever it lies. A truth box lower than `min_height` (the detector's obstacle threshold) is
 // ground the robot drives over: it is no truth to find, and a detection on it is false.
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
                  const Eigen::Vector2d& robot_xy, double radius, double min_height = 0);

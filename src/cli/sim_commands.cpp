@@ -131,7 +131,7 @@ double mean(const std::vector<double>& v) {
 struct TypeSummary {
   std::vector<double> length, width, height, depth, span, length_rel, width_rel, height_rel, depth_rel, span_rel;
   std::vector<double> depth_bound_excess, edge;
-  int truths = 0, found = 0, false_obstacles = 0, scenes = 0;
+  int truths = 0, found = 0, pieces = 0, false_obstacles = 0, scenes = 0;
   int holes_all_frames = 0, hole_free_scenes = 0;  // over the scenes without holes or trenches
   std::vector<double> frame_ms;
   std::map<std::string, KindScore> by_kind;  // errors appended over the scenes
@@ -144,7 +144,7 @@ struct TypeSummary {
     append(edge, s.edge_err);
     append(length_rel, s.length_rel), append(width_rel, s.width_rel), append(height_rel, s.height_rel);
     append(depth_rel, s.depth_rel), append(span_rel, s.span_rel);
-    truths += s.truths, found += s.found, false_obstacles += s.false_obstacles, ++scenes;
+    truths += s.truths, found += s.found, pieces += s.pieces, false_obstacles += s.false_obstacles, ++scenes;
     if (s.holes_all_frames >= 0) holes_all_frames += s.holes_all_frames, ++hole_free_scenes;
     frame_ms.push_back(s.frame_ms);
     for (const auto& [name, k] : s.by_kind) {
@@ -257,16 +257,16 @@ int run_eval(const EvalOptions& o) {
                                                    {"length_err", k.length_err}, {"width_err", k.width_err},
                                                    {"height_err", k.height_err}};
       per_scene.push_back({{"type", type.name}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
-                           {"false", s.false_obstacles}, {"holes_all_frames", s.holes_all_frames},
+                           {"pieces", s.pieces}, {"false", s.false_obstacles}, {"holes_all_frames", s.holes_all_frames},
                            {"frame_ms", s.frame_ms}, {"length_err", s.length_err}, {"width_err", s.width_err},
                            {"height_err", s.height_err}, {"depth_err", s.depth_err}, {"span_err", s.span_err},
                            {"edge_err", s.edge_err},
                            {"depth_lower_bound_excess", s.depth_bound_excess}, {"by_kind", by_kind}});
     }
   }
-  std::printf("| Type | Mean error (m) | Error (%%) | Success | False obstacles / scene | "
+  std::printf("| Type | Mean error (m) | Error (%%) | Success | Pieces / scene | False obstacles / scene | "
               "Holes, all frames / scene | Time per frame (ms) |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   int truths = 0, found = 0;
   for (const EvalType& type_info : types) {
     const std::string& type = type_info.name;
@@ -278,13 +278,14 @@ int run_eval(const EvalOptions& o) {
     // Holes and trenches over all frames, where the scenes have none (else "-").
     const std::string holes =
         t.hole_free_scenes == t.scenes ? format_fixed(double(t.holes_all_frames) / std::max(1, t.scenes), 2) : "-";
-    std::printf("| %s | %s | %s | %d/%d | %.2f | %s | %.2f |\n", type.c_str(), abs_err.c_str(), rel_err.c_str(),
-                t.found, t.truths, double(t.false_obstacles) / std::max(1, t.scenes), holes.c_str(),
+    std::printf("| %s | %s | %s | %d/%d | %.2f | %.2f | %s | %.2f |\n", type.c_str(), abs_err.c_str(),
+                rel_err.c_str(), t.found, t.truths, double(t.pieces) / std::max(1, t.scenes),
+                double(t.false_obstacles) / std::max(1, t.scenes), holes.c_str(),
                 mean(t.frame_ms));
     truths += t.truths;
     found += t.found;
   }
-  std::printf("| Average | - | - | %.1f %% | - | - | - |\n", truths ? 100.0 * found / truths : 100.0);
+  std::printf("| Average | - | - | %.1f %% | - | - | - | - |\n", truths ? 100.0 * found / truths : 100.0);
   // Types whose scenes hold more than one kind of obstacle, by kind: a car's sizes apart from a
   // kerb's or a wall's, which run past the map and are scored against their whole length.
   bool header = false;

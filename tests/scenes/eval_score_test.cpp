@@ -1,27 +1,31 @@
 // relief eval's scoring (src/cli/eval.cpp): each truth and each detection matched at most once,
-// truths beyond the radius not scored but not turning their detections false, sizes by kind.
+// truths beyond the radius not scored but not turning their detections false, sizes by kind,
+// overlapping truth boxes of one kind one obstacle, detections left over on a truth its pieces.
 #include <gtest/gtest.h>
+
+#include <numbers>
 
 #include "cli/eval.hpp"
 
 namespace relief {
 namespace {
 
-PositiveObstacle box_at(double x, double y, double length, double width, double height) {
+PositiveObstacle box_at(double x, double y, double length, double width, double height, double yaw = 0) {
   PositiveObstacle b;
   b.center = {x, y, 0.5 * height};
   b.length = length;
   b.width = width;
   b.height = height;
+  b.yaw = yaw;
   return b;
 }
 
 TEST(EvalScore, ADetectionBetweenTwoTruthsIsFoundOnceForTheNearerOne) {
   sim::GroundTruth truth;
-  truth.add_positive(box_at(4.0, 0, 1.0, 1.0, 0.5), "box");
-  truth.add_positive(box_at(4.8, 0, 1.0, 1.0, 0.5), "box");
+  truth.add_positive(box_at(4.0, 0, 1.0, 0.6, 0.5), "box");
+  truth.add_positive(box_at(4.0, 0.8, 1.0, 0.6, 0.5), "box");  // 0.2 m apart
   FrameResult result;
-  result.positives.push_back(box_at(4.3, 0, 1.1, 1.0, 0.5));  // 0.3 m from the first, 0.5 from the second
+  result.positives.push_back(box_at(4.0, 0.35, 1.1, 0.6, 0.5));  // 0.35 m from the first, 0.45 from the second
   const cli::SceneScore s = cli::score("boxes", truth, result, {0, 0}, 8.0);
   EXPECT_EQ(s.truths, 2);
   EXPECT_EQ(s.found, 1);
@@ -32,8 +36,10 @@ TEST(EvalScore, ADetectionBetweenTwoTruthsIsFoundOnceForTheNearerOne) {
 
 TEST(EvalScore, TwoDetectionsOfTwoTruthsPairNearestFirst) {
   sim::GroundTruth truth;
-  truth.add_positive(box_at(4.0, 0, 2.0, 1.0, 0.5), "box");
-  truth.add_positive(box_at(5.0, 0, 2.0, 1.0, 0.5), "box");
+  // Their lengths across the line between them: 0.2 m apart.
+  const double across = -std::numbers::pi / 2;
+  truth.add_positive(box_at(4.0, 0, 2.0, 0.8, 0.5, across), "box");
+  truth.add_positive(box_at(5.0, 0, 2.0, 0.8, 0.5, across), "box");
   FrameResult result;
   // The detection at 4.55 is the first truth's nearest (0.55 m) but nearer still to the second
   // (0.45 m); the one at 3.4 is within reach of the first truth only. Taking truths in order would
@@ -74,6 +80,42 @@ TEST(EvalScore, SizesAreKeptPerKind) {
   EXPECT_NEAR(car.height_err[0], 0.1, 1e-9);
   EXPECT_NEAR(car.length_err[0], 0.1, 1e-9);
   EXPECT_NEAR(s.by_kind.at("kerb").length_err.at(0), 10.0, 1e-9);
+}
+
+TEST(EvalScore, OverlappingBoxesOfOneKindAreOneObstacleFoundByAnyOfThem) {
+  sim::GroundTruth truth;
+  // A hedge planted as three runs that overlap at the joints, turning 0.2 rad at each.
+  truth.add_positive(box_at(3.0, 3.0, 2.0, 0.8, 1.2, 0.0), "hedge");
+  truth.add_positive(box_at(4.9, 3.2, 2.0, 0.8, 1.2, 0.2), "hedge");
+  truth.add_positive(box_at(6.8, 3.8, 2.0, 0.8, 1.2, 0.4), "hedge");
+  // A wall beside the first run, touching it: another kind, another obstacle.
+  truth.add_positive(box_at(3.0, 3.6, 2.0, 0.4, 2.5, 0.0), "wall");
+  FrameResult result;
+  result.positives.push_back(box_at(5.8, 3.5, 4.0, 0.9, 1.2, 0.3));  // the last two runs' box
+  const cli::SceneScore s = cli::score("street", truth, result, {0, 0}, 8.0);
+  EXPECT_EQ(s.truths, 2);
+  EXPECT_EQ(s.found, 1);
+  EXPECT_EQ(s.by_kind.at("hedge").truths, 1);
+  EXPECT_EQ(s.by_kind.at("hedge").found, 1);
+  EXPECT_EQ(s.by_kind.at("wall").found, 0);
+  EXPECT_EQ(s.false_obstacles, 0);
+}
+
+TEST(EvalScore, ALeftOverDetectionOnATruthIsAPieceAndOneBesideItIsFalse) {
+  sim::GroundTruth truth;
+  truth.add_positive(box_at(6.0, 3.6, 24.0, 0.15, 0.13), "kerb");
+  truth.add_positive(box_at(4.0, -2.0, 1.0, 1.0, 0.05), "box");  // under the threshold: ground
+  FrameResult result;
+  result.positives.push_back(box_at(4.0, 3.6, 16.0, 0.15, 0.13));   // matched
+  result.positives.push_back(box_at(12.5, 3.62, 0.3, 0.1, 0.12));   // on the kerb past the first
+  result.positives.push_back(box_at(12.5, 3.8, 0.3, 0.1, 0.12));    // 0.125 m past its side
+  result.positives.push_back(box_at(12.5, 4.0, 0.3, 0.1, 0.12));    // 0.325 m past it
+  result.positives.push_back(box_at(4.0, -2.0, 1.0, 1.0, 0.11));    // on the low box
+  const cli::SceneScore s = cli::score("cars", truth, result, {0, 0}, 8.0, 0.1);
+  EXPECT_EQ(s.truths, 1);
+  EXPECT_EQ(s.found, 1);
+  EXPECT_EQ(s.pieces, 2);
+  EXPECT_EQ(s.false_obstacles, 2);
 }
 
 TEST(EvalScore, AHoleBeyondTheRadiusTakesItsDetection) {
