@@ -205,8 +205,8 @@ class ShadowJoins {
  public:
   // `members`: the labelled cells, in increasing order.
   ShadowJoins(const FrameLayers& frame, const RingGapWalk& walk, double spacing, double gate,
-              const std::vector<std::int32_t>& members, std::vector<std::int32_t>& parent)
-      : frame_(frame), walk_(walk), spacing_(spacing), gate_(gate), parent_(parent),
+              const std::vector<std::int32_t>& members, std::vector<std::int32_t>& parent, GapLinks& links)
+      : frame_(frame), walk_(walk), spacing_(spacing), gate_(gate), parent_(parent), links_(links),
         component_(components(members, parent, parent.size())), bearings_(walk, component_, members) {
     // One record per component, in increasing order of root (the bearings' order).
     for (const std::int32_t i : members)
@@ -236,8 +236,10 @@ class ShadowJoins {
           continue;  // overlapping bearings, or b beyond a quarter turn
         }
         if (!similar_tops(pa.top_cell, pb.top_cell)) continue;
-        if (hidden_between(end_a, end_b, std::min(pa.nearest, pb.nearest)))
+        if (hidden_between(end_a, end_b, std::min(pa.nearest, pb.nearest))) {
           link_cells(parent_, std::int32_t(end_a), end_b);
+          links_.emplace_back(end_a, end_b);
+        }
       }
   }
 
@@ -360,6 +362,7 @@ class ShadowJoins {
   const RingGapWalk& walk_;
   double spacing_, gate_;
   std::vector<std::int32_t>& parent_;
+  GapLinks& links_;
   std::vector<std::int32_t> component_;  // root of each member cell's component, -1 elsewhere
   Bearings bearings_;                    // of the components
   std::vector<Part> parts_;
@@ -369,7 +372,10 @@ class ShadowJoins {
 }  // namespace
 
 std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate,
-                                           int min_cells, std::vector<std::int32_t>& label) {
+                                           int min_cells, std::vector<std::int32_t>& label, GapLinks* links) {
+  GapLinks none;
+  GapLinks& joined = links ? *links : none;
+  joined.clear();
   const std::size_t cells = label.size();
   // Only the members' entries of `parent` are read: the clusters' roots are their own parents.
   const std::vector<std::int32_t> members = labelled_cells(label);
@@ -385,12 +391,14 @@ std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spac
       const double slack = frame.grid.resolution / walk.distance(i);
       for (const int j : reached)
         if (label[std::size_t(j)] != label[std::size_t(i)] &&
-            bearings.within(label[std::size_t(i)], label[std::size_t(j)], slack))
+            bearings.within(label[std::size_t(i)], label[std::size_t(j)], slack)) {
           link_cells(parent, i, j);
+          joined.emplace_back(i, j);
+        }
     }
   }
   // Across shadows, between the clusters that the ring gaps made.
-  ShadowJoins(frame, walk, spacing, gate, members, parent).link_all();
+  ShadowJoins(frame, walk, spacing, gate, members, parent, joined).link_all();
   return label_members(parent, members, cells, min_cells, label);
 }
 

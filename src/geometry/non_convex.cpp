@@ -233,10 +233,55 @@ struct Part {
   double ground = 0;         // m² of ground its box covers
 };
 
+// The groups of `members` (increasing cell order) whose cells join as the clustering joined them:
+// within `radius` of each other's centres, or across one of the gap `links`. Each in increasing
+// cell order, in the order of their first cells.
+std::vector<std::vector<int>> joined_groups(const Grid& grid, const std::vector<int>& members, double radius,
+                                            const GapLinks& links) {
+  const int reach = int(std::floor(radius / grid.resolution + 1e-9));
+  const double reach2 = (radius / grid.resolution) * (radius / grid.resolution) + 1e-9;
+  std::vector<int> parent(members.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto root = [&](int q) {
+    while (parent[q] != q) q = parent[q] = parent[parent[q]];
+    return q;
+  };
+  const auto position = [&](int cell) {
+    const auto it = std::lower_bound(members.begin(), members.end(), cell);
+    return it == members.end() || *it != cell ? -1 : int(it - members.begin());
+  };
+  const auto join = [&](int p, int q) {
+    const int a = root(p), b = root(q);
+    parent[std::max(a, b)] = std::min(a, b);
+  };
+  for (std::size_t q = 0; q < members.size(); ++q) {
+    const int cx = members[q] % grid.size, cy = members[q] / grid.size;
+    for (int dy = 0; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx) {
+        if ((dy == 0 && dx <= 0) || dx * dx + dy * dy > reach2 || !grid.contains(cx + dx, cy + dy)) continue;
+        const int p = position(grid.index(cx + dx, cy + dy));
+        if (p >= 0) join(int(q), p);
+      }
+  }
+  for (const auto& [a, b] : links) {
+    const int p = position(a), q = position(b);
+    if (p >= 0 && q >= 0) join(p, q);
+  }
+  std::vector<std::vector<int>> groups;
+  std::vector<int> slot(members.size(), -1);
+  for (std::size_t q = 0; q < members.size(); ++q) {
+    const int r = root(int(q));
+    if (slot[r] < 0) slot[r] = int(groups.size()), groups.emplace_back();
+    groups[slot[r]].push_back(members[q]);
+  }
+  return groups;
+}
+
 }  // namespace
 
-void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, std::vector<std::int32_t>& label,
-                      std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives) {
+void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, double radius,
+                      const GapLinks& links, std::vector<std::int32_t>& label, std::vector<std::int32_t>& roots,
+                      std::vector<PositiveObstacle>& positives) {
   if (positives.size() != roots.size()) return;  // one box per cluster, in the order of roots
   const int cells = frame.grid.size * frame.grid.size;
   // Only the clusters whose box covers seen ground are gathered: each is refitted, and those that
@@ -298,8 +343,26 @@ void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_
         }
         const auto area = [](const PositiveObstacle& b) { return b.length * b.width; };
         if (near.ground + far.ground < part.ground && area(near.box) + area(far.box) <= area(part.box)) {
-          open.push_back(std::move(near));
-          open.push_back(std::move(far));
+          // A part whose cells joined only through the other's is as many obstacles (two poles
+          // that stood before a hedge), each under min_cells dropped as the clustering drops it.
+          for (Part* p : {&near, &far}) {
+            std::vector<std::vector<int>> groups = joined_groups(frame.grid, p->members, radius, links);
+            if (groups.size() == 1) {
+              open.push_back(std::move(*p));
+              continue;
+            }
+            for (std::vector<int>& g : groups) {
+              if (int(g.size()) < min_cells) {
+                for (const int i : g) label[i] = -1;
+                continue;
+              }
+              Part q{std::move(g), {}, 0};
+              for (const int i : q.members) label[i] = q.members.front();
+              q.box = fit_box(frame, label, q.members.front(), q.members);
+              q.ground = ground_covered(frame, label, q.members.front(), q.box);
+              open.push_back(std::move(q));
+            }
+          }
           continue;
         }
         for (const int i : part.members) label[i] = part.members.front();  // the cut did not help

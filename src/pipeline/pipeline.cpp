@@ -123,6 +123,7 @@ struct Pipeline::Impl {
   FrameLayers frame;
   DetectionLayers layers;
   HeightStepScratch height_steps;  // split_at_height_steps' buffers, kept from frame to frame
+  GapLinks gap_links;              // join_across_gaps' joins, for split_non_convex
   std::optional<Pose> last_accepted;  // the motion check's reference
   detail::PoseHistory stamps;         // of the accepted poses
   int refused_in_a_row = 0;
@@ -161,14 +162,14 @@ struct Pipeline::Impl {
                           layers.label, height_steps);
     std::vector<std::int32_t> roots = join_across_gaps(frame, config.sensor.vertical_resolution,
                                                        config.mapper.mahalanobis_gate, config.cluster.min_cells,
-                                                       layers.label);
+                                                       layers.label, &gap_links);
     const std::int64_t clusters = std::int64_t(roots.size());
     result.timing_ms.cluster = ms_since(t);
 
     t = Clock::now();
     result.positives = backend->fit_positive(frame, layers.label, roots);
-    split_non_convex(frame, config.cluster.max_ground_area, config.cluster.min_cells, layers.label, roots,
-                     result.positives);
+    split_non_convex(frame, config.cluster.max_ground_area, config.cluster.min_cells, config.cluster.radius,
+                     gap_links, layers.label, roots, result.positives);
     merge_covered_boxes(config.ground.above_threshold, layers.label, roots, result.positives);
     keep_standing_out(frame, config.ground.above_threshold, ground_step_rise(config.ground, frame.grid.resolution),
                       config.mapper.mahalanobis_gate, layers.label, roots, result.positives);

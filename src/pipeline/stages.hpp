@@ -2,6 +2,7 @@
 // The detection stages after mapping, on the unwrapped layers of one frame.
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "map/grid.hpp"
@@ -72,8 +73,10 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
 // ring gaps), or that a nearer obstacle hid; `gate` is the σ of two heights that the rules allow
 // (src/cluster/gaps.cpp says when). Then drops the clusters under `min_cells` cells, as
 // cluster_cells does, and returns the kept labels in increasing order; labels stay canonical.
+// `links`, when given, gets the pairs of cells it joined, for a later split to keep together.
+using GapLinks = std::vector<std::pair<std::int32_t, std::int32_t>>;
 std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate, int min_cells,
-                                           std::vector<std::int32_t>& label);
+                                           std::vector<std::int32_t>& label, GapLinks* links = nullptr);
 
 // Paper section 3.4 (positive): per cluster, hull -> minimum-area rectangle -> box.
 std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,
@@ -90,10 +93,13 @@ PositiveObstacle fit_box(const FrameLayers& frame, const std::vector<std::int32_
 // whose box still covers more than `max_ground_area` m² of them (an L-shaped wall, a kerb beside a
 // parked car, a hedge along a bend) into parts with boxes of their own (src/geometry/non_convex.cpp
 // says how); ground hidden behind the cluster's own cells where
-// it moved in (a crossing car's road) does not count. A part's label is its smallest cell index; `roots`
+// it moved in (a crossing car's road) does not count. A part whose cells no longer join, within
+// `radius` or across the `links` of join_across_gaps, is as many clusters, those under min_cells
+// dropped. A part's label is its smallest cell index; `roots`
 // and `positives` stay one box per root, in increasing order of root.
-void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, std::vector<std::int32_t>& label,
-                      std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
+void split_non_convex(const FrameLayers& frame, double max_ground_area, int min_cells, double radius,
+                      const GapLinks& links, std::vector<std::int32_t>& label, std::vector<std::int32_t>& roots,
+                      std::vector<PositiveObstacle>& positives);
 
 // Joins each box that lies inside the footprint of a larger one, its top no more than
 // above_threshold over that one's, to it: its cells take the covering root, and it leaves `roots`

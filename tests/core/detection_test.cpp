@@ -452,7 +452,7 @@ struct Blocks {
   std::vector<PositiveObstacle> boxes(std::vector<std::int32_t>& label, std::vector<std::int32_t>& roots) const {
     roots = cluster_cells(frame.grid, member, 0.25, 3, label);
     std::vector<PositiveObstacle> out = fit_positive_obstacles(frame, label, roots);
-    split_non_convex(frame, 0.5, 3, label, roots, out);
+    split_non_convex(frame, 0.5, 3, 0.25, {}, label, roots, out);
     return out;
   }
 };
@@ -541,6 +541,46 @@ TEST(PositiveObstacles, AHedgeAlongASmoothArcIsBoxesThatCoverNoOpenGround) {
   expect_boxes_over_no_open_ground(blocks);
 }
 
+// Two poles a cell in front of a wall (joined to it within cluster.radius), 1.4 m apart: the cut
+// along the wall leaves them one part, whose cells joined only through the wall's. They are two
+// boxes, not one 1.8 m box over the ground between them.
+TEST(PositiveObstacles, TwoPolesCutFromTheWallBehindThemAreTwoBoxes) {
+  Blocks blocks;
+  blocks.add(1.0, 2.0, 5.0, 2.3, 2.0);  // the wall
+  blocks.add(2.0, 1.7, 2.2, 1.9, 3.0);  // the poles, 0.1 m of ground between them and the wall
+  blocks.add(3.6, 1.7, 3.8, 1.9, 3.0);
+  std::vector<std::int32_t> label, roots;
+  ASSERT_EQ(cluster_cells(blocks.frame.grid, blocks.member, 0.25, 3, label).size(), 1u);
+  const std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+  ASSERT_EQ(boxes.size(), 3u);
+  int poles = 0;
+  for (const PositiveObstacle& b : boxes) {
+    if (b.height > 2.5) {
+      ++poles;
+      EXPECT_NEAR(b.length, 0.2, 0.05);
+      EXPECT_NEAR(b.width, 0.2, 0.05);
+    } else {
+      EXPECT_NEAR(b.length, 4.0, 0.1);
+      EXPECT_NEAR(b.width, 0.3, 0.05);
+    }
+    EXPECT_LT(ground_under(blocks.frame, b), 0.05);
+  }
+  EXPECT_EQ(poles, 2);
+  // Had the clustering joined them across a gap (join_across_gaps' links), they stay one.
+  const Grid& grid = blocks.frame.grid;
+  const auto cell = [&](double x, double y) {
+    const Eigen::Vector2i c = grid.cell_of({x, y});
+    return grid.index(c.x(), c.y());
+  };
+  const GapLinks links = {{cell(2.05, 1.75), cell(3.65, 1.75)}};
+  roots = cluster_cells(grid, blocks.member, 0.25, 3, label);
+  std::vector<PositiveObstacle> joined = fit_positive_obstacles(blocks.frame, label, roots);
+  split_non_convex(blocks.frame, 0.5, 3, 0.25, links, label, roots, joined);
+  ASSERT_EQ(joined.size(), 2u);
+  EXPECT_NEAR(std::max(joined[0].length, joined[1].length), 4.0, 0.1);
+  EXPECT_NEAR(std::min(joined[0].length, joined[1].length), 1.8, 0.05);
+}
+
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
   Blocks blocks;
   blocks.add(-3.0, 2.0, 5.0, 2.2, 0.14);  // the kerb, 8 m
@@ -615,7 +655,7 @@ TEST(PositiveObstacles, ABoxFittedAlongTheDiagonalOfTwoFacesIsRefittedOntoThem) 
   ASSERT_GT(ground_under(blocks.frame, askew), 0.1);
   ASSERT_LT(ground_under(blocks.frame, askew), 0.5);
   std::vector<PositiveObstacle> boxes = {askew};
-  split_non_convex(blocks.frame, 0.5, 3, label, roots, boxes);
+  split_non_convex(blocks.frame, 0.5, 3, 0.25, {}, label, roots, boxes);
   ASSERT_EQ(boxes.size(), 1u);
   EXPECT_NEAR(std::abs(std::sin(2 * boxes[0].yaw)), 0.0, 0.05) << "yaw " << boxes[0].yaw;  // along the faces
   EXPECT_NEAR(boxes[0].length, 1.0, 0.1);
