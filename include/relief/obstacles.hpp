@@ -21,6 +21,10 @@ struct PositiveObstacle {
   std::array<Eigen::Vector2d, 4> footprint{};         // corners, counter-clockwise
   double ground_height = 0;                           // m, ground under the box
   int cells = 0;
+  // The obstacle's top is out of the sensor's view and no face along that axis is in it: the
+  // extent is what its near face shows, and it may go on behind (a box taller than the sensor,
+  // seen from the front).
+  bool length_is_lower_bound = false, width_is_lower_bound = false;
   Crossing crossing;
 };
 

@@ -106,12 +106,16 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
     if (match[t] < 0) continue;
     const PositiveObstacle& d = result.positives[std::size_t(match[t])];
     KindScore& kind = s.by_kind[t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""];
-    add(s.length_err, s.length_rel, d.length, box.length);
-    add(s.width_err, s.width_rel, d.width, box.width);
-    add(s.height_err, s.height_rel, d.height, box.height);
-    kind.length_err.push_back(s.length_err.back());
-    kind.width_err.push_back(s.width_err.back());
-    kind.height_err.push_back(s.height_err.back());
+    // An extent flagged a lower bound is kept apart, as detected - truth, which must not be positive.
+    const auto extent = [&](bool bound, double detected, double true_size, std::vector<double>& err,
+                            std::vector<double>& rel, std::vector<double>& kind_err) {
+      if (bound) return s.extent_bound_excess.push_back(detected - true_size);
+      add(err, rel, detected, true_size);
+      kind_err.push_back(err.back());
+    };
+    extent(d.length_is_lower_bound, d.length, box.length, s.length_err, s.length_rel, kind.length_err);
+    extent(d.width_is_lower_bound, d.width, box.width, s.width_err, s.width_rel, kind.width_err);
+    extent(false, d.height, box.height, s.height_err, s.height_rel, kind.height_err);
   }
   for (std::size_t t = 0; t < truth.positives.size(); ++t) {
     if (object_state[t] == 0) continue;

@@ -130,7 +130,7 @@ double mean(const std::vector<double>& v) {
 
 struct TypeSummary {
   std::vector<double> length, width, height, depth, span, length_rel, width_rel, height_rel, depth_rel, span_rel;
-  std::vector<double> depth_bound_excess, edge;
+  std::vector<double> depth_bound_excess, extent_bound_excess, edge;
   int truths = 0, found = 0, pieces = 0, false_obstacles = 0, scenes = 0;
   int holes_all_frames = 0, hole_free_scenes = 0;  // over the scenes without holes or trenches
   std::vector<double> frame_ms;
@@ -141,6 +141,7 @@ struct TypeSummary {
     };
     append(length, s.length_err), append(width, s.width_err), append(height, s.height_err);
     append(depth, s.depth_err), append(span, s.span_err), append(depth_bound_excess, s.depth_bound_excess);
+    append(extent_bound_excess, s.extent_bound_excess);
     append(edge, s.edge_err);
     append(length_rel, s.length_rel), append(width_rel, s.width_rel), append(height_rel, s.height_rel);
     append(depth_rel, s.depth_rel), append(span_rel, s.span_rel);
@@ -161,20 +162,28 @@ std::string format_fixed(double v, int digits) {
   return buf;
 }
 
+// " (N lower bounds, at most X over the truth)" for the bounds' excesses, or "".
+std::string bounds_text(const std::vector<double>& excess) {
+  if (excess.empty()) return "";
+  return " (" + std::to_string(excess.size()) + " lower bounds, at most " +
+         format_fixed(*std::max_element(excess.begin(), excess.end()), 3) + " over the truth)";
+}
+
 std::string sizes(const TypeSummary& t) {
   char buf[256];
   if (!t.length.empty()) {
-    std::snprintf(buf, sizeof(buf), "L %.3f W %.3f H %.3f | %.1f %.1f %.1f", mean(t.length), mean(t.width),
-                  mean(t.height), 100 * mean(t.length_rel), 100 * mean(t.width_rel), 100 * mean(t.height_rel));
-    return buf;
+    // A size whose every extent was a lower bound has no mean: "-".
+    const auto size = [](const std::vector<double>& v, double scale, int digits) {
+      return v.empty() ? std::string("-") : format_fixed(scale * mean(v), digits);
+    };
+    return "L " + size(t.length, 1, 3) + " W " + size(t.width, 1, 3) + " H " + size(t.height, 1, 3) +
+           bounds_text(t.extent_bound_excess) + " | " + size(t.length_rel, 100, 1) + " " +
+           size(t.width_rel, 100, 1) + " " + size(t.height_rel, 100, 1);
   }
   const std::string edge = t.edge.empty() ? "" : " edge " + format_fixed(mean(t.edge), 3);
   if (!t.depth.empty() || !t.depth_bound_excess.empty()) {
     std::string text = t.depth.empty() ? "depth -" : "depth " + format_fixed(mean(t.depth), 3);
-    if (!t.depth_bound_excess.empty())
-      text += " (" + std::to_string(t.depth_bound_excess.size()) + " lower bounds, at most " +
-              format_fixed(*std::max_element(t.depth_bound_excess.begin(), t.depth_bound_excess.end()), 3) +
-              " over the truth)";
+    text += bounds_text(t.depth_bound_excess);
     return text + edge + " | " + (t.depth.empty() ? std::string("-") : format_fixed(100 * mean(t.depth_rel), 1));
   }
   if (!t.span.empty()) {
@@ -261,7 +270,8 @@ int run_eval(const EvalOptions& o) {
                            {"frame_ms", s.frame_ms}, {"length_err", s.length_err}, {"width_err", s.width_err},
                            {"height_err", s.height_err}, {"depth_err", s.depth_err}, {"span_err", s.span_err},
                            {"edge_err", s.edge_err},
-                           {"depth_lower_bound_excess", s.depth_bound_excess}, {"by_kind", by_kind}});
+                           {"depth_lower_bound_excess", s.depth_bound_excess},
+                           {"extent_lower_bound_excess", s.extent_bound_excess}, {"by_kind", by_kind}});
     }
   }
   std::printf("| Type | Mean error (m) | Error (%%) | Success | Pieces / scene | False obstacles / scene | "

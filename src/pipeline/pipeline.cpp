@@ -173,6 +173,7 @@ struct Pipeline::Impl {
     merge_covered_boxes(config.ground.above_threshold, layers.label, roots, result.positives);
     keep_standing_out(frame, config.ground.above_threshold, ground_step_rise(config.ground, frame.grid.resolution),
                       config.mapper.mahalanobis_gate, layers.label, roots, result.positives);
+    mark_unseen_extents(frame, config.mapper.mahalanobis_gate, layers.label, roots, result.positives);
     result.timing_ms.positive = ms_since(t);
 
     t = Clock::now();

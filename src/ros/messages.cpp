@@ -176,7 +176,11 @@ visualization_msgs::MarkerArray markers_msg(const std_msgs::Header& header, cons
     visualization_msgs::Marker& label = marker("labels", visualization_msgs::Marker::TEXT_VIEW_FACING, box.crossing);
     label.pose.position = point(box.center.x(), box.center.y(), box.center.z() + box.height / 2 + 0.3);
     label.scale.z = 0.3;
-    label.text = format(text, sizeof(text), "%.2f x %.2f x %.2f m", box.length, box.width, box.height);
+    // ">=" before an extent the sensor could not see whole (docs/algorithms.md, "Extents the map cannot show").
+    const char* pattern = box.length_is_lower_bound
+                              ? (box.width_is_lower_bound ? ">=%.2f x >=%.2f x %.2f m" : ">=%.2f x %.2f x %.2f m")
+                              : (box.width_is_lower_bound ? "%.2f x >=%.2f x %.2f m" : "%.2f x %.2f x %.2f m");
+    label.text = format(text, sizeof(text), pattern, box.length, box.width, box.height);
   }
   const auto edge = [&](const char* ns, const HoleEdge& e, const Crossing& crossing, const std::string& words) {
     visualization_msgs::Marker& line = marker(ns, visualization_msgs::Marker::LINE_STRIP, crossing);

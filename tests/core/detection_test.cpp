@@ -581,6 +581,30 @@ TEST(PositiveObstacles, TwoPolesCutFromTheWallBehindThemAreTwoBoxes) {
   EXPECT_NEAR(std::min(joined[0].length, joined[1].length), 1.8, 0.05);
 }
 
+// A box 1.0 m tall, the sensor 0.8 m up at the origin, seen face-on: the map holds its near face,
+// a row of cells as high as the box, and its depth behind the face is unseen. Seen from beyond its
+// end, the end face would show the depth; a box whose top is in view shows it too.
+TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBound) {
+  const auto flags = [](double top, const Eigen::Vector2d& robot, bool with_pole) {
+    Blocks blocks;
+    blocks.frame.variance.assign(blocks.frame.height.size(), 1e-4f);
+    blocks.frame.robot_xy = robot;
+    blocks.add(3.0, -0.6, 3.2, 0.6, top);  // the near face of a box 1.2 m wide
+    if (with_pole) blocks.add(2.8, 0.6, 2.9, 0.7, 2.0);  // a pole a cell before its corner
+    std::vector<std::int32_t> label, roots;
+    std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+    EXPECT_EQ(boxes.size(), 1u);
+    mark_unseen_extents(blocks.frame, 3.0, label, roots, boxes);
+    return std::pair{boxes.at(0).length_is_lower_bound, boxes.at(0).width_is_lower_bound};
+  };
+  EXPECT_EQ(flags(1.0, {0, 0}, false), std::pair(false, true));   // face-on: its depth unseen
+  EXPECT_EQ(flags(0.8, {0, 0}, false), std::pair(false, true));   // at the sensor's height
+  EXPECT_EQ(flags(1.0, {0, 2.0}, false), std::pair(false, false));  // its end face in view
+  EXPECT_EQ(flags(0.7, {0, 0}, false), std::pair(false, false));  // its top in view
+  // A low box with a tall pole in its cluster: most of it is seen from above.
+  EXPECT_EQ(flags(0.6, {0, 0}, true), std::pair(false, false));
+}
+
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
   Blocks blocks;
   blocks.add(-3.0, 2.0, 5.0, 2.2, 0.14);  // the kerb, 8 m

@@ -59,6 +59,8 @@ void expect_same_results(const FrameResult& a, const FrameResult& b) {
     EXPECT_NEAR(p.yaw, q.yaw, kBoxTolerance);
     EXPECT_NEAR(p.ground_height, q.ground_height, kBoxTolerance);
     EXPECT_EQ(p.cells, q.cells);
+    EXPECT_EQ(p.length_is_lower_bound, q.length_is_lower_bound);
+    EXPECT_EQ(p.width_is_lower_bound, q.width_is_lower_bound);
     EXPECT_EQ(p.crossing.crossable, q.crossing.crossable);
   }
   ASSERT_EQ(a.negatives.size(), b.negatives.size());

@@ -118,6 +118,24 @@ TEST(EvalScore, ALeftOverDetectionOnATruthIsAPieceAndOneBesideItIsFalse) {
   EXPECT_EQ(s.false_obstacles, 2);
 }
 
+TEST(EvalScore, AnExtentFlaggedALowerBoundIsKeptApartFromTheSizes) {
+  sim::GroundTruth truth;
+  truth.add_positive(box_at(4.0, 0, 1.4, 1.2, 1.0), "box");
+  truth.add_positive(box_at(4.0, 3.0, 1.0, 0.8, 0.5), "box");
+  FrameResult result;
+  result.positives.push_back(box_at(3.45, 0, 1.38, 0.1, 1.0));  // its near face alone
+  result.positives.back().width_is_lower_bound = true;
+  result.positives.push_back(box_at(4.0, 3.0, 1.02, 0.78, 0.5));
+  const cli::SceneScore s = cli::score("boxes", truth, result, {0, 0}, 8.0);
+  EXPECT_EQ(s.found, 2);
+  EXPECT_EQ(s.length_err.size(), 2u);
+  ASSERT_EQ(s.width_err.size(), 1u);
+  EXPECT_NEAR(s.width_err[0], 0.02, 1e-9);
+  ASSERT_EQ(s.extent_bound_excess.size(), 1u);
+  EXPECT_NEAR(s.extent_bound_excess[0], 0.1 - 1.2, 1e-9);
+  EXPECT_EQ(s.by_kind.at("box").width_err.size(), 1u);
+}
+
 TEST(EvalScore, AHoleBeyondTheRadiusTakesItsDetection) {
   sim::GroundTruth truth;
   NegativeObstacle pit;

@@ -1,0 +1,45 @@
+// How much of a box the map can show. A lidar sees an obstacle's top only from above it: where the
+// top stands at the sensor's height or higher, no ray reaches it, and all the map holds of the
+// obstacle is the faces in view, whose cells stand as high (within the gate in σ of their
+// heights). Along an axis of the box, a face parallel to that axis is in view when the sensor
+// lies beyond its plane; then the face shows where the obstacle ends along the axis, its far
+// corner. Seen face-on (the sensor within the box's slab across the axis), no such face is in
+// view, and the extent along the axis is that of the near face's few cells: the obstacle may go
+// on behind it to any depth. That extent is a lower bound (a box taller than the sensor, seen
+// from the front: docs/evaluation.md, "Boxes taller than the sensor").
+#include <algorithm>
+#include <cmath>
+
+#include "pipeline/stages.hpp"
+
+namespace relief {
+
+void mark_unseen_extents(const FrameLayers& frame, double gate, const std::vector<std::int32_t>& label,
+                         const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives) {
+  if (positives.size() != roots.size()) return;  // one box per cluster, in the order of roots
+  // Per cluster, its cells and those of them that stand no lower than the sensor, within the gate:
+  // the top is out of view where most do (a pole 0.2 m from a hedge, in one cluster with it, is
+  // most of what the sensor saw of neither).
+  const Eigen::Vector3d sensor = frame.sensor();
+  std::vector<int> cells(roots.size(), 0), high(roots.size(), 0);
+  for (std::size_t i = 0; i < label.size(); ++i) {
+    if (label[i] < 0) continue;
+    const auto it = std::lower_bound(roots.begin(), roots.end(), label[i]);
+    if (it == roots.end() || *it != label[i]) continue;
+    const std::size_t k = std::size_t(it - roots.begin());
+    ++cells[k];
+    high[k] += frame.height[i] >= sensor.z() - gate * std::sqrt(double(frame.variance[i]));
+  }
+  for (std::size_t k = 0; k < positives.size(); ++k) {
+    PositiveObstacle& box = positives[k];
+    box.length_is_lower_bound = box.width_is_lower_bound = false;
+    if (cells[k] == 0 || 2 * high[k] < cells[k]) continue;  // its top in view
+    const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
+    const Eigen::Vector2d to_sensor = sensor.head<2>() - box.center.head<2>();
+    // Along the length, the faces across the width's ends show it when the sensor is beyond one.
+    box.length_is_lower_bound = std::abs(to_sensor.dot(across)) <= 0.5 * box.width;
+    box.width_is_lower_bound = std::abs(to_sensor.dot(along)) <= 0.5 * box.length;
+  }
+}
+
+}  // namespace relief
