@@ -1,4 +1,6 @@
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -26,6 +28,17 @@ std::vector<std::int32_t> cluster_members(const Grid& grid, const std::vector<st
 std::vector<std::int32_t> member_cells(const std::vector<std::uint8_t>& member);
 // The indices of the cells with a label (>= 0; every other label is -1), in increasing order.
 std::vector<std::int32_t> labelled_cells(const std::vector<std::int32_t>& label);
+
+// Whether obstacle cells i and j lie on one surface, a slope and not a step between two objects
+// (cluster.step_ratio, src/cluster/height_steps.cpp): the lower stands at least `ratio` times as
+// high above its ground as the higher. Always where either height is unknown, or `ratio` is 0.
+inline bool one_surface(const std::vector<float>& height, const std::vector<float>& ground, int i, int j,
+                        double ratio) {
+  const double a = double(height[std::size_t(i)]) - double(ground[std::size_t(i)]);
+  const double b = double(height[std::size_t(j)]) - double(ground[std::size_t(j)]);
+  if (!std::isfinite(a) || !std::isfinite(b)) return true;
+  return std::min(a, b) >= ratio * std::max(a, b);
+}
 
 // Union-find whose root is always the smallest index of its component, so that the labels it
 // gives are canonical whatever the order of the links: the root of i (halving the path), and the

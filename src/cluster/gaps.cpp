@@ -23,7 +23,9 @@
 //    and the top of a box, a car or a wall does not fall away between two rings; and
 //  - b's cluster lies within the bearings of the cluster the walk started from, to a cell: every
 //    point of a convex object's top lies behind one of its faces seen from the sensor, while an
-//    obstacle behind another shows beside it.
+//    obstacle behind another shows beside it; and
+//  - a and b stand on one surface as cells within cluster.radius must (cluster.step_ratio): a
+//    pole 0.3 m behind a kerb, seen past the kerb's top, is no part of the kerb.
 // A ray that crossed a gap cell below the lower of a's and b's surfaces (its free_height, beyond
 // `gate` σ of them) proves the straight surface is not there: no join. Rays that passed above it
 // prove nothing against it (they do cross such gaps: free space is traced up to
@@ -371,7 +373,7 @@ class ShadowJoins {
 
 }  // namespace
 
-std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate,
+std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate, double step_ratio,
                                            int min_cells, std::vector<std::int32_t>& label, GapLinks* links) {
   GapLinks none;
   GapLinks& joined = links ? *links : none;
@@ -391,7 +393,8 @@ std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spac
       const double slack = frame.grid.resolution / walk.distance(i);
       for (const int j : reached)
         if (label[std::size_t(j)] != label[std::size_t(i)] &&
-            bearings.within(label[std::size_t(i)], label[std::size_t(j)], slack)) {
+            bearings.within(label[std::size_t(i)], label[std::size_t(j)], slack) &&
+            one_surface(frame.height, frame.ground, i, j, step_ratio)) {
           link_cells(parent, i, j);
           joined.emplace_back(i, j);
         }

@@ -33,12 +33,7 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
   const std::size_t cells = label.size();
   if (!(ratio > 0) || cells != std::size_t(n) * n) return;
   const auto stand = [&](int i) { return double(frame.height[i]) - double(frame.ground[i]); };
-  // Whether cells i and j of one cluster lie on one surface (a slope, not a step between two).
-  const auto one_surface = [&](int i, int j) {
-    const double a = stand(i), b = stand(j);
-    if (!std::isfinite(a) || !std::isfinite(b)) return true;
-    return std::min(a, b) >= ratio * std::max(a, b);
-  };
+  const auto same_surface = [&](int i, int j) { return one_surface(frame.height, frame.ground, i, j, ratio); };
 
   if (scratch.offsets_for != radius / grid.resolution) {
     scratch.half = neighbour_offsets(grid, radius, true);
@@ -67,7 +62,7 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
   bool any_step = false;
   for (const std::int32_t i : members)
     each_neighbour(i % n, i / n, half, [&](int j) {
-      if (one_surface(i, j))
+      if (same_surface(i, j))
         link_cells(part, i, j);
       else
         any_step = true;
@@ -75,7 +70,7 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
   if (!any_step) return;  // the usual frame: no cluster holds a step
 
   // Per part (at its root): cells, cells that touch no other part, and whether it stands lower
-  // than a part it touches. A touch is a link within the radius that one_surface refused.
+  // than a part it touches. A touch is a link within the radius that same_surface refused.
   std::vector<std::int32_t>& size = scratch.size;
   std::vector<std::int32_t>& own = scratch.own;
   std::vector<std::uint8_t>& below = scratch.below;

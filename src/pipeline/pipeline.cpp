@@ -160,9 +160,9 @@ struct Pipeline::Impl {
     backend->cluster_above(frame, every, layers.label);
     split_at_height_steps(frame, config.cluster.radius, config.cluster.step_ratio, config.cluster.min_cells,
                           layers.label, height_steps);
-    std::vector<std::int32_t> roots = join_across_gaps(frame, config.sensor.vertical_resolution,
-                                                       config.mapper.mahalanobis_gate, config.cluster.min_cells,
-                                                       layers.label, &gap_links);
+    std::vector<std::int32_t> roots =
+        join_across_gaps(frame, config.sensor.vertical_resolution, config.mapper.mahalanobis_gate,
+                         config.cluster.step_ratio, config.cluster.min_cells, layers.label, &gap_links);
     const std::int64_t clusters = std::int64_t(roots.size());
     result.timing_ms.cluster = ms_since(t);
 

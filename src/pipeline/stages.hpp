@@ -71,12 +71,14 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
 // labels with min_cells 1) whose cells lie on one surface with unknown cells between them: cells
 // that no lidar ring fell on, `spacing` rad being the largest angle between adjacent rings (0: no
 // ring gaps), or that a nearer obstacle hid; `gate` is the σ of two heights that the rules allow
-// (src/cluster/gaps.cpp says when). Then drops the clusters under `min_cells` cells, as
+// (src/cluster/gaps.cpp says when). Across a ring gap only cells on one surface join, as within
+// the radius (`step_ratio`, one_surface). Then drops the clusters under `min_cells` cells, as
 // cluster_cells does, and returns the kept labels in increasing order; labels stay canonical.
 // `links`, when given, gets the pairs of cells it joined, for a later split to keep together.
 using GapLinks = std::vector<std::pair<std::int32_t, std::int32_t>>;
-std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate, int min_cells,
-                                           std::vector<std::int32_t>& label, GapLinks* links = nullptr);
+std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spacing, double gate, double step_ratio,
+                                           int min_cells, std::vector<std::int32_t>& label,
+                                           GapLinks* links = nullptr);
 
 // Paper section 3.4 (positive): per cluster, hull -> minimum-area rectangle -> box.
 std::vector<PositiveObstacle> fit_positive_obstacles(const FrameLayers& frame,

@@ -79,6 +79,7 @@ struct RingScene {
     frame.free_height.assign(cells, NAN);
     frame.offset_x.assign(cells, 0.f);
     frame.offset_y.assign(cells, 0.f);
+    frame.ground.assign(cells, 0.f);
     frame.sensor_height = 0.8;  // the sensor at (0, 0, 0.8)
     member.assign(cells, 0);
   }
@@ -92,10 +93,10 @@ struct RingScene {
       member[i] = is_member;
     }
   }
-  std::size_t clusters(double spacing_deg) const {
+  std::size_t clusters(double spacing_deg, double step_ratio = 0.25) const {
     std::vector<std::int32_t> label;
     cluster_cells(frame.grid, member, 0.25, 1, label);
-    return join_across_gaps(frame, spacing_deg * std::numbers::pi / 180, 3.0, 1, label).size();
+    return join_across_gaps(frame, spacing_deg * std::numbers::pi / 180, 3.0, step_ratio, 1, label).size();
   }
 };
 
@@ -156,13 +157,24 @@ TEST(ClusteringRingGaps, KnownGroundOrFreeSpaceBetweenEndsTheGap) {
   EXPECT_EQ(free.clusters(2.0), 2u);
 }
 
+TEST(ClusteringRingGaps, ALowTopAndATallerOneBehindItAcrossAGapAreTwoObstacles) {
+  // A kerb's top 0.13 m up at 6 m, two cells of unknown, then a top 0.6 m up: within a ring gap
+  // (5°) of one straight surface, but a step (0.13 < 0.25 x 0.6), which cells within the radius
+  // may not take either (cluster.step_ratio).
+  RingScene s;
+  s.row(6.05, 6.09, 0.13f, true);
+  s.row(6.35, 6.31, 0.6f, true);
+  EXPECT_EQ(s.clusters(5.0, 0.0), 1u);  // without the step test
+  EXPECT_EQ(s.clusters(5.0, 0.25), 2u);
+}
+
 TEST(ClusteringRingGaps, SmallClustersAreDroppedAfterTheJoins) {
   const RingScene s = box_face_and_top();  // 8 cells each
   std::vector<std::int32_t> label;
   cluster_cells(s.frame.grid, s.member, 0.25, 1, label);
   std::vector<std::int32_t> joined = label;
-  EXPECT_EQ(join_across_gaps(s.frame, 2.0 * std::numbers::pi / 180, 3.0, 10, joined).size(), 1u);
-  EXPECT_EQ(join_across_gaps(s.frame, 0.0, 3.0, 10, label).size(), 0u);
+  EXPECT_EQ(join_across_gaps(s.frame, 2.0 * std::numbers::pi / 180, 3.0, 0.25, 10, joined).size(), 1u);
+  EXPECT_EQ(join_across_gaps(s.frame, 0.0, 3.0, 0.25, 10, label).size(), 0u);
 }
 
 namespace {

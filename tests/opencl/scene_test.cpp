@@ -141,8 +141,9 @@ void expect_every_stage_matches(const Drive& d) {
     EXPECT_EQ(la, lb);
     const double spacing = d.config.sensor.vertical_resolution, gate = d.config.mapper.mahalanobis_gate;
     const int min_cells = d.config.cluster.min_cells;
-    const std::vector<std::int32_t> ra = join_across_gaps(fa, spacing, gate, min_cells, la);
-    const std::vector<std::int32_t> rb = join_across_gaps(fb, spacing, gate, min_cells, lb);
+    const double ratio = d.config.cluster.step_ratio;
+    const std::vector<std::int32_t> ra = join_across_gaps(fa, spacing, gate, ratio, min_cells, la);
+    const std::vector<std::int32_t> rb = join_across_gaps(fb, spacing, gate, ratio, min_cells, lb);
     EXPECT_EQ(la, lb);
     EXPECT_EQ(ra, rb);
 
