@@ -45,14 +45,15 @@ struct SceneScore {
 
 // Matches truth obstacles to detections, each truth and each detection at most once: positives by
 // footprint centre within max(0.5 m, half the truth length), the nearest pairs first, truth boxes
-// of one kind whose footprints overlap scored as one obstacle (found when one of them is); holes and
-// trenches by edge (the detected edge centre within 0.5 m of the truth edge segment, normals
+// of one kind whose footprints overlap scored as one obstacle (found when one of them is); holes
+// and trenches by edge (the detected edge centre within 0.5 m of the truth edge segment, normals
 // within 45°), a hole's wrong type taken too so that it is not also false. A truth within
 // `radius` of the robot is scored, found when matched with the right type; one farther out is
 // not scored, but its match is not false either. A positive detection that matches no truth is a
 // piece when its centre lies within kPieceMargin of a truth box's footprint, else false (as is
-// every hole or trench that matches none), wherever it lies. A truth box lower than `min_height` (the detector's obstacle threshold) is
-// ground the robot drives over: it is no truth to find, and a detection on it is false.
+// every hole or trench that matches none), wherever it lies. A truth box lower than `min_height`
+// (the detector's obstacle threshold) is ground the robot drives over: it is no truth to find,
+// and a detection on it is false.
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
                  const Eigen::Vector2d& robot_xy, double radius, double min_height = 0);
 
