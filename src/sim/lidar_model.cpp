@@ -28,33 +28,36 @@ std::vector<double> hdl64_elevations() {
   return elevations;
 }
 
-LidarModel make(const std::string& name, std::vector<double> elevations, int columns) {
+// `divergence`: the 1-σ angular spread that the detector's preset of the sensor holds
+// (src/map/sensor_model.cpp), so that sensor_model() gives what `relief detect --sensor NAME`
+// runs with; the variants of one sensor (os1-64-512, ...) take its figure.
+LidarModel make(const std::string& name, std::vector<double> elevations, int columns, double divergence) {
   LidarModel model;
   model.name = name;
   model.elevations_deg = std::move(elevations);
   model.columns = columns;
+  model.beam_divergence = divergence;
   return model;
 }
 
 const std::map<std::string, std::function<LidarModel()>>& presets() {
   static const std::map<std::string, std::function<LidarModel()>> table = {
       // 2 deg apart; 0.2 deg azimuth steps at 10 Hz.
-      {"vlp16", [] { return make("vlp16", evenly_spaced(16, -15, 15), 1800); }},
+      {"vlp16", [] { return make("vlp16", evenly_spaced(16, -15, 15), 1800, 0.0015); }},
       // 1.33 deg apart; about 695,000 points/s single return at 10 Hz.
-      {"hdl32", [] { return make("hdl32", evenly_spaced(32, -30.67, 10.67), 2170); }},
-      {"os1-64", [] { return make("os1-64", evenly_spaced(64, -16.6, 16.6), 1024); }},
-      {"os1-64-512", [] { return make("os1-64-512", evenly_spaced(64, -16.6, 16.6), 512); }},
-      {"os1-64-2048", [] { return make("os1-64-2048", evenly_spaced(64, -16.6, 16.6), 2048); }},
-      {"os1-128", [] { return make("os1-128", evenly_spaced(128, -22.5, 22.5), 1024); }},
-      {"os1-128-2048", [] { return make("os1-128-2048", evenly_spaced(128, -22.5, 22.5), 2048); }},
+      {"hdl32", [] { return make("hdl32", evenly_spaced(32, -30.67, 10.67), 2170, 0.0015); }},
+      {"os1-64", [] { return make("os1-64", evenly_spaced(64, -16.6, 16.6), 1024, 0.0009); }},
+      {"os1-64-512", [] { return make("os1-64-512", evenly_spaced(64, -16.6, 16.6), 512, 0.0009); }},
+      {"os1-64-2048", [] { return make("os1-64-2048", evenly_spaced(64, -16.6, 16.6), 2048, 0.0009); }},
+      {"os1-128", [] { return make("os1-128", evenly_spaced(128, -22.5, 22.5), 1024, 0.0009); }},
+      {"os1-128-2048", [] { return make("os1-128-2048", evenly_spaced(128, -22.5, 22.5), 2048, 0.0009); }},
       // KITTI's sensor: about 1.3 million points/s in 2083 azimuths per turn at 10 Hz, 120 m
-      // range, nothing reported nearer than about 0.9 m, 2 mrad divergence.
+      // range, nothing reported nearer than about 0.9 m, 2 mrad divergence (1 mrad as 1-σ).
       {"hdl64",
        [] {
-         LidarModel model = make("hdl64", hdl64_elevations(), 2083);
+         LidarModel model = make("hdl64", hdl64_elevations(), 2083, 0.001);
          model.min_range = 0.9;
          model.max_range = 120;
-         model.beam_divergence = 0.002;
          return model;
        }},
   };

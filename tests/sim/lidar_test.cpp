@@ -282,10 +282,15 @@ TEST(Lidar, TheDetectorKnowsTheLargestAngleBetweenRings) {
   EXPECT_NEAR(LidarModel::preset("vlp16").sensor_model().vertical_resolution, 2.0 * deg, 1e-12);
   EXPECT_NEAR(LidarModel::preset("hdl32").sensor_model().vertical_resolution, 41.34 / 31 * deg, 1e-12);
   EXPECT_NEAR(LidarModel::preset("hdl64").sensor_model().vertical_resolution, (24.8 - 8.83) / 31 * deg, 1e-12);
-  for (const std::string& name : SensorModel::preset_names())
+  // And the beam's angular spread: `relief eval` and the scene tests run the detector with the
+  // figure `relief detect --sensor NAME` takes (the range noise is the scene's, drawn by the scan).
+  for (const std::string& name : SensorModel::preset_names()) {
     EXPECT_NEAR(SensorModel::preset(name).vertical_resolution, LidarModel::preset(name).sensor_model().vertical_resolution,
                 1e-9)
         << name;
+    EXPECT_DOUBLE_EQ(SensorModel::preset(name).beam_divergence, LidarModel::preset(name).sensor_model().beam_divergence)
+        << name;
+  }
   EXPECT_EQ(ideal_model({-10}, 16).sensor_model().vertical_resolution, 0.0);  // one ring: no gap between rings
 }
 

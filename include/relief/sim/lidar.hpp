@@ -29,7 +29,9 @@ struct LidarModel {
   double dropout = 0;                  // probability that a return is lost at random
   double min_range = 0.3;              // m; nearer returns are lost
   double max_range = 100;              // m; farther returns are lost
-  double beam_divergence = 0.003;      // rad, for sensor_model(); the rays themselves are thin
+  // rad, the 1-σ angular spread for sensor_model() (the presets: the detector's preset of the
+  // sensor, SensorModel::preset); the rays themselves are thin.
+  double beam_divergence = 0.003;
   // The carrying vehicle's own body as axis-aligned boxes in the sensor frame (a car's roof and
   // hood below a roof-mounted lidar, a mast beside it; see vehicle_body). Rays hit them like
   // any surface (Surface::body), before the scene when nearer; they move with the sensor. A box
