@@ -6,6 +6,7 @@
 #include <numeric>
 #include <tuple>
 
+#include "cluster/clustering.hpp"
 #include "sim/polygon.hpp"
 
 namespace relief::cli {
@@ -49,23 +50,19 @@ sim::Polygon footprint(const PositiveObstacle& box, double margin) {
 // Which obstacle each truth box belongs to: boxes of one kind whose footprints overlap are one
 // (a hedge planted as overlapping runs along a curve, an L of two walls). The lowest index of
 // each group names it.
-std::vector<std::size_t> truth_objects(const sim::GroundTruth& truth) {
-  const std::size_t n = truth.positives.size();
-  std::vector<std::size_t> object(n);
-  std::iota(object.begin(), object.end(), std::size_t(0));
-  const auto root = [&](std::size_t t) {
-    while (object[t] != t) t = object[t] = object[object[t]];
-    return t;
+std::vector<std::int32_t> truth_objects(const sim::GroundTruth& truth) {
+  const std::int32_t n = std::int32_t(truth.positives.size());
+  std::vector<std::int32_t> object(truth.positives.size());
+  std::iota(object.begin(), object.end(), 0);
+  const auto kind = [&](std::int32_t t) {
+    return std::size_t(t) < truth.positive_kinds.size() ? truth.positive_kinds[std::size_t(t)] : "";
   };
-  const auto kind = [&](std::size_t t) { return t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""; };
-  for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = a + 1; b < n; ++b)
-      if (kind(a) == kind(b) &&
-          sim::convex_overlap(footprint(truth.positives[a], 0), footprint(truth.positives[b], 0))) {
-        const std::size_t ra = root(a), rb = root(b);
-        object[std::max(ra, rb)] = std::min(ra, rb);
-      }
-  for (std::size_t t = 0; t < n; ++t) object[t] = root(t);
+  for (std::int32_t a = 0; a < n; ++a)
+    for (std::int32_t b = a + 1; b < n; ++b)
+      if (kind(a) == kind(b) && sim::convex_overlap(footprint(truth.positives[std::size_t(a)], 0),
+                                                    footprint(truth.positives[std::size_t(b)], 0)))
+        link_cells(object, a, b);  // the clustering's union-find: the root is the lowest index
+  for (std::int32_t t = 0; t < n; ++t) object[std::size_t(t)] = find_root(object, t);
   return object;
 }
 
@@ -97,7 +94,7 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
     if (match[t] < 0 && !used_pos[k]) match[t] = int(k), used_pos[k] = true;
   // An obstacle of several boxes is scored once: in range when one of its boxes is, found when
   // one of them was matched; the sizes are those of every box matched in range.
-  const std::vector<std::size_t> object = truth_objects(truth);
+  const std::vector<std::int32_t> object = truth_objects(truth);
   std::vector<int> object_state(truth.positives.size(), 0);  // at its first box: 1 scored, 2 found
   for (std::size_t t = 0; t < truth.positives.size(); ++t) {
     const PositiveObstacle& box = truth.positives[t];

@@ -22,6 +22,7 @@
 #include <optional>
 #include <tuple>
 
+#include "cluster/clustering.hpp"
 #include "geometry/box_cover.hpp"
 #include "geometry/convex_hull.hpp"
 #include "pipeline/stages.hpp"
@@ -238,39 +239,30 @@ struct Part {
 // cell order, in the order of their first cells.
 std::vector<std::vector<int>> joined_groups(const Grid& grid, const std::vector<int>& members, double radius,
                                             const GapLinks& links) {
-  const int reach = int(std::floor(radius / grid.resolution + 1e-9));
-  const double reach2 = (radius / grid.resolution) * (radius / grid.resolution) + 1e-9;
-  std::vector<int> parent(members.size());
+  // The clustering's union-find, over the members' positions in `members`.
+  std::vector<std::int32_t> parent(members.size());
   std::iota(parent.begin(), parent.end(), 0);
-  const auto root = [&](int q) {
-    while (parent[q] != q) q = parent[q] = parent[parent[q]];
-    return q;
-  };
   const auto position = [&](int cell) {
     const auto it = std::lower_bound(members.begin(), members.end(), cell);
-    return it == members.end() || *it != cell ? -1 : int(it - members.begin());
+    return it == members.end() || *it != cell ? -1 : std::int32_t(it - members.begin());
   };
-  const auto join = [&](int p, int q) {
-    const int a = root(p), b = root(q);
-    parent[std::max(a, b)] = std::min(a, b);
-  };
+  const std::vector<Eigen::Vector2i> offsets = neighbour_offsets(grid, radius, true);
   for (std::size_t q = 0; q < members.size(); ++q) {
     const int cx = members[q] % grid.size, cy = members[q] / grid.size;
-    for (int dy = 0; dy <= reach; ++dy)
-      for (int dx = -reach; dx <= reach; ++dx) {
-        if ((dy == 0 && dx <= 0) || dx * dx + dy * dy > reach2 || !grid.contains(cx + dx, cy + dy)) continue;
-        const int p = position(grid.index(cx + dx, cy + dy));
-        if (p >= 0) join(int(q), p);
-      }
+    for (const Eigen::Vector2i& o : offsets) {
+      if (!grid.contains(cx + o.x(), cy + o.y())) continue;
+      const std::int32_t p = position(grid.index(cx + o.x(), cy + o.y()));
+      if (p >= 0) link_cells(parent, std::int32_t(q), p);
+    }
   }
   for (const auto& [a, b] : links) {
-    const int p = position(a), q = position(b);
-    if (p >= 0 && q >= 0) join(p, q);
+    const std::int32_t p = position(a), q = position(b);
+    if (p >= 0 && q >= 0) link_cells(parent, p, q);
   }
   std::vector<std::vector<int>> groups;
   std::vector<int> slot(members.size(), -1);
   for (std::size_t q = 0; q < members.size(); ++q) {
-    const int r = root(int(q));
+    const std::int32_t r = find_root(parent, std::int32_t(q));
     if (slot[r] < 0) slot[r] = int(groups.size()), groups.emplace_back();
     groups[slot[r]].push_back(members[q]);
   }
