@@ -4,7 +4,10 @@
 //
 // The scan's points in the cell, sorted by height, give one measurement: the inverse-variance
 // mean of those in its top band (the top surface wins within a scan: points far below the highest
-// one are box sides or ground beside an edge, not this cell's surface). That measurement is then
+// one are box sides or ground beside an edge, not this cell's surface). The points carry the
+// sensor's part of eq. 4 only: the pose's part is the scan's one error, shared by all of them
+// (kernels/point_measure.cl), so it neither separates them nor shrinks when they are averaged,
+// and it is added to the mean's variance once. That measurement is then
 // fused with the cell by a 1-D Kalman update gated at mahalanobis_gate σ (eq. 4's variances), or
 // replaces it, or is ignored (fuse_cell says when).
 //
@@ -43,14 +46,14 @@ inline void cell_sums_add(CellSums* s, real z, real variance, real dx, real dy, 
   s->yy += w * (dy * dy);
 }
 
-// Fusing N Gaussian measurements at once: the inverse-variance weighted mean, variance 1/Σw (no
-// less than min_variance). The second moments of the offsets are weighted and fused as the
-// offsets are: what the side placement needs to tell a covered part of the cell from a noise tail
-// (kernels/side_model.cl).
-inline CellState cell_measurement(const CellSums s, real min_variance) {
+// Fusing N Gaussian measurements at once: the inverse-variance weighted mean, variance 1/Σw of
+// the sensor's noise plus the scan's `pose_variance` at the cell (no less than min_variance). The
+// second moments of the offsets are weighted and fused as the offsets are: what the side
+// placement needs to tell a covered part of the cell from a noise tail (kernels/side_model.cl).
+inline CellState cell_measurement(const CellSums s, real min_variance, real pose_variance) {
   CellState m;
   m.height = s.z / s.w;
-  m.variance = fmax((real)1 / s.w, min_variance);
+  m.variance = fmax((real)1 / s.w + pose_variance, min_variance);
   m.dx = s.dx / s.w;
   m.dy = s.dy / s.w;
   m.xx = s.xx / s.w;

@@ -142,10 +142,10 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
         if (res[c] == res[c]) sorted[m++] = res[c];
       sort_reals(sorted, m);
       const real lpr = seed_lpr(sorted, m, G[G_TH_SEEDS], I[I_N_LPR], I[I_MIN_SUPPORT]);
-      const GroundFitParams p = {G[G_TH_SEEDS], G[G_TH_DIST], G[G_PRIOR], G[G_ROBOT_X], G[G_ROBOT_Y], RES,
-                                 ox, oy, I[I_N_ITER], I[I_MIN_SUPPORT]};
+      const GroundFitParams p = {G[G_TH_SEEDS], G[G_TH_DIST], G[G_GATE], G[G_PRIOR], G[G_ROBOT_X], G[G_ROBOT_Y],
+                                 RES, ox, oy, I[I_N_ITER], I[I_MIN_SUPPORT]};
       real fit[3];
-      supported = ground_fit_tile(res, height, N, x0, y0, tw, cells, lpr, pa, pb, p, fit);
+      supported = ground_fit_tile(res, height, variance, N, x0, y0, tw, cells, lpr, pa, pb, p, fit);
       if (supported) fitted[0] = fit[0], fitted[1] = fit[1], fitted[2] = fit[2];
     }
     tile_plane[3 * tile] = fitted[0];
@@ -158,7 +158,8 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
 }
 
 // The ground under every cell and its class (kernels/ground_fit.cl).
-__kernel void ground_blend(__global const float* height, __constant real* G, __constant int* I,
+__kernel void ground_blend(__global const float* height, __global const float* variance, __constant real* G,
+                           __constant int* I,
                            __global const real* tile_plane, __global float* ground, __global uchar* cls) {
   const int i = get_global_id(0);
   if (i >= N * N) return;
@@ -171,5 +172,5 @@ __kernel void ground_blend(__global const float* height, __constant real* G, __c
   const real dy = ground_cell_center(I[I_OY], iy, RES) - G[G_ROBOT_Y];
   const float g = (float)blended_ground(tile_plane, I[I_NT], tx0, tx1, wx, ty0, ty1, wy, dx, dy);
   ground[i] = g;
-  cls[i] = (uchar)ground_class(height[i], g, (float)G[G_ABOVE], (float)G[G_BELOW]);
+  cls[i] = (uchar)ground_class(height[i], variance[i], g, (float)G[G_ABOVE], (float)G[G_BELOW], G[G_GATE]);
 }

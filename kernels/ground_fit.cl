@@ -14,6 +14,7 @@
 
 typedef struct {
   real th_seeds, th_dist;
+  real gate;   // σ (mapper.mahalanobis_gate): a cell picks within th_seeds or th_dist, or this many of its σ
   real prior;  // min_support * side^2 / 12: the slope prior's weight
   real robot_x, robot_y, resolution;
   int origin_x, origin_y;  // world index of local cell (0, 0)
@@ -28,20 +29,27 @@ inline real ground_plane_at(real a, real b, real c, real x, real y, real robot_x
   return a * (x - robot_x) + b * (y - robot_y) + c;
 }
 
-// The least-squares sums of the cells one fit picks, about the first of them (u, v: a centre's
-// offsets from that cell's).
+// The weighted least-squares sums of the cells one fit picks, about the first of them (u, v: a
+// centre's offsets from that cell's; w: the weights' sum, count: the cells').
 typedef struct {
   int count;
   real rx, ry;  // the first cell's centre
-  real uu, uv, u, vv, v, zu, zv, z;
+  real w, uu, uv, u, vv, v, zu, zv, z;
 } GroundMoments;
 
 // The sums over the candidates that `seeds` picks (within th_seeds of the lowest point
 // representative `lpr`) or else those within th_dist of the plane (a, b, c), in the tile's order.
-inline GroundMoments ground_moments(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL const float* height, int n, int x0,
-                                    int y0, int tw, int cells, int seeds, real lpr, real a, real b, real c,
-                                    GroundFitParams p) {
-  GroundMoments m = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+// A cell also counts within `gate` σ of its own height (eq. 4): where each ring is one frame's and
+// pose noise moves it by more than th_dist, the lowest rings alone would be the plane, and every
+// ring that stood 2σ higher would stand above it (squared: no square root on either side).
+// Such a cell also weighs less, by the share of th_dist's noise (th_dist / gate σ) in its own
+// variance: two rings of two frames 0.3 m apart in one tile, 0.15 m apart in height by their pose
+// errors, would tilt its plane by a grade of 0.25 at equal weights, against the slope prior; a
+// cell no noisier than that weighs 1, as every cell did before.
+inline GroundMoments ground_moments(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL const float* height,
+                                    RELIEF_GLOBAL const float* variance, int n, int x0, int y0, int tw, int cells,
+                                    int seeds, real lpr, real a, real b, real c, GroundFitParams p) {
+  GroundMoments m = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
   for (int k = 0, iy = y0; k < cells; ++iy) {
     const real y = ground_cell_center(p.origin_y, iy, p.resolution);
     for (int ix = x0; ix < x0 + tw; ++ix, ++k) {
@@ -49,29 +57,34 @@ inline GroundMoments ground_moments(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL
       if (r != r) continue;
       const real x = ground_cell_center(p.origin_x, ix, p.resolution);
       const real h = (real)height[iy * n + ix];
-      const int picked = seeds ? fabs(r - lpr) < p.th_seeds
-                               : fabs(h - ground_plane_at(a, b, c, x, y, p.robot_x, p.robot_y)) < p.th_dist;
+      const real d = seeds ? r - lpr : h - ground_plane_at(a, b, c, x, y, p.robot_x, p.robot_y);
+      const real noise2 = p.gate * p.gate * (real)variance[iy * n + ix];
+      const int picked = fabs(d) < (seeds ? p.th_seeds : p.th_dist) || d * d < noise2;
       if (!picked) continue;
       if (m.count++ == 0) {
         m.rx = x;
         m.ry = y;
       }
+      const real th2 = p.th_dist * p.th_dist;
+      const real w = noise2 > th2 ? th2 / noise2 : (real)1;
       const real u = x - m.rx, v = y - m.ry;
-      m.uu += u * u;
-      m.uv += u * v;
-      m.u += u;
-      m.vv += v * v;
-      m.v += v;
-      m.zu += u * h;
-      m.zv += v * h;
-      m.z += h;
+      m.w += w;
+      m.uu += w * (u * u);
+      m.uv += w * (u * v);
+      m.u += w * u;
+      m.vv += w * (v * v);
+      m.v += w * v;
+      m.zu += w * (u * h);
+      m.zv += w * (v * h);
+      m.z += w * h;
     }
   }
   return m;
 }
 
 inline int ground_same_moments(GroundMoments s, GroundMoments t) {
-  return s.count == t.count && s.rx == t.rx && s.ry == t.ry && s.uu == t.uu && s.uv == t.uv && s.u == t.u &&
+  return s.count == t.count && s.rx == t.rx && s.ry == t.ry && s.w == t.w && s.uu == t.uu && s.uv == t.uv &&
+         s.u == t.u &&
          s.vv == t.vv && s.v == t.v && s.zu == t.zu && s.zv == t.zv && s.z == t.z;
 }
 
@@ -81,7 +94,7 @@ inline int ground_same_moments(GroundMoments s, GroundMoments t) {
 // (positive definite with the prior); the plane is written out about the robot.
 inline void ground_solve(GroundMoments m, real pa, real pb, GroundFitParams p, real* plane) {
   const real a00 = m.uu + p.prior, a01 = m.uv, a02 = m.u;
-  const real a11 = m.vv + p.prior, a12 = m.v, a22 = (real)m.count;
+  const real a11 = m.vv + p.prior, a12 = m.v, a22 = m.w;
   const real b0 = m.zu + p.prior * pa, b1 = m.zv + p.prior * pb, b2 = m.z;
   const real d0 = a00, l10 = a01 / d0, l20 = a02 / d0;
   const real d1 = a11 - l10 * l10 * d0;
@@ -98,14 +111,15 @@ inline void ground_solve(GroundMoments m, real pa, real pb, GroundFitParams p, r
 // th_dist of it. A refit that picks what the fit before it picked ends the refits (the same sums
 // give the same plane, and so would every refit after it). Returns 1 with `plane` written, or 0
 // where a fit has fewer than min_support cells (the tile keeps its prediction).
-inline int ground_fit_tile(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL const float* height, int n, int x0, int y0,
-                           int tw, int cells, real lpr, real pa, real pb, GroundFitParams p, real* plane) {
-  GroundMoments m = ground_moments(res, height, n, x0, y0, tw, cells, 1, lpr, 0, 0, 0, p);
+inline int ground_fit_tile(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL const float* height,
+                           RELIEF_GLOBAL const float* variance, int n, int x0, int y0, int tw, int cells, real lpr,
+                           real pa, real pb, GroundFitParams p, real* plane) {
+  GroundMoments m = ground_moments(res, height, variance, n, x0, y0, tw, cells, 1, lpr, 0, 0, 0, p);
   if (m.count < p.min_support) return 0;
   ground_solve(m, pa, pb, p, plane);
   for (int it = 0; it < p.n_iter; ++it) {
     const GroundMoments next =
-        ground_moments(res, height, n, x0, y0, tw, cells, 0, lpr, plane[0], plane[1], plane[2], p);
+        ground_moments(res, height, variance, n, x0, y0, tw, cells, 0, lpr, plane[0], plane[1], plane[2], p);
     if (next.count < p.min_support) return 0;
     if (ground_same_moments(next, m)) break;
     m = next;
@@ -137,11 +151,16 @@ inline real blended_ground(RELIEF_GLOBAL const real* planes, int nt, int tx0, in
 #undef RELIEF_TILE_Z
 }
 
-// A cell's class from its height h (NaN: unknown) and the ground g under it: 0 unknown, 1 ground,
-// 2 above (h - g > above), 3 below (g - h > below); CellClass and kernels/layouts.cl's codes.
-inline int ground_class(float h, float g, float above, float below) {
+// A cell's class from its height h (NaN: unknown), the variance v of that height (eq. 4) and the
+// ground g under it: 0 unknown, 1 ground, 2 above (h - g > above), 3 below (g - h > below);
+// CellClass and kernels/layouts.cl's codes. Above and below also need the difference to exceed
+// `gate` σ of the height: far away, one frame's pose error moves a ring of cells by more than the
+// thresholds (0.2° of pitch is 3.5 cm at 10 m, per σ), and a ring that stands 2σ above its
+// neighbours is noise, not an obstacle. (Squared, so that neither side takes a square root.)
+inline int ground_class(float h, float v, float g, float above, float below, real gate) {
   if (h != h) return 0;
-  if (h - g > above) return 2;
-  if (g - h > below) return 3;
+  const real d = (real)(h - g), noise2 = gate * gate * (real)v;
+  if (h - g > above && d * d > noise2) return 2;
+  if (g - h > below && d * d > noise2) return 3;
   return 1;
 }

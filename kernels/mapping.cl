@@ -71,7 +71,8 @@ __kernel void measure_points(__global const float* points, int count, __constant
   measure_world(P, p.x, p.y, p.z, &wx, &wy, &height);
   const real gx = floor(wx / RES), gy = floor(wy / RES);
   const real ix = gx - (real)ox, iy = gy - (real)oy;
-  const real variance = measure_variance(P, p.x, p.y, p.z, r2);
+  // The sensor's part of eq. 4; the pose's is the scan's, added once per cell (fuse_cells).
+  const real variance = measure_sensor_variance(P, p.x, p.y, p.z, r2);
   measured[i] = (float4)((float)height, (float)variance, (float)(wx - (gx + (real)0.5) * RES),
                          (float)(wy - (gy + (real)0.5) * RES));
   if (ix < 0 || iy < 0 || ix >= N || iy >= N) {
@@ -145,7 +146,7 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
                          __global float4* bucketed, __constant real* P, __global float* height,
                          __global float* variance, __global float* offset_x, __global float* offset_y,
                          __global float* moment_xx, __global float* moment_xy, __global float* moment_yy,
-                         __global const int* seen_through, __global int* counters, int cells) {
+                         __global const int* seen_through, __global int* counters, int cells, int ox, int oy) {
   const int c = get_global_id(0);
   if (c >= cells) return;
   const int n = bucket_count[c];
@@ -168,7 +169,12 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
     const float4 q = p[k];
     cell_sums_add(&sums, q.x, q.y, q.z, q.w, z_top, P[P_BAND]);
   }
-  const CellState measured = cell_measurement(sums, P[P_MIN_VAR]);
+  // The scan's pose variance where its measurement lies (world cell x = ox + ix, and the slot
+  // holds it modulo N).
+  const int ix = wrap_index(c % N - ox), iy = wrap_index(c / N - oy);
+  const real mx = cell_center_x(ox, ix) + sums.dx / sums.w, my = cell_center_x(oy, iy) + sums.dy / sums.w;
+  const real pose_variance = measure_pose_variance_at(P, mx, my, sums.z / sums.w);
+  const CellState measured = cell_measurement(sums, P[P_MIN_VAR], pose_variance);
   const CellState old = {height[c], variance[c], offset_x[c], offset_y[c], moment_xx[c], moment_xy[c], moment_yy[c]};
   CellState next;
   const int outcome = fuse_cell(old, measured, seen_through[c], P[P_GATE2], &next);
@@ -231,10 +237,9 @@ __kernel void tile_top_all(__global float* tile_top, __global const float* tile_
 
 // Pass 3, per ray, on the map as it was before this scan (kernels/ray_walk.cl): free space below
 // the base, and the surfaces the ray saw through.
-__kernel void walk_rays(__global const float* points, __global const int* cell, __global const float4* measured,
-                        int count, __constant real* P, int ox, int oy, int tiles, __global const float* tile_top,
-                        __global const float* tile_free, __global const float* sector_table,
-                        __global const float* sector_free,
+__kernel void walk_rays(__global const float* points, __global const int* cell, int count, __constant real* P,
+                        int ox, int oy, int tiles, __global const float* tile_top, __global const float* tile_free,
+                        __global const float* sector_table, __global const float* sector_free,
                         __global const float* height, __global const float* variance,
                         __global const float* offset_x, __global const float* offset_y,
                         __global float* free_height, __global int* seen_through, __global int* counters) {
@@ -244,10 +249,10 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   const real3 p = convert_real3(vload3(i, points));
   real wx, wy, wz;
   measure_world(P, p.x, p.y, p.z, &wx, &wy, &wz);
-  const real range = sqrt(measure_range2(p.x, p.y, p.z));
+  const real r2 = measure_range2(p.x, p.y, p.z);
   const WalkParams w = walk_params(P, ox, oy, tiles);
-  const WalkRay ray = make_walk_ray(wx, wy, wz, P[P_TRANS + 0], P[P_TRANS + 1], P[P_TRANS + 2], range, (real)measured[i].y,
-                                    P[P_RANGE_SIGMA], w);
+  const WalkRay ray = make_walk_ray(wx, wy, wz, P[P_TRANS + 0], P[P_TRANS + 1], P[P_TRANS + 2], sqrt(r2),
+                                    measure_variance(P, p.x, p.y, p.z, r2), P[P_RANGE_SIGMA], w);
   walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x,
            offset_y, free_height, seen_through);
 }

@@ -18,20 +18,39 @@ inline void measure_world(RELIEF_PARAMS const real* P, real x, real y, real z, r
   *wz = (P[P_ROT + 6] * x + (P[P_ROT + 7] * y + P[P_ROT + 8] * z)) + P[P_TRANS + 2];
 }
 
-// Eq. 4: the variance of the return's height, with r2 its squared range. Three terms:
-//  - the sensor, J_S Σ_S J_Sᵀ with J_S = P R and Σ_S = σ_r² u uᵀ + (r σ_θ)² (I − u uᵀ): range
-//    noise along the beam direction u, divergence across it; c is the z of u in the map;
-//  - the rotation, J_R Σ_R J_Rᵀ over roll and pitch (yaw does not move a height);
-//  - the translation, J_r Σ_r J_rᵀ with J_r = P = [0 0 1]: Σ_r(z, z).
-inline real measure_variance(RELIEF_PARAMS const real* P, real x, real y, real z, real r2) {
+// Eq. 4: the variance of the return's height, with r2 its squared range, is the sum of three
+// terms. The first is the sensor's, J_S Σ_S J_Sᵀ with J_S = P R and
+// Σ_S = σ_r² u uᵀ + (r σ_θ)² (I − u uᵀ): range noise along the beam direction u, divergence
+// across it; c is the z of u in the map. It is each return's own.
+inline real measure_sensor_variance(RELIEF_PARAMS const real* P, real x, real y, real z, real r2) {
   const real zdot = P[P_ROT + 6] * x + (P[P_ROT + 7] * y + P[P_ROT + 8] * z);
   const real c = r2 > 0 ? zdot / sqrt(r2) : (real)0;
-  const real sensor_term = P[P_RANGE_SIGMA] * P[P_RANGE_SIGMA] * c * c +
-                           r2 * P[P_BEAM_DIVERGENCE] * P[P_BEAM_DIVERGENCE] * ((real)1 - c * c);
+  return P[P_RANGE_SIGMA] * P[P_RANGE_SIGMA] * c * c +
+         r2 * P[P_BEAM_DIVERGENCE] * P[P_BEAM_DIVERGENCE] * ((real)1 - c * c);
+}
+
+// The pose's terms of eq. 4 at sensor-frame (x, y, z): the rotation, J_R Σ_R J_Rᵀ over roll and
+// pitch (yaw does not move a height), and the translation, J_r Σ_r J_rᵀ with J_r = P = [0 0 1]:
+// Σ_r(z, z). Every return of one scan shares the scan's pose error, so this part is common to
+// them: averaging a cell's returns does not shrink it (kernels/cell_fusion.cl).
+inline real measure_pose_variance(RELIEF_PARAMS const real* P, real x, real y, real z) {
   const real j0 = (P[P_DZ_DROLL + 0] * x + P[P_DZ_DROLL + 1] * y) + P[P_DZ_DROLL + 2] * z;
   const real j1 = (P[P_DZ_DPITCH + 0] * x + P[P_DZ_DPITCH + 1] * y) + P[P_DZ_DPITCH + 2] * z;
   const real s0 = P[P_SIGMA_RP + 0] * j0 + P[P_SIGMA_RP + 1] * j1;
   const real s1 = P[P_SIGMA_RP + 2] * j0 + P[P_SIGMA_RP + 3] * j1;
-  const real rotation_term = j0 * s0 + j1 * s1;
-  return sensor_term + rotation_term + P[P_SIGMA_Z2];
+  return (j0 * s0 + j1 * s1) + P[P_SIGMA_Z2];
+}
+
+// The same at world point (wx, wy, wz) (z from the map's height origin): its sensor-frame
+// coordinates are Rᵀ (w − t).
+inline real measure_pose_variance_at(RELIEF_PARAMS const real* P, real wx, real wy, real wz) {
+  const real dx = wx - P[P_TRANS + 0], dy = wy - P[P_TRANS + 1], dz = wz - P[P_TRANS + 2];
+  return measure_pose_variance(P, (P[P_ROT + 0] * dx + P[P_ROT + 3] * dy) + P[P_ROT + 6] * dz,
+                               (P[P_ROT + 1] * dx + P[P_ROT + 4] * dy) + P[P_ROT + 7] * dz,
+                               (P[P_ROT + 2] * dx + P[P_ROT + 5] * dy) + P[P_ROT + 8] * dz);
+}
+
+// The whole of eq. 4.
+inline real measure_variance(RELIEF_PARAMS const real* P, real x, real y, real z, real r2) {
+  return measure_sensor_variance(P, x, y, z, r2) + measure_pose_variance(P, x, y, z);
 }

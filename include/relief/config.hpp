@@ -20,7 +20,7 @@ struct MapConfig {
 
 struct MapperConfig {
   double mahalanobis_gate = 3.0;      // a scan's cell estimate beyond this many σ is an outlier
-  double top_band_sigmas = 5.0;       // within a scan, points this many σ below a cell's top join it
+  double top_band_sigmas = 5.0;       // within a scan, points this many sensor σ below a cell's top join it
   double min_variance = 1e-6;         // m², floor of a cell's variance
   double max_variance = 1.0;          // m², cap of a cell's variance (the cell is kept, not erased)
   double movement_update_period = 0;  // s between movement updates (eq. 5); 0 = every frame

@@ -88,7 +88,8 @@ struct EvalType {
 // just over the obstacle threshold beside bumps under it, sensors 0.5 and 1.2 m up, 3 cm range
 // noise, the boxes seen by a 16- and a 32-beam lidar; then the field conditions: road scans from
 // a KITTI-like car (HDL-64E 1.73 m up) with parked cars and kerbs, walls, hedges and poles; the
-// robot's own body in the scan; people and cars crossing; 2 cm / 0.2 deg pose noise; a pose glitch.
+// robot's own body in the scan; people and cars crossing; 2 cm / 0.2 deg pose noise (on flat ground,
+// and on the boxes scenes); a pose glitch.
 const std::vector<EvalType> kTypes = {
     // name, preset, sensor, sensor height, ego body, position σ, angle σ, glitch, range σ
     {"boxes", "boxes", "", 0, false, -1, 0, false},
@@ -121,6 +122,7 @@ const std::vector<EvalType> kTypes = {
     {"road-body", "cars", "hdl64", 1.73, true, -1, 0, false},
     {"moving", "moving", "", 0, false, -1, 0, false},
     {"pose-noise", "flat", "", 0, false, 0.02, 0.2 * std::numbers::pi / 180, false},
+    {"boxes-pose-noise", "boxes", "", 0, false, 0.02, 0.2 * std::numbers::pi / 180, false},
     {"glitch", "boxes", "", 0, false, -1, 0, true},
 };
 

@@ -76,8 +76,8 @@ struct TileFit {
     const double lpr = ground_seed::seed_lpr(sorted.data(), int(sorted.size()), config.th_seeds, config.n_lpr,
                                              config.min_support);
     double plane[3];
-    if (!ground_seed::ground_fit_tile(residuals.data(), height, n, x0, y0, tw, cells, lpr, predicted.a, predicted.b,
-                                      params, plane))
+    if (!ground_seed::ground_fit_tile(residuals.data(), height, variance, n, x0, y0, tw, cells, lpr, predicted.a,
+                                      predicted.b, params, plane))
       return tile;
     return {{plane[0], plane[1], plane[2]}, true, 0};
   }
@@ -121,6 +121,7 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
   const double side = t * grid.resolution;
   const ground_seed::GroundFitParams params{config.th_seeds,
                                             config.th_dist,
+                                            gate,
                                             config.min_support * side * side / 12.0,
                                             prior.robot_xy.x(),
                                             prior.robot_xy.y(),
@@ -202,7 +203,7 @@ void segment_ground(const GroundConfig& config, const Grid& grid, const float* h
       const int i = grid.index(ix, iy);
       ground[i] =
           float(ground_seed::blended_ground(planes.data(), nt, col.tx0, col.tx1, col.wx, ty0, ty1, wy, col.dx, dy));
-      cls[i] = CellClass(ground_seed::ground_class(height[i], ground[i], above, below));
+      cls[i] = CellClass(ground_seed::ground_class(height[i], variance[i], ground[i], above, below, gate));
     }
   }
 }

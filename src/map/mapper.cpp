@@ -184,7 +184,8 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     measure::measure_world(params, p.x(), p.y(), p.z(), &wx, &wy, &wz);
     const double gx = std::floor(wx / res), gy = std::floor(wy / res);
     const double ix = gx - origin.x(), iy = gy - origin.y();
-    const double variance = measure::measure_variance(params, p.x(), p.y(), p.z(), r2);
+    // The sensor's part of eq. 4; the pose's is the scan's, added once per cell (pass 4).
+    const double variance = measure::measure_sensor_variance(params, p.x(), p.y(), p.z(), r2);
     s.point[i] = {float(wz), float(variance), float(wx - (gx + 0.5) * res), float(wy - (gy + 0.5) * res)};
     if (ix < 0 || iy < 0 || ix >= n || iy >= n) {
       ++outside;
@@ -260,10 +261,10 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     const Eigen::Vector3d p = cloud[std::size_t(i)].cast<double>();
     double wx, wy, wz;
     measure::measure_world(params, p.x(), p.y(), p.z(), &wx, &wy, &wz);
-    const walk::WalkRay ray =
-        walk::make_walk_ray(wx, wy, wz, sensor_w.x(), sensor_w.y(), sensor_w.z(),
-                            std::sqrt(measure::measure_range2(p.x(), p.y(), p.z())), s.point[i].variance,
-                            sensor.range_sigma, walk_params);
+    const double r2 = measure::measure_range2(p.x(), p.y(), p.z());
+    const double eq4 = measure::measure_variance(params, p.x(), p.y(), p.z(), r2);  // the whole of eq. 4
+    const walk::WalkRay ray = walk::make_walk_ray(wx, wy, wz, sensor_w.x(), sensor_w.y(), sensor_w.z(), std::sqrt(r2),
+                                                  eq4, sensor.range_sigma, walk_params);
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
                    height, variance, offset_x, offset_y, free_height, s.seen_through.data());
     ++walked;
@@ -287,7 +288,13 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     fusion::CellSums sums = fusion::cell_sums_none();
     for (const CellPoint* p = begin; p != end; ++p)
       fusion::cell_sums_add(&sums, p->z, p->variance, p->dx, p->dy, z_top, band);
-    const fusion::CellState measured = fusion::cell_measurement(sums, min_var);
+    // The scan's pose variance where its measurement lies (world cell x = origin + ix, and the
+    // slot holds it modulo n).
+    const int ix = ((c % n - origin.x()) % n + n) % n, iy = ((c / n - origin.y()) % n + n) % n;
+    const double mx = (origin.x() + ix + 0.5) * res + sums.dx / sums.w;
+    const double my = (origin.y() + iy + 0.5) * res + sums.dy / sums.w;
+    const double pose_var = measure::measure_pose_variance_at(params, mx, my, sums.z / sums.w);
+    const fusion::CellState measured = fusion::cell_measurement(sums, min_var, pose_var);
     const fusion::CellState old = {height[c],    variance[c],  offset_x[c], offset_y[c],
                                    moment_xx[c], moment_xy[c], moment_yy[c]};
     fusion::CellState next;

@@ -98,6 +98,50 @@ TEST(GroundSegmentation, RecoversAKnownSlopedPlaneAndClassifiesABox) {
   EXPECT_EQ(map.cls[map.at(0.05, 0.05)], CellClass::unknown);
 }
 
+// Far away each lidar ring is one frame's, moved by that frame's pose error: rings 0.3 m apart
+// stand up to 0.17 m apart in height (each within 2σ), each cell with the σ of 4.5 cm that eq. 4
+// gives it there. That is noise: the ground runs through the rings, and none stands above or
+// below it. The same heights with σ 1 cm are steps, and a box whose top many frames have fused
+// stays above.
+TEST(GroundSegmentation, RingsMovedByPoseNoiseAreGroundWithinTheirVariance) {
+  const double ring_offset[] = {-0.09, 0.03, 0.08, 0.05, -0.08, 0.01, -0.04, 0.07, -0.06};
+  const auto ring_of = [](const Eigen::Vector2d& c) { return int(std::floor((c.norm() - 2.5) / 0.3)); };
+  const auto box = [](const Eigen::Vector2d& c) { return c.x() > 3.5 && c.x() < 4.2 && std::abs(c.y()) < 0.4; };
+  GroundMap map([&](const Eigen::Vector2d& c) {
+    if (c.norm() < 2.0) return double(NAN);
+    if (box(c)) return 0.25;
+    const int ring = ring_of(c);
+    return ring < 0 ? 0.0 : ring_offset[ring % 9];
+  });
+  const std::vector<float> steady = map.variance;
+  for (int i = 0; i < 100 * 100; ++i)
+    if (ring_of(map.grid.center(i)) >= 0 && !box(map.grid.center(i)))
+      map.variance[std::size_t(i)] = 0.045f * 0.045f;
+  map.segment({{0, 0}, 0.0, Eigen::Vector3d::UnitZ()});
+  int above = 0, below = 0;
+  double worst = 0;
+  for (int i = 0; i < 100 * 100; ++i) {
+    const Eigen::Vector2d c = map.grid.center(i);
+    if (box(c) || c.norm() < 2.0 || c.norm() > 4.5) continue;
+    above += map.cls[std::size_t(i)] == CellClass::above;
+    below += map.cls[std::size_t(i)] == CellClass::below;
+    worst = std::max(worst, std::abs(double(map.ground[std::size_t(i)])));
+  }
+  EXPECT_EQ(above, 0);
+  EXPECT_EQ(below, 0);
+  EXPECT_LT(worst, 0.06);
+  EXPECT_EQ(map.cls[map.at(3.85, 0.05)], CellClass::above);
+  map.variance = steady;
+  map.segment({{0, 0}, 0.0, Eigen::Vector3d::UnitZ()});
+  int steps = 0;
+  for (int i = 0; i < 100 * 100; ++i) {
+    const Eigen::Vector2d c = map.grid.center(i);
+    const CellClass cls = map.cls[std::size_t(i)];
+    steps += !box(c) && c.norm() <= 4.5 && (cls == CellClass::above || cls == CellClass::below);
+  }
+  EXPECT_GT(steps, 100);
+}
+
 TEST(GroundSegmentation, DoesNotFollowTheGroundDownADropOff) {
   GroundMap map([](const Eigen::Vector2d& c) { return c.x() < 2.0 ? 0.0 : (c.x() < 3.5 ? NAN : -0.6); });
   map.segment({{-4, 0}, 0.0, Eigen::Vector3d::UnitZ()});

@@ -77,6 +77,36 @@ TEST(Mapper, KalmanFusionEqualsTheClosedFormOfAllMeasurements) {
   EXPECT_NEAR(mapper.map().at(Layer::variance, cell->x(), cell->y()), 1 / w, 1e-9);
 }
 
+// All returns of one scan share its pose error (eq. 4's rotation and translation terms): a cell's
+// many returns average the sensor's noise away, not the pose's. A second scan, with its own pose
+// error, halves what is left.
+TEST(Mapper, AScansPoseVarianceIsNotAveragedAwayByItsManyReturns) {
+  Config config = small_config();
+  Mapper mapper(config);
+  Pose pose = Pose::from_xyz_rpy(0, 0, 0.8, 0, 0, 0);
+  pose.covariance.diagonal() << 4e-4, 4e-4, 4e-4, 1.2e-5, 1.2e-5, 1.2e-5;  // 2 cm, 0.2 degrees
+  Pose certain = pose;
+  certain.covariance.setZero();
+  std::vector<Eigen::Vector3f> points;
+  double sensor_weight = 0, pose_variance = 0;
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::Vector3f p(4.02f + 0.001f * float(k), 0.05f, -0.8f + 0.0002f * float(k % 5));
+    points.push_back(p);
+    const double total = measure_point(p.cast<double>(), pose, config.sensor).variance;
+    const double sensor = measure_point(p.cast<double>(), certain, config.sensor).variance;
+    sensor_weight += 1 / sensor;
+    pose_variance = total - sensor;
+  }
+  ASSERT_GT(pose_variance, 10 / sensor_weight);  // the pose's part dominates the average
+  mapper.integrate(view(points), pose);
+  const auto cell = mapper.map().index_of({4.05, 0.05});
+  ASSERT_TRUE(cell);
+  const double one_scan = 1 / sensor_weight + pose_variance;
+  EXPECT_NEAR(mapper.map().at(Layer::variance, cell->x(), cell->y()), one_scan, 0.01 * one_scan);
+  mapper.integrate(view(points), pose);
+  EXPECT_NEAR(mapper.map().at(Layer::variance, cell->x(), cell->y()), one_scan / 2, 0.01 * one_scan);
+}
+
 // A float64 cloud (numpy's default, ROS FLOAT64 fields) is read without a copy and rounds to
 // float as it is read: the map is exactly that of the same points as float32.
 TEST(Mapper, DoublePointsMapExactlyAsTheSamePointsInFloat) {

@@ -68,24 +68,39 @@ TEST(BadPoints, NonFiniteAndHugeCoordinatesAreSkippedCountedAndChangeNothingElse
 }
 
 TEST(BadPoints, DuplicatesAreFusedAsSeparateMeasurements) {
+  // Three copies of a scan weigh three times in the sensor's noise: the same height, a third of
+  // the sensor's part of the variance. Not in the pose's part: the scan's one pose error is shared
+  // by all of its returns, copies or not (kernels/cell_fusion.cl).
   const Drive& drive = complex_drive();
   std::vector<float> tripled;
   for (int copy = 0; copy < 3; ++copy) tripled.insert(tripled.end(), drive.clouds[0].begin(), drive.clouds[0].end());
-  Mapper once(drive.config), thrice(drive.config);
+  Pose certain = drive.poses[0];
+  certain.covariance.setZero();
+  Mapper once(drive.config), thrice(drive.config), once_certain(drive.config), thrice_certain(drive.config);
   once.integrate(view(drive.clouds[0]), drive.poses[0]);
   thrice.integrate(view(tripled), drive.poses[0]);
-  const ElevationMap &a = once.map(), &b = thrice.map();
+  once_certain.integrate(view(drive.clouds[0]), certain);
+  thrice_certain.integrate(view(tripled), certain);
+  const ElevationMap &a = once.map(), &b = thrice.map(), &a0 = once_certain.map(), &b0 = thrice_certain.map();
   ASSERT_GT(a.known_cells(), 5000);
   ASSERT_EQ(a.known_cells(), b.known_cells());
+  ASSERT_EQ(a.known_cells(), a0.known_cells());
   const double min_variance = drive.config.mapper.min_variance;
+  int with_pose_part = 0;
   for (int iy = 0; iy < a.size(); ++iy)
     for (int ix = 0; ix < a.size(); ++ix) {
       if (!a.is_known(ix, iy)) continue;
-      // Three copies of a measurement weigh three times: same height, a third of the variance.
-      ASSERT_NEAR(b.at(Layer::height, ix, iy), a.at(Layer::height, ix, iy), 1e-5);
-      const double expected = std::max(a.at(Layer::variance, ix, iy) / 3.0, min_variance);
+      for (const ElevationMap* m : {&b, &a0, &b0})
+        ASSERT_NEAR(m->at(Layer::height, ix, iy), a.at(Layer::height, ix, iy), 1e-5);
+      const double sensor = a0.at(Layer::variance, ix, iy), pose = a.at(Layer::variance, ix, iy) - sensor;
+      ASSERT_GE(pose, 0);
+      with_pose_part += pose > 1e-5;
+      const double certain_expected = std::max(sensor / 3.0, min_variance);
+      ASSERT_NEAR(b0.at(Layer::variance, ix, iy), certain_expected, 1e-4 * certain_expected);
+      const double expected = std::max(sensor / 3.0 + pose, min_variance);
       ASSERT_NEAR(b.at(Layer::variance, ix, iy), expected, 1e-4 * expected);
     }
+  EXPECT_GT(with_pose_part, 5000);
 }
 
 TEST(BadPoints, ManyCopiesOfOnePointStopAtTheVarianceFloor) {

@@ -236,11 +236,11 @@ TEST(FieldConditions, PiecesOfACrossingCarInsideItsBoxAreTheCar) {
 // first frames the map's far corners, 13 m off and seen by a ring or two, still hold boxes there
 // (docs/evaluation.md).
 TEST(FieldConditions, PoseNoiseMakesNoObstacle) {
-  for (std::uint64_t seed : {1, 2, 3}) {
+  for (std::uint64_t seed : {1, 2, 3, 14, 17}) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const FieldRun run = drive("flat", seed, "os1-64", 0.8, false, false, 0.02, 0.2 * std::numbers::pi / 180);
     expect_no_hole_or_trench(run);
-    for (std::size_t f = 10; f < run.frames.size(); ++f)
+    for (std::size_t f = 0; f < run.frames.size(); ++f)
       EXPECT_EQ(run.frames[f].positives.size(), 0u) << "frame " << f;
   }
 }

@@ -75,8 +75,8 @@ void GroundStage::run(const GroundConfig& gc, double gate, const GroundPrior& pr
              tile_plane_.get(), tile_flags_.get(), residual_.get(), lowest_.get());
     q_.launch(k_tiles_.get(), std::size_t(k == 0 ? 1 : 8 * k) * ground_wg, ground_wg);
   }
-  set_args(k_blend_.get(), buffers.height.get(), params_.get(), ints_.get(), tile_plane_.get(), buffers.ground.get(),
-           buffers.cls.get());
+  set_args(k_blend_.get(), buffers.height.get(), buffers.variance.get(), params_.get(), ints_.get(),
+           tile_plane_.get(), buffers.ground.get(), buffers.cls.get());
   q_.launch(k_blend_.get(), cells, q_.wg());
   frame.ground.resize(cells);
   frame.cls.resize(cells);

@@ -173,7 +173,7 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
     set_args(k_tile_top_all_.get(), tile_top_.get(), tile_free_.get(), tiles, params_.get(), ox, oy, height_.get(),
              free_height_.get(), sector_table_.get(), sector_free_.get());
     q_.launch(k_tile_top_all_.get(), 1, 1);
-    set_args(k_walk_.get(), points_.get(), point_cell_.get(), measured_.get(), icount, params_.get(), ox, oy, tiles,
+    set_args(k_walk_.get(), points_.get(), point_cell_.get(), icount, params_.get(), ox, oy, tiles,
              tile_top_.get(), tile_free_.get(), sector_table_.get(), sector_free_.get(), height_.get(),
              variance_.get(), offset_x_.get(), offset_y_.get(), free_height_.get(), seen_through_.get(),
              counters_.get());
@@ -184,7 +184,7 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
     q_.launch(k_scatter_.get(), count, wg);
     set_args(k_fuse_.get(), bucket_count_.get(), bucket_start_.get(), bucketed_.get(), params_.get(), height_.get(),
              variance_.get(), offset_x_.get(), offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(),
-             seen_through_.get(), counters_.get(), icells);
+             seen_through_.get(), counters_.get(), icells, ox, oy);
     q_.launch(k_fuse_.get(), cells, wg);
   }
   std::array<std::int32_t, C_COUNT> c{};

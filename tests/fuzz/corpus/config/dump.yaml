@@ -7,7 +7,7 @@ map:
 
 mapper:
   mahalanobis_gate: 3  # σ beyond which a scan's cell height is an outlier: higher resets the cell, lower is ignored (default 3)
-  top_band_sigmas: 5  # within one scan, points this many σ below a cell's highest point are fused with it (default 5)
+  top_band_sigmas: 5  # within one scan, points this many σ (the sensor's noise) below a cell's highest point are fused with it (default 5)
   min_variance: 1e-06  # m², floor of a cell's variance (default 1e-06)
   max_variance: 1  # m², cap of a cell's variance; the cell keeps its height (default 1)
   movement_update_period: 0  # s between movement updates (eq. 5); 0 = every frame (default 0)
@@ -24,12 +24,12 @@ ground:
   tile_size: 1  # m, side of one ground-plane segment (default 1)
   n_iter: 3  # GPF plane refinements per segment (N_iter) (default 3)
   n_lpr: 20  # cells averaged into the lowest point representative (N_LPR) (default 20)
-  th_seeds: 0.08  # m above the LPR that a seed may lie (Th_seeds) (default 0.08)
-  th_dist: 0.05  # m from the plane that a cell counts as ground (Th_dist) (default 0.05)
+  th_seeds: 0.08  # m above the LPR that a seed may lie (Th_seeds), or mapper.mahalanobis_gate σ of a noisier cell's height (default 0.08)
+  th_dist: 0.05  # m from the plane that a cell counts as ground (Th_dist), or mapper.mahalanobis_gate σ of a noisier cell's height (default 0.05)
   seed_band: 0.2  # m around the predicted ground that seed candidates must lie in (default 0.2)
   max_grade: 0.2  # extra seed band per metre of distance from ground already found (default 0.2)
-  above_threshold: 0.1  # m above the ground that a cell is an obstacle (default 0.1)
-  below_threshold: 0.1  # m below the ground that a cell is a hole (default 0.1)
+  above_threshold: 0.1  # m above the ground that a cell is an obstacle, and mapper.mahalanobis_gate σ of its height (default 0.1)
+  below_threshold: 0.1  # m below the ground that a cell is a hole, and mapper.mahalanobis_gate σ of its height (default 0.1)
   min_support: 8  # ground cells a segment needs to fit a plane of its own (default 8)
 
 cluster:
