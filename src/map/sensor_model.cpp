@@ -13,7 +13,8 @@ struct Preset {
 };
 constexpr double kDeg = std::numbers::pi / 180;
 // Datasheet figures: range accuracy (1-σ), beam divergence (full angle / 2 as 1-σ spread), and
-// the largest angle between adjacent beams (the beam tables of src/sim/lidar_model.cpp).
+// the largest angle between adjacent beams (the beam tables of src/sim/lidar_model.cpp, whose
+// simulated sensors take their divergence from here).
 constexpr Preset kPresets[] = {
     {"vlp16", 0.03, 0.0015, 0.5, 100.0, 2.0 * kDeg},                      // Velodyne VLP-16: ±3 cm, 3 mrad divergence, 16 beams over 30°
     {"hdl32", 0.02, 0.0015, 0.5, 100.0, (41.34 / 31) * kDeg},             // Velodyne HDL-32E: ±2 cm, 32 beams over 41.34°

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "relief/error.hpp"
+#include "relief/sensor_model.hpp"
 #include "relief/sim/lidar.hpp"
 
 namespace relief::sim {
@@ -28,34 +29,34 @@ std::vector<double> hdl64_elevations() {
   return elevations;
 }
 
-// `divergence`: the 1-σ angular spread that the detector's preset of the sensor holds
-// (src/map/sensor_model.cpp), so that sensor_model() gives what `relief detect --sensor NAME`
-// runs with; the variants of one sensor (os1-64-512, ...) take its figure.
-LidarModel make(const std::string& name, std::vector<double> elevations, int columns, double divergence) {
+// The beam divergence (1-σ angular spread) is the detector's preset `sensor`'s
+// (src/map/sensor_model.cpp, the one table of it), so that sensor_model() gives what `relief
+// detect --sensor NAME` runs with; the variants of one sensor (os1-64-512, ...) name its preset.
+LidarModel make(const std::string& name, std::vector<double> elevations, int columns, const std::string& sensor) {
   LidarModel model;
   model.name = name;
   model.elevations_deg = std::move(elevations);
   model.columns = columns;
-  model.beam_divergence = divergence;
+  model.beam_divergence = SensorModel::preset(sensor).beam_divergence;
   return model;
 }
 
 const std::map<std::string, std::function<LidarModel()>>& presets() {
   static const std::map<std::string, std::function<LidarModel()>> table = {
       // 2 deg apart; 0.2 deg azimuth steps at 10 Hz.
-      {"vlp16", [] { return make("vlp16", evenly_spaced(16, -15, 15), 1800, 0.0015); }},
+      {"vlp16", [] { return make("vlp16", evenly_spaced(16, -15, 15), 1800, "vlp16"); }},
       // 1.33 deg apart; about 695,000 points/s single return at 10 Hz.
-      {"hdl32", [] { return make("hdl32", evenly_spaced(32, -30.67, 10.67), 2170, 0.0015); }},
-      {"os1-64", [] { return make("os1-64", evenly_spaced(64, -16.6, 16.6), 1024, 0.0009); }},
-      {"os1-64-512", [] { return make("os1-64-512", evenly_spaced(64, -16.6, 16.6), 512, 0.0009); }},
-      {"os1-64-2048", [] { return make("os1-64-2048", evenly_spaced(64, -16.6, 16.6), 2048, 0.0009); }},
-      {"os1-128", [] { return make("os1-128", evenly_spaced(128, -22.5, 22.5), 1024, 0.0009); }},
-      {"os1-128-2048", [] { return make("os1-128-2048", evenly_spaced(128, -22.5, 22.5), 2048, 0.0009); }},
+      {"hdl32", [] { return make("hdl32", evenly_spaced(32, -30.67, 10.67), 2170, "hdl32"); }},
+      {"os1-64", [] { return make("os1-64", evenly_spaced(64, -16.6, 16.6), 1024, "os1-64"); }},
+      {"os1-64-512", [] { return make("os1-64-512", evenly_spaced(64, -16.6, 16.6), 512, "os1-64"); }},
+      {"os1-64-2048", [] { return make("os1-64-2048", evenly_spaced(64, -16.6, 16.6), 2048, "os1-64"); }},
+      {"os1-128", [] { return make("os1-128", evenly_spaced(128, -22.5, 22.5), 1024, "os1-128"); }},
+      {"os1-128-2048", [] { return make("os1-128-2048", evenly_spaced(128, -22.5, 22.5), 2048, "os1-128"); }},
       // KITTI's sensor: about 1.3 million points/s in 2083 azimuths per turn at 10 Hz, 120 m
-      // range, nothing reported nearer than about 0.9 m, 2 mrad divergence (1 mrad as 1-σ).
+      // range, nothing reported nearer than about 0.9 m.
       {"hdl64",
        [] {
-         LidarModel model = make("hdl64", hdl64_elevations(), 2083, 0.001);
+         LidarModel model = make("hdl64", hdl64_elevations(), 2083, "hdl64");
          model.min_range = 0.9;
          model.max_range = 120;
          return model;
