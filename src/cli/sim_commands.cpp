@@ -89,7 +89,7 @@ struct EvalType {
 // noise, the boxes seen by a 16- and a 32-beam lidar; then the field conditions: road scans from
 // a KITTI-like car (HDL-64E 1.73 m up) with parked cars and kerbs, walls, hedges and poles; the
 // robot's own body in the scan; people and cars crossing; 2 cm / 0.2 deg pose noise (on flat ground,
-// and on the boxes scenes); a pose glitch.
+// and on the boxes, pits and trenches scenes); a pose glitch.
 const std::vector<EvalType> kTypes = {
     // name, preset, sensor, sensor height, ego body, position σ, angle σ, glitch, range σ
     {"boxes", "boxes", "", 0, false, -1, 0, false},
@@ -123,6 +123,8 @@ const std::vector<EvalType> kTypes = {
     {"moving", "moving", "", 0, false, -1, 0, false},
     {"pose-noise", "flat", "", 0, false, 0.02, 0.2 * std::numbers::pi / 180, false},
     {"boxes-pose-noise", "boxes", "", 0, false, 0.02, 0.2 * std::numbers::pi / 180, false},
+    {"pits-pose-noise", "pit", "", 0, false, 0.02, 0.2 * std::numbers::pi / 180, false},
+    {"trenches-pose-noise", "trench", "", 0, false, 0.02, 0.2 * std::numbers::pi / 180, false},
     {"glitch", "boxes", "", 0, false, -1, 0, true},
 };
 

@@ -95,8 +95,8 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
   positives = std::move(kept);
 }
 
-void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven_depth,
-                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches, HoleCells* cells) {
+void keep_deeper_than_noise(const FrameLayers& frame, double gate, std::vector<NegativeObstacle>& negatives,
+                            std::vector<Trench>& trenches, HoleCells* cells) {
   const Grid& grid = frame.grid;
   // The largest height variance of the known cells around a point: what pose noise does to
   // heights there (eq. 4's rotation term grows with range).
@@ -129,12 +129,14 @@ void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven
     records.resize(kept);
     if (members) members->resize(kept);
   };
+  // Only a depth measured from heights (a floor seen): one that rays prove already holds wherever
+  // the pose's noise may have put them (each proof carries that allowance, kernels/ray_walk.cl),
+  // and testing it against the heights' noise too dropped 9 of 20 trenches under 2 cm / 0.2° of
+  // pose noise (`relief eval --types trenches-pose-noise --scenes 20`).
   keep(negatives, cells ? &cells->negatives : nullptr,
-       [&](const NegativeObstacle& n) { return within_noise(n.edge, n.depth); });
-  // A trench whose floor was neither seen nor proven rests on rays that crossed hole_depth below
-  // the ground.
+       [&](const NegativeObstacle& n) { return !n.depth_is_lower_bound && within_noise(n.edge, n.depth); });
   keep(trenches, cells ? &cells->trenches : nullptr,
-       [&](const Trench& t) { return within_noise(t.edge, t.depth.value_or(proven_depth)); });
+       [&](const Trench& t) { return t.depth && within_noise(t.edge, *t.depth); });
 }
 
 }  // namespace relief

@@ -128,14 +128,13 @@ struct HoleCells {
   std::vector<std::vector<int>> negatives, trenches;
 };
 
-// Drops the negative obstacles and trenches less deep than `gate` σ of the heights at their edge
-// (the rim and what is below it, each with the edge cells' variance): far away, where pose noise
-// moves each lidar ring by centimetres, a few centimetres below the ground prove no hole. A
-// trench without a depth counts as `proven_depth` deep (negative.hole_depth).
-// With `cells`, drops the dropped records' cells from it too.
-void keep_deeper_than_noise(const FrameLayers& frame, double gate, double proven_depth,
-                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches,
-                            HoleCells* cells = nullptr);
+// Drops the negative obstacles and trenches whose floor was seen less deep than `gate` σ of the
+// heights at their edge (the rim and what is below it, each with the edge cells' variance): far
+// away, where pose noise moves each lidar ring by centimetres, a floor a few centimetres below the
+// ground is no hole. A depth that rays prove (a floor never seen) is kept: every proof already
+// allows for the pose's noise. With `cells`, drops the dropped records' cells from it too.
+void keep_deeper_than_noise(const FrameLayers& frame, double gate, std::vector<NegativeObstacle>& negatives,
+                            std::vector<Trench>& trenches, HoleCells* cells = nullptr);
 
 
 // Paper section 3.4 (negative and trench): discovery from absent or low cells proven by the line

@@ -907,6 +907,31 @@ TEST(Crossing, ATrenchNarrowerThanAWheelIsCrossedOnItsRims) {
   EXPECT_NE(r.trenches[2].crossing.reason.find("depth 0.100"), std::string::npos) << r.trenches[2].crossing.reason;
 }
 
+// A depth measured from heights (a floor seen) must exceed the heights' noise at the edge; one
+// that rays prove (a floor never seen) already allows for the pose's noise in every proof
+// (kernels/ray_walk.cl), and is not tested against it a second time: with 2 cm / 0.2° of pose
+// noise that second test dropped 9 of 20 trenches (`relief eval --types trenches-pose-noise`).
+TEST(Holes, OnlyADepthSeenIsTestedAgainstTheHeightsNoise) {
+  FrameLayers f = flat_frame();
+  f.variance.assign(f.height.size(), 0.035f * 0.035f);  // one frame's cells 4 m out: gate σ √2 = 0.15 m
+  HoleEdge edge;
+  edge.ends = {Eigen::Vector2d(4.0, -0.5), Eigen::Vector2d(4.0, 0.5)};
+  edge.center = {4.0, 0.0};
+  edge.width = 1.0;
+  std::vector<NegativeObstacle> negatives(2);
+  negatives[0].edge = negatives[1].edge = edge;
+  negatives[0].depth = negatives[1].depth = 0.09;
+  negatives[0].depth_is_lower_bound = true;  // what the rays prove
+  std::vector<Trench> trenches(2);
+  trenches[0].edge = trenches[1].edge = edge;
+  trenches[1].depth = 0.09;  // its floor seen
+  keep_deeper_than_noise(f, 3.0, negatives, trenches, nullptr);
+  ASSERT_EQ(negatives.size(), 1u);
+  EXPECT_TRUE(negatives[0].depth_is_lower_bound);
+  ASSERT_EQ(trenches.size(), 1u);
+  EXPECT_FALSE(trenches[0].depth.has_value());
+}
+
 // The planner grid marks what was reported: a box's footprint, a hole's own cells (most of them
 // never seen), each lethal or at the crossable cost by its crossing; the rest of what was seen is
 // free and what was never seen is unknown.
@@ -925,7 +950,7 @@ TEST(PlannerGrid, CellsTakeTheCostOfTheObstacleOrHoleOverThem) {
   detect_holes(f, NegativeConfig{}, RobotConfig{}, result.negatives, result.trenches, &holes);
   ASSERT_EQ(result.negatives.size(), 2u);
   EXPECT_LT(result.negatives[0].edge.center.x(), 0);
-  keep_deeper_than_noise(f, 3.0, 0.08, result.negatives, result.trenches, &holes);
+  keep_deeper_than_noise(f, 3.0, result.negatives, result.trenches, &holes);
   ASSERT_EQ(result.negatives.size(), 1u);
   EXPECT_GT(result.negatives[0].edge.center.x(), 0);
   ASSERT_EQ(holes.negatives.size(), 1u);
