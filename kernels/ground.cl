@@ -159,8 +159,8 @@ __kernel __attribute__((reqd_work_group_size(GWG, 1, 1))) void ground_tiles(
 
 // The ground under every cell and its class (kernels/ground_fit.cl).
 __kernel void ground_blend(__global const float* height, __global const float* variance, __constant real* G,
-                           __constant int* I,
-                           __global const real* tile_plane, __global float* ground, __global uchar* cls) {
+                           __constant int* I, __global const real* tile_plane, __global float* ground,
+                           __global uchar* cls) {
   const int i = get_global_id(0);
   if (i >= N * N) return;
   const int ix = i % N, iy = i / N;

@@ -84,8 +84,7 @@ inline GroundMoments ground_moments(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL
 
 inline int ground_same_moments(GroundMoments s, GroundMoments t) {
   return s.count == t.count && s.rx == t.rx && s.ry == t.ry && s.w == t.w && s.uu == t.uu && s.uv == t.uv &&
-         s.u == t.u &&
-         s.vv == t.vv && s.v == t.v && s.zu == t.zu && s.zv == t.zv && s.z == t.z;
+         s.u == t.u && s.vv == t.vv && s.v == t.v && s.zu == t.zu && s.zv == t.zv && s.z == t.z;
 }
 
 // Least squares z = a u + b v + c from the sums, pulled towards the predicted slope (pa, pb) by a
