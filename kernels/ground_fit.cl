@@ -50,6 +50,7 @@ inline GroundMoments ground_moments(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL
                                     RELIEF_GLOBAL const float* variance, int n, int x0, int y0, int tw, int cells,
                                     int seeds, real lpr, real a, real b, real c, GroundFitParams p) {
   GroundMoments m = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  const real th2 = p.th_dist * p.th_dist;
   for (int k = 0, iy = y0; k < cells; ++iy) {
     const real y = ground_cell_center(p.origin_y, iy, p.resolution);
     for (int ix = x0; ix < x0 + tw; ++ix, ++k) {
@@ -65,7 +66,6 @@ inline GroundMoments ground_moments(RELIEF_GLOBAL const real* res, RELIEF_GLOBAL
         m.rx = x;
         m.ry = y;
       }
-      const real th2 = p.th_dist * p.th_dist;
       const real w = noise2 > th2 ? th2 / noise2 : (real)1;
       const real u = x - m.rx, v = y - m.ry;
       m.w += w;

@@ -169,11 +169,9 @@ __kernel void fuse_cells(__global const int* bucket_count, __global const int* b
     const float4 q = p[k];
     cell_sums_add(&sums, q.x, q.y, q.z, q.w, z_top, P[P_BAND]);
   }
-  // The scan's pose variance where its measurement lies (world cell x = ox + ix, and the slot
-  // holds it modulo N).
-  const int ix = wrap_index(c % N - ox), iy = wrap_index(c / N - oy);
-  const real mx = cell_center_x(ox, ix) + sums.dx / sums.w, my = cell_center_x(oy, iy) + sums.dy / sums.w;
-  const real pose_variance = measure_pose_variance_at(P, mx, my, sums.z / sums.w);
+  // The scan's pose variance where its measurement lies (point_measure.cl).
+  const real pose_variance =
+      measure_cell_pose_variance(P, c, N, ox, oy, RES, sums.dx / sums.w, sums.dy / sums.w, sums.z / sums.w);
   const CellState measured = cell_measurement(sums, P[P_MIN_VAR], pose_variance);
   const CellState old = {height[c], variance[c], offset_x[c], offset_y[c], moment_xx[c], moment_xy[c], moment_yy[c]};
   CellState next;

@@ -50,6 +50,18 @@ inline real measure_pose_variance_at(RELIEF_PARAMS const real* P, real wx, real 
                                (P[P_ROT + 2] * dx + P[P_ROT + 5] * dy) + P[P_ROT + 8] * dz);
 }
 
+// The same for the measurement of a cell: storage slot `slot` of the n x n circular buffer whose
+// local (0, 0) is world cell (ox, oy) (the slot holds world cell ox + ix modulo n), the
+// measurement (dx, dy) from the cell's centre and z high. The CPU mapper and the fusion kernel
+// both ask this.
+inline real measure_cell_pose_variance(RELIEF_PARAMS const real* P, int slot, int n, int ox, int oy, real resolution,
+                                       real dx, real dy, real z) {
+  const int rx = (slot % n - ox) % n, ry = (slot / n - oy) % n;
+  const int ix = rx < 0 ? rx + n : rx, iy = ry < 0 ? ry + n : ry;
+  return measure_pose_variance_at(P, ((real)(ox + ix) + (real)0.5) * resolution + dx,
+                                  ((real)(oy + iy) + (real)0.5) * resolution + dy, z);
+}
+
 // The whole of eq. 4.
 inline real measure_variance(RELIEF_PARAMS const real* P, real x, real y, real z, real r2) {
   return measure_sensor_variance(P, x, y, z, r2) + measure_pose_variance(P, x, y, z);

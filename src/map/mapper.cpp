@@ -288,12 +288,9 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     fusion::CellSums sums = fusion::cell_sums_none();
     for (const CellPoint* p = begin; p != end; ++p)
       fusion::cell_sums_add(&sums, p->z, p->variance, p->dx, p->dy, z_top, band);
-    // The scan's pose variance where its measurement lies (world cell x = origin + ix, and the
-    // slot holds it modulo n).
-    const int ix = ((c % n - origin.x()) % n + n) % n, iy = ((c / n - origin.y()) % n + n) % n;
-    const double mx = (origin.x() + ix + 0.5) * res + sums.dx / sums.w;
-    const double my = (origin.y() + iy + 0.5) * res + sums.dy / sums.w;
-    const double pose_var = measure::measure_pose_variance_at(params, mx, my, sums.z / sums.w);
+    // The scan's pose variance where its measurement lies (kernels/point_measure.cl).
+    const double pose_var = measure::measure_cell_pose_variance(params, c, n, origin.x(), origin.y(), res,
+                                                                sums.dx / sums.w, sums.dy / sums.w, sums.z / sums.w);
     const fusion::CellState measured = fusion::cell_measurement(sums, min_var, pose_var);
     const fusion::CellState old = {height[c],    variance[c],  offset_x[c], offset_y[c],
                                    moment_xx[c], moment_xy[c], moment_yy[c]};
