@@ -22,7 +22,7 @@ __kernel void movement_update(__global float* variance, float growth, float cap,
 // Clears the world cells gx in [gx0, gx0 + width), gy in [gy0, gy0 + rows) except those with gx in
 // [skip_lo, skip_hi) (cleared by the previous launch), counting the known ones.
 __kernel void clear_cells(__global float* height, __global float* variance, __global float* free_height,
-                          __global float* offset_x, __global float* offset_y, __global float* moment_xx,
+                          __global float* free_crossing, __global float* offset_x, __global float* offset_y, __global float* moment_xx,
                           __global float* moment_xy, __global float* moment_yy, int gx0, int gy0, int width,
                           int rows, int skip_lo, int skip_hi, __global int* counters) {
   const int k = get_global_id(0);
@@ -35,6 +35,7 @@ __kernel void clear_cells(__global float* height, __global float* variance, __gl
   height[s] = nan_value;
   variance[s] = nan_value;
   free_height[s] = nan_value;
+  free_crossing[s] = nan_value;
   offset_x[s] = nan_value;
   offset_y[s] = nan_value;
   moment_xx[s] = nan_value;
@@ -240,7 +241,8 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
                         __global const float* sector_table, __global const float* sector_free,
                         __global const float* height, __global const float* variance,
                         __global const float* offset_x, __global const float* offset_y,
-                        __global float* free_height, __global int* seen_through, __global int* counters) {
+                        __global float* free_height, __global float* free_crossing, __global int* seen_through,
+                        __global int* counters) {
   const int i = get_global_id(0);
   if (i >= count || cell[i] == -1) return;
   atomic_inc(&counters[C_TRACED]);
@@ -252,15 +254,16 @@ __kernel void walk_rays(__global const float* points, __global const int* cell, 
   const WalkRay ray = make_walk_ray(wx, wy, wz, P[P_TRANS + 0], P[P_TRANS + 1], P[P_TRANS + 2], sqrt(r2),
                                     measure_variance(P, p.x, p.y, p.z, r2), P[P_RANGE_SIGMA], w);
   walk_ray(ray, w, tile_top, tile_free, sector_table, sector_free, height, variance, offset_x,
-           offset_y, free_height, seen_through);
+           offset_y, free_height, free_crossing, seen_through);
 }
 
 // The layers the detection stages read, unwrapped: out[iy * N + ix] = layer[slot(ix, iy)].
 __kernel void unwrap_layers(__global const float* height, __global const float* variance,
-                            __global const float* free_height, __global const float* offset_x,
-                            __global const float* offset_y, __global const float* moment_xx,
-                            __global const float* moment_xy, __global const float* moment_yy, int ox, int oy,
-                            __global float* out_height, __global float* out_variance, __global float* out_free,
+                            __global const float* free_height, __global const float* free_crossing,
+                            __global const float* offset_x, __global const float* offset_y,
+                            __global const float* moment_xx, __global const float* moment_xy,
+                            __global const float* moment_yy, int ox, int oy, __global float* out_height,
+                            __global float* out_variance, __global float* out_free, __global float* out_crossing,
                             __global float* out_offset_x, __global float* out_offset_y, __global float* out_moment_xx,
                             __global float* out_moment_xy, __global float* out_moment_yy) {
   const int i = get_global_id(0);
@@ -269,6 +272,7 @@ __kernel void unwrap_layers(__global const float* height, __global const float* 
   out_height[i] = height[s];
   out_variance[i] = variance[s];
   out_free[i] = free_height[s];
+  out_crossing[i] = free_crossing[s];
   out_offset_x[i] = offset_x[s];
   out_offset_y[i] = offset_y[s];
   out_moment_xx[i] = moment_xx[s];

@@ -4,7 +4,9 @@
 //
 // A ray runs from its return back to the sensor. In every cell it crosses it proves two things:
 //  - free space: where the ray may be below the ground, the lowest crossing is kept in
-//    `free_height` (the hole detector's proof that the ground is missing). The ground may be there
+//    `free_height` (the hole detector's proof that the ground is missing), raised by what the
+//    pose's noise may have done to the ray, and as measured in `free_crossing` (where the ray went
+//    if the pose was right: where a hole's edge lies). The ground may be there
 //    wherever it lies below the base height plus `trace_grade` per metre from the sensor: on a
 //    slope up ahead, the rays into a pit never pass below the base height itself;
 //  - visibility: a ray that passes clearly below a cell's stored surface proves that surface is
@@ -234,7 +236,8 @@ inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int slot
                       real t_exit,
                       RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                       RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
-                      RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
+                      RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL float* free_crossing,
+                      RELIEF_GLOBAL int* seen_through) {
   // Free space where the ground may be: the ray's height where it leaves the cell towards the
   // sensor, raised by the gate in σ of what the pose's noise does to it there. A scan whose pose
   // is tilted or low puts all its rays below where they were, and the lowest crossing of many
@@ -246,6 +249,8 @@ inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int slot
     const real z = r.z0 + r.dz * t_exit;
     if (!(load_float(&free_height[slot]) <= (float)z))
       atomic_min_float(&free_height[slot], (float)(z + walk_allowance(w, walk_pose_variance(r, t_exit))));
+    // The crossing itself: no lower than free_height where the pose has no variance.
+    if (!(load_float(&free_crossing[slot]) <= (float)z)) atomic_min_float(&free_crossing[slot], (float)z);
   }
   walk_see_through(r, w, slot, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, seen_through);
 }
@@ -396,7 +401,8 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
                      RELIEF_GLOBAL const float* sector_free,
                      RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                      RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
-                     RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL int* seen_through) {
+                     RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL float* free_crossing,
+                     RELIEF_GLOBAL int* seen_through) {
   const int bins = walk_range_bins(w.n);
   const int sector = walk_sector(-r.dx, -r.dy);
   RELIEF_GLOBAL const float* sector_top = sector_table + sector * bins;
@@ -513,7 +519,7 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
         const real next_y = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
         const real t_exit = fmin(fmin(next_x, next_y), (real)1);
         walk_cell(r, w, t_free, row * w.n + col, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y,
-                  free_height, seen_through);
+                  free_height, free_crossing, seen_through);
         if (next_x < next_y) {
           cx += step_x;
           col = walk_wrap_step(col + step_x, w.n);

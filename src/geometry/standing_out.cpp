@@ -95,8 +95,9 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
   positives = std::move(kept);
 }
 
-void keep_deeper_than_noise(const FrameLayers& frame, double gate, std::vector<NegativeObstacle>& negatives,
-                            std::vector<Trench>& trenches, HoleCells* cells) {
+void keep_deeper_than_noise(const FrameLayers& frame, double gate, const NegativeConfig& config,
+                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches,
+                            HoleCells& cells) {
   const Grid& grid = frame.grid;
   // The largest height variance of the known cells around a point: what pose noise does to
   // heights there (eq. 4's rotation term grows with range).
@@ -115,28 +116,37 @@ void keep_deeper_than_noise(const FrameLayers& frame, double gate, std::vector<N
     const double v = variance_near(edge.center);
     return v >= 0 && depth < gate * std::sqrt(2 * v);
   };
-  // Erases the records (and their cells) that `drop` picks, keeping the order.
-  const auto keep = [](auto& records, std::vector<std::vector<int>>* members, auto drop) {
+  const auto proven_by_rays = [&](const std::vector<int>& members) {
+    int proven = 0;
+    for (const int i : members) proven += frame.rays_prove_hole(i, config.hole_depth);
+    return proven >= config.min_cells;
+  };
+  // Erases the records (and their cells) that `drop(record, cells)` picks, keeping the order.
+  const auto keep = [](auto& records, std::vector<std::vector<int>>& members, auto drop) {
     std::size_t kept = 0;
     for (std::size_t k = 0; k < records.size(); ++k) {
-      if (drop(records[k])) continue;
+      if (drop(records[k], members[k])) continue;
       if (kept != k) {  // a vector moved onto itself is left empty
         records[kept] = std::move(records[k]);
-        if (members) (*members)[kept] = std::move((*members)[k]);
+        members[kept] = std::move(members[k]);
       }
       ++kept;
     }
     records.resize(kept);
-    if (members) members->resize(kept);
+    members.resize(kept);
   };
-  // Only a depth measured from heights (a floor seen): one that rays prove already holds wherever
-  // the pose's noise may have put them (each proof carries that allowance, kernels/ray_walk.cl),
-  // and testing it against the heights' noise too dropped 9 of 20 trenches under 2 cm / 0.2° of
-  // pose noise (`relief eval --types trenches-pose-noise --scenes 20`).
-  keep(negatives, cells ? &cells->negatives : nullptr,
-       [&](const NegativeObstacle& n) { return !n.depth_is_lower_bound && within_noise(n.edge, n.depth); });
-  keep(trenches, cells ? &cells->trenches : nullptr,
-       [&](const Trench& t) { return t.depth && within_noise(t.edge, *t.depth); });
+  // Only a depth measured from heights (a floor seen), and only where the rays do not prove the
+  // hole on their own: each proof already holds wherever the pose's noise may have put its ray
+  // (it carries that allowance, kernels/ray_walk.cl). Testing every depth against the heights'
+  // noise dropped 9 of 20 trenches under 2 cm / 0.2° of pose noise; testing the floors of holes
+  // that rays prove dropped 3 of 20 narrow ones, whose "floor" is the far wall's top a ray reaches
+  // first (`relief eval --types trenches-pose-noise --scenes 20`, docs/evaluation.md).
+  keep(negatives, cells.negatives, [&](const NegativeObstacle& n, const std::vector<int>& members) {
+    return !n.depth_is_lower_bound && within_noise(n.edge, n.depth) && !proven_by_rays(members);
+  });
+  keep(trenches, cells.trenches, [&](const Trench& t, const std::vector<int>& members) {
+    return t.depth && within_noise(t.edge, *t.depth) && !proven_by_rays(members);
+  });
 }
 
 }  // namespace relief

@@ -42,7 +42,7 @@ void ElevationMap::set_height_origin(double origin) {
   if (origin == height_origin_) return;
   // In double, then rounded once: NaN (unknown, no free height) stays NaN.
   const double shift = height_origin_ - origin;
-  for (Layer layer : {Layer::height, Layer::free_height})
+  for (Layer layer : {Layer::height, Layer::free_height, Layer::free_crossing})
     for (float& h : layers_[int(layer)]) h = float(double(h) + shift);
   height_origin_ = origin;
 }

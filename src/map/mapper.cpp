@@ -224,6 +224,7 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
   float* moment_xy = map_.raw(Layer::moment_xy);
   float* moment_yy = map_.raw(Layer::moment_yy);
   float* free_height = map_.raw(Layer::free_height);
+  float* free_crossing = map_.raw(Layer::free_crossing);
   walk::WalkParams walk_params;
   walk_params.n = n;
   walk_params.ox = origin.x();
@@ -266,7 +267,7 @@ IntegrateStats Mapper::integrate(const PointCloudView& cloud, const Pose& pose) 
     const walk::WalkRay ray = walk::make_walk_ray(wx, wy, wz, sensor_w.x(), sensor_w.y(), sensor_w.z(), std::sqrt(r2),
                                                   eq4, sensor.range_sigma, walk_params);
     walk::walk_ray(ray, walk_params, s.tile_top.data(), s.tile_free.data(), s.sector_table.data(), s.sector_free.data(),
-                   height, variance, offset_x, offset_y, free_height, s.seen_through.data());
+                   height, variance, offset_x, offset_y, free_height, free_crossing, s.seen_through.data());
     ++walked;
   }
   stats.rays_traced = walked;

@@ -177,15 +177,17 @@ Holes discover(const FrameLayers& frame, const NegativeConfig& config) {
   holes.proven.resize(cells);
   std::vector<std::uint8_t> hole(cells);
   const CellClass* cls = frame.cls.data();
-  const float *ground = frame.ground.data(), *free_height = frame.free_height.data();
+  const float *ground = frame.ground.data(), *crossing = frame.crossing();
   std::uint8_t *proven_out = holes.proven.data(), *hole_out = hole.data();
   const double hole_depth = config.hole_depth, edge_margin = config.edge_margin;
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < int(cells); ++i) {
     const bool unknown = cls[i] == CellClass::unknown;
-    const float below_ground = ground[i] - free_height[i];  // NaN: never crossed
-    const bool proven = cls[i] == CellClass::below || (unknown && below_ground > hole_depth);
-    bool candidate = proven || (unknown && below_ground > edge_margin);
+    const bool proven = cls[i] == CellClass::below || frame.rays_prove_hole(i, hole_depth);
+    // The band joins by where the rays went (free_crossing, NaN: never crossed), as measured: a
+    // proof's allowance for the pose's noise would move every edge into the hole by it (0.15-0.22 m
+    // under 2 cm / 0.2°, docs/evaluation.md), and no cell joins a hole that proofs do not make.
+    bool candidate = proven || (unknown && ground[i] - crossing[i] > edge_margin);
     // The distance last: most cells are no candidate at all.
     if (candidate && !searched(i)) candidate = false;
     hole_out[i] = candidate;
@@ -228,9 +230,10 @@ std::optional<std::pair<HoleEdge, EdgeFit>> near_edge(const FrameLayers& frame, 
       if (frame.cls[j] == CellClass::unknown) {
         // The near cell was crossed too shallowly to count. The deepest ray at the hole cell's
         // near side grazed the edge: it reached the ground D * d / h before that side.
+        // Where the ray went, as measured (free_crossing), as the band is joined.
         Eigen::Vector2d side = c - 0.5 * res * u;
-        if (known(frame.free_height[i])) {
-          const double depth = frame.ground[i] - frame.free_height[i];
+        if (const float crossed = frame.crossing()[i]; known(crossed)) {
+          const double depth = frame.ground[i] - crossed;
           const double above = frame.base_height + frame.sensor_height - frame.ground[i];
           const double back = depth * (side - frame.robot_xy).norm() / std::max(above, kMinSensorAbove);
           side -= std::clamp(back, 0.0, kGrazeBackCells * res) * u;

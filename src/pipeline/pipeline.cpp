@@ -180,7 +180,8 @@ struct Pipeline::Impl {
     t = Clock::now();
     HoleCells hole_cells;
     detect_holes(frame, config.negative, config.robot, result.negatives, result.trenches, &hole_cells);
-    keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, result.negatives, result.trenches, &hole_cells);
+    keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, config.negative, result.negatives, result.trenches,
+                           hole_cells);
     result.timing_ms.negative = ms_since(t);
 
     t = Clock::now();

@@ -18,6 +18,9 @@ struct FrameLayers {
   // adds this back) is measured from world z = height_origin, the map's.
   double height_origin = 0;
   std::vector<float> height, variance, free_height, offset_x, offset_y;  // from the map
+  // The map's free_crossing: where the rays went, without free_height's allowance for the pose's
+  // noise. A frame may leave it empty; crossing() then reads free_height.
+  std::vector<float> free_crossing;
   // The map's second moments of the offsets (Layer::moment_*); a frame may leave them empty, and
   // the box sides then read the centroids alone.
   std::vector<float> moment_xx, moment_xy, moment_yy;
@@ -30,6 +33,13 @@ struct FrameLayers {
   // vertical face's top, the band in which one scan's points are fused with a cell's highest
   // (mapper.top_band_sigmas x sensor.range_sigma); negative: no side is read as a face.
   double face_band = -1;
+
+  const float* crossing() const { return free_crossing.empty() ? free_height.data() : free_crossing.data(); }
+  // Whether rays prove cell `i` a hole `depth` deep: never seen, and crossed more than `depth` below
+  // the ground (free_height: the proof holds wherever the pose's noise may have put the rays).
+  bool rays_prove_hole(int i, double depth) const {
+    return cls[i] == CellClass::unknown && ground[i] - free_height[i] > depth;
+  }
 
   // The sensor in the world: straight above the robot's ground by sensor_height.
   Eigen::Vector3d sensor() const { return {robot_xy.x(), robot_xy.y(), base_height + sensor_height}; }
@@ -131,10 +141,13 @@ struct HoleCells {
 // Drops the negative obstacles and trenches whose floor was seen less deep than `gate` σ of the
 // heights at their edge (the rim and what is below it, each with the edge cells' variance): far
 // away, where pose noise moves each lidar ring by centimetres, a floor a few centimetres below the
-// ground is no hole. A depth that rays prove (a floor never seen) is kept: every proof already
-// allows for the pose's noise. With `cells`, drops the dropped records' cells from it too.
-void keep_deeper_than_noise(const FrameLayers& frame, double gate, std::vector<NegativeObstacle>& negatives,
-                            std::vector<Trench>& trenches, HoleCells* cells = nullptr);
+// ground is no hole. A depth that rays prove (a floor never seen) is kept, and so is a hole that
+// rays prove at `config.min_cells` of its `cells` (FrameLayers::rays_prove_hole, by
+// `config.hole_depth`): every proof already allows for the pose's noise. Drops the dropped records'
+// cells from `cells` too (one list per record, as detect_holes fills it).
+void keep_deeper_than_noise(const FrameLayers& frame, double gate, const NegativeConfig& config,
+                            std::vector<NegativeObstacle>& negatives, std::vector<Trench>& trenches,
+                            HoleCells& cells);
 
 
 // Paper section 3.4 (negative and trench): discovery from absent or low cells proven by the line

@@ -846,6 +846,52 @@ TEST(Holes, ALongDitchWithItsFarSideWithinReachIsATrenchWithItsSpan) {
   EXPECT_GT(trenches[0].edge.width, 5.0);
 }
 
+// Under pose noise a proof of free space carries the gate in σ of what the pose may have done to
+// its ray (kernels/ray_walk.cl): 0.12 m here, as 2 cm / 0.2° give 4 m out. The cells a grazing ray
+// crossed just below the ground then prove nothing, and the edge joined by the proofs would lie
+// 0.5 m inside the pit; joined where the rays went (free_crossing), it lies on the rim.
+TEST(Holes, AnEdgeLiesWhereTheRaysWentNotWhereTheirProofsAllowForThePosesNoise) {
+  FrameLayers f = flat_frame();
+  cut_hole(f, 3.0, 4.2, 0.5, 0.4, 3.8);
+  f.free_crossing = f.free_height;
+  for (float& proof : f.free_height)
+    if (proof == proof) proof += 0.12f;
+  std::vector<NegativeObstacle> negatives;
+  std::vector<Trench> trenches;
+  detect_holes(f, NegativeConfig{}, RobotConfig{}, negatives, trenches);
+  ASSERT_EQ(negatives.size(), 1u);
+  EXPECT_NEAR(negatives[0].edge.center.x(), 3.0, 0.06);
+  EXPECT_NEAR(negatives[0].depth, 0.4, 1e-5);  // the floor seen: the proofs do not reach it
+  f.free_crossing.clear();  // a frame without the layer reads the proofs
+  negatives.clear();
+  detect_holes(f, NegativeConfig{}, RobotConfig{}, negatives, trenches);
+  ASSERT_EQ(negatives.size(), 1u);
+  EXPECT_GT(negatives[0].edge.center.x(), 3.4);
+}
+
+// A narrow trench seen from 0.8 m shows no floor: the "floor" its cells hold is the far wall's top,
+// a few centimetres down, within the heights' noise under pose noise. The rays' proofs (each with
+// its allowance for that noise) still prove it in many cells, and it is kept; the same dip that
+// no ray proves is dropped.
+TEST(Holes, AHoleThatRaysProveIsKeptThoughItsFloorIsWithinTheHeightsNoise) {
+  for (const bool proven : {true, false}) {
+    FrameLayers f = flat_frame();
+    cut_hole(f, 3.0, 3.8, 100, 0.09, 3.5);  // spans the map sideways: a trench
+    f.variance.assign(f.height.size(), 0.035f * 0.035f);  // gate σ √2 = 0.15 m
+    if (!proven)
+      for (float& proof : f.free_height)
+        if (proof == proof) proof = std::max(proof, -0.07f);  // never hole_depth (0.08) below
+    FrameResult result;
+    HoleCells cells;
+    detect_holes(f, NegativeConfig{}, RobotConfig{}, result.negatives, result.trenches, &cells);
+    ASSERT_EQ(result.trenches.size(), 1u) << proven;
+    ASSERT_TRUE(result.trenches[0].depth.has_value());
+    keep_deeper_than_noise(f, 3.0, NegativeConfig{}, result.negatives, result.trenches, cells);
+    EXPECT_EQ(result.trenches.size(), proven ? 1u : 0u);
+    EXPECT_EQ(cells.trenches.size(), result.trenches.size());
+  }
+}
+
 TEST(Holes, UnknownSpaceWithoutProofIsNeverAHole) {
   FrameLayers f = flat_frame();
   // A shadow behind something tall and the blind zone: unknown, no ray crossed below.
@@ -925,7 +971,10 @@ TEST(Holes, OnlyADepthSeenIsTestedAgainstTheHeightsNoise) {
   std::vector<Trench> trenches(2);
   trenches[0].edge = trenches[1].edge = edge;
   trenches[1].depth = 0.09;  // its floor seen
-  keep_deeper_than_noise(f, 3.0, negatives, trenches, nullptr);
+  HoleCells cells;  // no cell of any record is proven by rays
+  cells.negatives.resize(2);
+  cells.trenches.resize(2);
+  keep_deeper_than_noise(f, 3.0, NegativeConfig{}, negatives, trenches, cells);
   ASSERT_EQ(negatives.size(), 1u);
   EXPECT_TRUE(negatives[0].depth_is_lower_bound);
   ASSERT_EQ(trenches.size(), 1u);
@@ -950,7 +999,7 @@ TEST(PlannerGrid, CellsTakeTheCostOfTheObstacleOrHoleOverThem) {
   detect_holes(f, NegativeConfig{}, RobotConfig{}, result.negatives, result.trenches, &holes);
   ASSERT_EQ(result.negatives.size(), 2u);
   EXPECT_LT(result.negatives[0].edge.center.x(), 0);
-  keep_deeper_than_noise(f, 3.0, result.negatives, result.trenches, &holes);
+  keep_deeper_than_noise(f, 3.0, NegativeConfig{}, result.negatives, result.trenches, holes);
   ASSERT_EQ(result.negatives.size(), 1u);
   EXPECT_GT(result.negatives[0].edge.center.x(), 0);
   ASSERT_EQ(holes.negatives.size(), 1u);

@@ -141,11 +141,13 @@ TEST(ElevationMap, MovingTheHeightOriginReexpressesHeightsAndFreeHeightsOnly) {
   map.at(Layer::variance, 3, 4) = 0.01f;
   map.at(Layer::offset_x, 3, 4) = 0.02f;
   map.at(Layer::free_height, 5, 5) = 1.5f;  // a free height without a surface
+  map.at(Layer::free_crossing, 5, 5) = 1.25f;
   map.set_height_origin(1e6 - 576);         // a multiple of 1024
   EXPECT_EQ(map.height_origin(), 1e6 - 576);
   EXPECT_NEAR(map.height_origin() + map.at(Layer::height, 3, 4), 0.25, 1e-9);
   EXPECT_NEAR(map.height_origin() + map.at(Layer::free_height, 3, 4), -0.5, 1e-9);
   EXPECT_NEAR(map.height_origin() + map.at(Layer::free_height, 5, 5), 1.5, 1e-9);
+  EXPECT_NEAR(map.height_origin() + map.at(Layer::free_crossing, 5, 5), 1.25, 1e-9);
   EXPECT_EQ(map.at(Layer::variance, 3, 4), 0.01f);
   EXPECT_EQ(map.at(Layer::offset_x, 3, 4), 0.02f);
   EXPECT_TRUE(std::isnan(map.at(Layer::height, 5, 5)));

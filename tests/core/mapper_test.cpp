@@ -279,8 +279,8 @@ TEST(Mapper, SameMapWhateverTheThreadCountAndPointOrder) {
       Mapper mapper(config);
       mapper.integrate(view(points), pose);
       std::vector<float> layers;
-      for (Layer l : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y,
-                      Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
+      for (Layer l : {Layer::height, Layer::variance, Layer::free_height, Layer::free_crossing, Layer::offset_x,
+                      Layer::offset_y, Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
         const auto v = mapper.map().layer(l);
         layers.insert(layers.end(), v.begin(), v.end());
       }
@@ -368,11 +368,17 @@ TEST(Mapper, RaysIntoAHoleProveFreeSpaceBelowTheGround) {
   EXPECT_NEAR(at(3.55), 0.8 - 1.3 * 3.5 / 4, 1e-5);
   EXPECT_NEAR(at(3.95), 0.8 - 1.3 * 3.9 / 4, 1e-5);
   EXPECT_TRUE(std::isnan(at(1.0)));  // above the ground there: nothing proven
+  // A pose without covariance: the proofs are the crossings as measured.
+  const std::vector<float> proofs = mapper.map().layer(Layer::free_height);
+  const std::vector<float> crossings = mapper.map().layer(Layer::free_crossing);
+  for (std::size_t i = 0; i < proofs.size(); ++i)
+    EXPECT_TRUE(crossings[i] == proofs[i] || (std::isnan(crossings[i]) && std::isnan(proofs[i]))) << i;
 }
 
 // The same ray from a pose known to 2 cm and 0.2 deg: every ray of the scan may run that much
 // lower than it was, so what it proves is its height plus the gate (3) in σ of what the pose does
-// to it there: σ_z² + (d σ_θ)² at d from the sensor (the largest of roll and pitch σ).
+// to it there: σ_z² + (d σ_θ)² at d from the sensor (the largest of roll and pitch σ). Where it
+// went, as measured, is kept beside (free_crossing).
 TEST(Mapper, AProofOfFreeSpaceAllowsForThePosesNoise) {
   Config config = small_config();
   Mapper mapper(config);
@@ -382,14 +388,16 @@ TEST(Mapper, AProofOfFreeSpaceAllowsForThePosesNoise) {
   pose.covariance.diagonal() << 0.01, 0.01, sigma_z * sigma_z, sigma_roll * sigma_roll,
       sigma_pitch * sigma_pitch, 0.01;
   mapper.integrate(view(points), pose);
-  const auto at = [&](double x) {
+  const auto at = [&](Layer layer, double x) {
     const auto c = *mapper.map().index_of({x, 0.05});
-    return mapper.map().at(Layer::free_height, c.x(), c.y());
+    return mapper.map().at(layer, c.x(), c.y());
   };
   for (double exit_x : {3.5, 3.9}) {
     const double d = std::hypot(exit_x, 0.05 * exit_x / 4.0);  // from the sensor, at the exit
     const double allowance = 3 * std::sqrt(sigma_z * sigma_z + d * d * sigma_pitch * sigma_pitch);
-    EXPECT_NEAR(at(exit_x + 0.05), 0.8 - 1.3 * exit_x / 4 + allowance, 1e-5) << "x = " << exit_x;
+    const double ray = 0.8 - 1.3 * exit_x / 4;
+    EXPECT_NEAR(at(Layer::free_height, exit_x + 0.05), ray + allowance, 1e-5) << "x = " << exit_x;
+    EXPECT_NEAR(at(Layer::free_crossing, exit_x + 0.05), ray, 1e-5) << "x = " << exit_x;
   }
 }
 

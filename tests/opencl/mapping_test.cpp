@@ -70,6 +70,7 @@ void expect_same_maps(const ElevationMap& cpu, const ElevationMap& device) {
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::height), device.layer(Layer::height), kHeightTolerance);
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::variance), device.layer(Layer::variance), kVarianceTolerance);
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::free_height), device.layer(Layer::free_height), kHeightTolerance);
+  EXPECT_LAYERS_NEAR(cpu.layer(Layer::free_crossing), device.layer(Layer::free_crossing), kHeightTolerance);
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::offset_x), device.layer(Layer::offset_x), kHeightTolerance);
   EXPECT_LAYERS_NEAR(cpu.layer(Layer::offset_y), device.layer(Layer::offset_y), kHeightTolerance);
   for (Layer layer : {Layer::moment_xx, Layer::moment_xy, Layer::moment_yy})
@@ -186,8 +187,8 @@ TEST(OpenClMapping, HeightsAndVariancesAreBitIdenticalToTheCpu) {
     cpu.integrate(view(scan), pose);
     device->integrate(view(scan), pose);
   }
-  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y,
-                      Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
+  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::free_crossing, Layer::offset_x,
+                      Layer::offset_y, Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
     const std::vector<float> a = cpu.map().layer(layer), b = device->map().layer(layer);
     std::size_t differ = 0;
     for (std::size_t i = 0; i < a.size(); ++i) differ += !(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])));
@@ -205,8 +206,8 @@ TEST(OpenClMapping, TheMapDoesNotDependOnThePointOrder) {
   first->integrate(view(scan), pose);
   std::shuffle(scan.begin(), scan.end(), rng);
   second->integrate(view(scan), pose);
-  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::offset_x, Layer::offset_y,
-                      Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
+  for (Layer layer : {Layer::height, Layer::variance, Layer::free_height, Layer::free_crossing, Layer::offset_x,
+                      Layer::offset_y, Layer::moment_xx, Layer::moment_xy, Layer::moment_yy}) {
     const std::vector<float> a = first->map().layer(layer), b = second->map().layer(layer);
     EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float))) << "layer " << int(layer);
   }

@@ -119,6 +119,7 @@ void expect_every_stage_matches(const Drive& d) {
     EXPECT_EQ(fa.grid.origin, fb.grid.origin);
     EXPECT_LAYERS_NEAR(fa.height, fb.height, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.free_height, fb.free_height, kHeightTolerance);
+    EXPECT_LAYERS_NEAR(fa.free_crossing, fb.free_crossing, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.offset_x, fb.offset_x, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.offset_y, fb.offset_y, kHeightTolerance);
     EXPECT_LAYERS_NEAR(fa.moment_xx, fb.moment_xx, kHeightTolerance);

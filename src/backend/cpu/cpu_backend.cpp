@@ -21,6 +21,7 @@ class CpuBackend final : public Backend {
     frame.height_origin = map.height_origin();
     for (auto [layer, out] : {std::pair{Layer::height, &frame.height}, std::pair{Layer::variance, &frame.variance},
                               std::pair{Layer::free_height, &frame.free_height},
+                              std::pair{Layer::free_crossing, &frame.free_crossing},
                               std::pair{Layer::offset_x, &frame.offset_x}, std::pair{Layer::offset_y, &frame.offset_y},
                               std::pair{Layer::moment_xx, &frame.moment_xx}, std::pair{Layer::moment_xy, &frame.moment_xy},
                               std::pair{Layer::moment_yy, &frame.moment_yy}}) {

@@ -173,8 +173,8 @@ void PrefixSum::run(const Buffer& in, const Buffer& out, int count) {
 
 FrameBuffers::FrameBuffers(const DeviceQueue& queue) {
   const std::size_t bytes = queue.cells() * sizeof(float);
-  for (Buffer* b : {&height, &variance, &free_height, &offset_x, &offset_y, &moment_xx, &moment_xy, &moment_yy,
-                    &ground})
+  for (Buffer* b : {&height, &variance, &free_height, &free_crossing, &offset_x, &offset_y, &moment_xx, &moment_xy,
+                    &moment_yy, &ground})
     b->ensure(queue.home(), bytes);
   cls.ensure(queue.home(), queue.cells());
 }

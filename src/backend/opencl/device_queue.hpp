@@ -124,7 +124,8 @@ class PrefixSum {
 // The unwrapped frame on the device (row-major from the map's minimum corner): the mapping stage
 // writes it (load), the detection stages read it and add the ground and the classes.
 struct FrameBuffers {
-  Buffer height, variance, free_height, offset_x, offset_y, moment_xx, moment_xy, moment_yy, ground, cls;
+  Buffer height, variance, free_height, free_crossing, offset_x, offset_y, moment_xx, moment_xy, moment_yy, ground,
+      cls;
   explicit FrameBuffers(const DeviceQueue& queue);
 };
 

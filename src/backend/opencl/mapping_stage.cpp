@@ -33,7 +33,8 @@ MappingStage::MappingStage(const DeviceQueue& queue, PrefixSum& prefix_sum, cons
   k_unwrap_ = create_kernel(m, "unwrap_layers");
   const std::size_t cells = queue.cells();
   const BufferHome& home = queue.home();
-  for (Buffer* b : {&height_, &variance_, &free_height_, &offset_x_, &offset_y_, &moment_xx_, &moment_xy_, &moment_yy_})
+  for (Buffer* b : {&height_, &variance_, &free_height_, &free_crossing_, &offset_x_, &offset_y_, &moment_xx_,
+                    &moment_xy_, &moment_yy_})
     b->ensure(home, cells * sizeof(float));
   for (Buffer* b : {&bucket_count_, &bucket_start_, &seen_through_}) b->ensure(home, cells * sizeof(std::int32_t));
   counters_.ensure(home, C_COUNT * sizeof(std::int32_t));
@@ -45,7 +46,8 @@ MappingStage::MappingStage(const DeviceQueue& queue, PrefixSum& prefix_sum, cons
   sector_table_.ensure(home, sector_bins * sizeof(float));
   sector_free_.ensure(home, sector_bins * sizeof(float));
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (Buffer* b : {&height_, &variance_, &free_height_, &offset_x_, &offset_y_, &moment_xx_, &moment_xy_, &moment_yy_})
+  for (Buffer* b : {&height_, &variance_, &free_height_, &free_crossing_, &offset_x_, &offset_y_, &moment_xx_,
+                    &moment_xy_, &moment_yy_})
     q_.fill(*b, nan, cells);
   check(clFinish(q_.queue()), "clFinish (the map's first fill, where a device that allocates late fails)");
 }
@@ -88,9 +90,9 @@ void MappingStage::movement_update(const Pose& pose) {
 
 void MappingStage::clear(int gx0, int gy0, int width, int rows, int skip_lo, int skip_hi) {
   const std::size_t count = std::size_t(width) * std::size_t(rows);
-  set_args(k_clear_.get(), height_.get(), variance_.get(), free_height_.get(), offset_x_.get(), offset_y_.get(),
-           moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), gx0, gy0, width, rows, skip_lo, skip_hi,
-           counters_.get());
+  set_args(k_clear_.get(), height_.get(), variance_.get(), free_height_.get(), free_crossing_.get(), offset_x_.get(),
+           offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), gx0, gy0, width, rows, skip_lo,
+           skip_hi, counters_.get());
   q_.launch(k_clear_.get(), count, q_.wg());
 }
 
@@ -175,8 +177,8 @@ IntegrateStats MappingStage::integrate(const PointCloudView& cloud, const Pose& 
     q_.launch(k_tile_top_all_.get(), 1, 1);
     set_args(k_walk_.get(), points_.get(), point_cell_.get(), icount, params_.get(), ox, oy, tiles,
              tile_top_.get(), tile_free_.get(), sector_table_.get(), sector_free_.get(), height_.get(),
-             variance_.get(), offset_x_.get(), offset_y_.get(), free_height_.get(), seen_through_.get(),
-             counters_.get());
+             variance_.get(), offset_x_.get(), offset_y_.get(), free_height_.get(), free_crossing_.get(),
+             seen_through_.get(), counters_.get());
     q_.launch(k_walk_.get(), count, wg);
     prefix_sum_.run(bucket_count_, bucket_start_, icells);
     set_args(k_scatter_.get(), point_cell_.get(), measured_.get(), rank_.get(), bucket_start_.get(), bucketed_.get(),
@@ -210,11 +212,13 @@ void MappingStage::move_height_origin(double origin) {
   mirror_.set_height_origin(origin);
   q_.write(height_, mirror_.raw(Layer::height), q_.cells() * sizeof(float));
   q_.write(free_height_, mirror_.raw(Layer::free_height), q_.cells() * sizeof(float));
+  q_.write(free_crossing_, mirror_.raw(Layer::free_crossing), q_.cells() * sizeof(float));
 }
 
 const ElevationMap& MappingStage::map() {
   for (auto [layer, buffer] : {std::pair{Layer::height, &height_}, std::pair{Layer::variance, &variance_},
-                               std::pair{Layer::free_height, &free_height_}, std::pair{Layer::offset_x, &offset_x_},
+                               std::pair{Layer::free_height, &free_height_},
+                               std::pair{Layer::free_crossing, &free_crossing_}, std::pair{Layer::offset_x, &offset_x_},
                                std::pair{Layer::offset_y, &offset_y_}, std::pair{Layer::moment_xx, &moment_xx_},
                                std::pair{Layer::moment_xy, &moment_xy_}, std::pair{Layer::moment_yy, &moment_yy_}})
     q_.read(*buffer, mirror_.raw(layer), q_.cells() * sizeof(float), false);
@@ -227,13 +231,14 @@ void MappingStage::load(FrameBuffers& buffers, FrameLayers& frame) {
   frame.grid = {q_.n(), mirror_.resolution(), mirror_.origin_index()};
   frame.height_origin = mirror_.height_origin();
   const int ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
-  set_args(k_unwrap_.get(), height_.get(), variance_.get(), free_height_.get(), offset_x_.get(), offset_y_.get(),
-           moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), ox, oy, buffers.height.get(), buffers.variance.get(),
-           buffers.free_height.get(), buffers.offset_x.get(), buffers.offset_y.get(), buffers.moment_xx.get(),
-           buffers.moment_xy.get(), buffers.moment_yy.get());
+  set_args(k_unwrap_.get(), height_.get(), variance_.get(), free_height_.get(), free_crossing_.get(), offset_x_.get(),
+           offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), ox, oy, buffers.height.get(),
+           buffers.variance.get(), buffers.free_height.get(), buffers.free_crossing.get(), buffers.offset_x.get(),
+           buffers.offset_y.get(), buffers.moment_xx.get(), buffers.moment_xy.get(), buffers.moment_yy.get());
   q_.launch(k_unwrap_.get(), cells, q_.wg());
   for (auto [out, buffer] : {std::pair{&frame.height, &buffers.height}, std::pair{&frame.variance, &buffers.variance},
                              std::pair{&frame.free_height, &buffers.free_height},
+                             std::pair{&frame.free_crossing, &buffers.free_crossing},
                              std::pair{&frame.offset_x, &buffers.offset_x},
                              std::pair{&frame.offset_y, &buffers.offset_y},
                              std::pair{&frame.moment_xx, &buffers.moment_xx},
