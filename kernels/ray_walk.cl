@@ -231,9 +231,10 @@ inline void walk_see_through(const WalkRay r, const WalkParams w, int slot, int 
 }
 
 // Cell (cx, cy), storage slot `slot`, crossed by the ray for t in [t_enter, t_exit); the ray may
-// be below the ground for t < t_free.
-inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int slot, int cx, int cy, real t_enter,
-                      real t_exit,
+// be below the ground for t < t_free. `under` is 0 where the ray passes no surface of the cell's
+// tile by clear_margin (walk_see_through would find none).
+inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int under, int slot, int cx, int cy,
+                      real t_enter, real t_exit,
                       RELIEF_GLOBAL const float* height, RELIEF_GLOBAL const float* variance,
                       RELIEF_GLOBAL const float* offset_x, RELIEF_GLOBAL const float* offset_y,
                       RELIEF_GLOBAL float* free_height, RELIEF_GLOBAL float* free_crossing,
@@ -252,7 +253,8 @@ inline void walk_cell(const WalkRay r, const WalkParams w, real t_free, int slot
     // The crossing itself: no lower than free_height where the pose has no variance.
     if (!(load_float(&free_crossing[slot]) <= (float)z)) atomic_min_float(&free_crossing[slot], (float)z);
   }
-  walk_see_through(r, w, slot, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, seen_through);
+  if (under)
+    walk_see_through(r, w, slot, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y, seen_through);
 }
 
 inline real walk_diamond(real x, real y) {
@@ -508,7 +510,10 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
     // The pose's allowance (never negative) is added only where it can decide.
     const int t_index = ty * w.tiles + tx;
     const real tile_proof = (real)tile_free[t_index];
-    int by_cell = z_low < (real)tile_top[t_index] - w.clear_margin;
+    // Below a surface of the tile: a cell of it may be seen through. Most tiles are walked for
+    // their proofs only, and their cells' surfaces (all lower than the tile's top) go unread.
+    const int under = z_low < (real)tile_top[t_index] - w.clear_margin;
+    int by_cell = under;
     if (!by_cell && t_enter < t_free && z_low < tile_proof)
       by_cell = tile_proof == (real)INFINITY || z_low + walk_allowance(w, walk_pose_variance(r, tile_exit)) < tile_proof;
     if (by_cell) {
@@ -518,8 +523,8 @@ inline void walk_ray(const WalkRay r, const WalkParams w, RELIEF_GLOBAL const fl
         const real next_x = walk_boundary(cx, r.ax, r.dx, inv_dx, inf);
         const real next_y = walk_boundary(cy, r.ay, r.dy, inv_dy, inf);
         const real t_exit = fmin(fmin(next_x, next_y), (real)1);
-        walk_cell(r, w, t_free, row * w.n + col, cx, cy, t_enter, t_exit, height, variance, offset_x, offset_y,
-                  free_height, free_crossing, seen_through);
+        walk_cell(r, w, t_free, under, row * w.n + col, cx, cy, t_enter, t_exit, height, variance, offset_x,
+                  offset_y, free_height, free_crossing, seen_through);
         if (next_x < next_y) {
           cx += step_x;
           col = walk_wrap_step(col + step_x, w.n);
