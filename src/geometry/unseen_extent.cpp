@@ -6,7 +6,10 @@
 // corner. Seen face-on (the sensor within the box's slab across the axis), no such face is in
 // view, and the extent along the axis is that of the near face's few cells: the obstacle may go
 // on behind it to any depth. That extent is a lower bound (a box taller than the sensor, seen
-// from the front: docs/evaluation.md, "Boxes taller than the sensor").
+// from the front: docs/evaluation.md, "Boxes taller than the sensor"). The face's plane is placed
+// from the map's cells, to about one cell: a sensor less than a cell beyond it may lie on either
+// side of the true plane, and sees the face, if at all, edge-on, by returns that show no depth
+// (boxes-low seed 8: 3 cm beyond, 4.4 m away, a 0.75 m deep box reported 0.05 m deep).
 #include <algorithm>
 #include <cmath>
 
@@ -36,9 +39,11 @@ void mark_unseen_extents(const FrameLayers& frame, double gate, const std::vecto
     if (cells[k] == 0 || 2 * high[k] < cells[k]) continue;  // its top in view
     const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
     const Eigen::Vector2d to_sensor = sensor.head<2>() - box.center.head<2>();
-    // Along the length, the faces across the width's ends show it when the sensor is beyond one.
-    box.length_is_lower_bound = std::abs(to_sensor.dot(across)) <= 0.5 * box.width;
-    box.width_is_lower_bound = std::abs(to_sensor.dot(along)) <= 0.5 * box.length;
+    // Along the length, the faces across the width's ends show it when the sensor is beyond one,
+    // by more than the cell that places it.
+    const double beyond = frame.grid.resolution;
+    box.length_is_lower_bound = std::abs(to_sensor.dot(across)) <= 0.5 * box.width + beyond;
+    box.width_is_lower_bound = std::abs(to_sensor.dot(along)) <= 0.5 * box.length + beyond;
   }
 }
 

@@ -627,7 +627,8 @@ TEST(PositiveObstacles, TwoPolesCutFromTheWallBehindThemAreTwoBoxes) {
 
 // A box 1.0 m tall, the sensor 0.8 m up at the origin, seen face-on: the map holds its near face,
 // a row of cells as high as the box, and its depth behind the face is unseen. Seen from beyond its
-// end, the end face would show the depth; a box whose top is in view shows it too.
+// end, the end face would show the depth, but not from less than a cell beyond, where the face is
+// seen edge-on if at all; a box whose top is in view shows it too.
 TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBound) {
   const auto flags = [](double top, const Eigen::Vector2d& robot, bool with_pole) {
     Blocks blocks;
@@ -644,6 +645,7 @@ TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBoun
   EXPECT_EQ(flags(1.0, {0, 0}, false), std::pair(false, true));   // face-on: its depth unseen
   EXPECT_EQ(flags(0.8, {0, 0}, false), std::pair(false, true));   // at the sensor's height
   EXPECT_EQ(flags(1.0, {0, 2.0}, false), std::pair(false, false));  // its end face in view
+  EXPECT_EQ(flags(1.0, {0, 0.65}, false), std::pair(false, true));  // 0.05 m beyond its end
   EXPECT_EQ(flags(0.7, {0, 0}, false), std::pair(false, false));  // its top in view
   // A low box with a tall pole in its cluster: most of it is seen from above.
   EXPECT_EQ(flags(0.6, {0, 0}, true), std::pair(false, false));
