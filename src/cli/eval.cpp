@@ -1,5 +1,3 @@
-#include <cstdio>
-#include <cstdlib>
 #include "cli/eval.hpp"
 
 #include <algorithm>
@@ -90,15 +88,6 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
       if (d < tolerance) pairs.emplace_back(d, t, k);
     }
   }
-  if (std::getenv("PROBE"))
-    for (const auto& b : truth.positives)
-      std::fprintf(stderr, "PROBE %s truth box c %.2f %.2f %.2f size %.2f %.2f %.2f yaw %.2f\n", type.c_str(),
-                   b.center.x(), b.center.y(), b.center.z(), b.length, b.width, b.height, b.yaw);
-  if (std::getenv("PROBE"))
-    for (const auto& b : result.positives)
-      std::fprintf(stderr, "PROBE %s det box c %.2f %.2f %.2f size %.2f %.2f %.2f yaw %.2f lb %d %d cells %d\n",
-                   type.c_str(), b.center.x(), b.center.y(), b.center.z(), b.length, b.width, b.height, b.yaw,
-                   int(b.length_is_lower_bound), int(b.width_is_lower_bound), b.cells);
   std::sort(pairs.begin(), pairs.end());
   std::vector<int> match(truth.positives.size(), -1);
   for (const auto& [d, t, k] : pairs)
@@ -140,12 +129,6 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
       if (box.height >= min_height && sim::contains_convex(footprint(box, kPieceMargin), c)) {
         used_pos[k] = true;
         ++s.pieces;
-        if (std::getenv("PROBE")) {
-          const auto& b = result.positives[k];
-          std::fprintf(stderr, "PROBE %s piece c %.2f %.2f size %.2f %.2f %.2f cells %d of truth %.2f %.2f %.2f %.2f %.2f\n",
-                       type.c_str(), c.x(), c.y(), b.length, b.width, b.height, b.cells, box.center.x(), box.center.y(),
-                       box.length, box.width, box.height);
-        }
         break;
       }
   }
@@ -157,16 +140,6 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
       }
     return -1;
   };
-  if (std::getenv("PROBE")) {
-    for (const auto& t : truth.trenches)
-      std::fprintf(stderr, "PROBE %s truth trench c %.2f %.2f w %.2f yaw %.2f span %.3f\n", type.c_str(), t.edge.center.x(), t.edge.center.y(), t.edge.width, t.edge.normal_yaw, t.span);
-    for (const auto& t : result.trenches)
-      std::fprintf(stderr, "PROBE %s det trench c %.2f %.2f w %.2f yaw %.2f span %.3f cells %d\n", type.c_str(), t.edge.center.x(), t.edge.center.y(), t.edge.width, t.edge.normal_yaw, t.span, t.cells);
-    for (const auto& t : truth.negatives)
-      std::fprintf(stderr, "PROBE %s truth neg c %.2f %.2f w %.2f yaw %.2f depth %.3f\n", type.c_str(), t.edge.center.x(), t.edge.center.y(), t.edge.width, t.edge.normal_yaw, t.depth);
-    for (const auto& t : result.negatives)
-      std::fprintf(stderr, "PROBE %s det neg c %.2f %.2f w %.2f yaw %.2f depth %.3f cells %d\n", type.c_str(), t.edge.center.x(), t.edge.center.y(), t.edge.width, t.edge.normal_yaw, t.depth, t.cells);
-  }
   for (const NegativeObstacle& t : truth.negatives) {
     const int k = match_edge(t.edge, result.negatives, used_neg);
     if (k < 0) match_edge(t.edge, result.trenches, used_trench);  // the wrong type: not found, not false
@@ -191,13 +164,6 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
     add(s.span_err, s.span_rel, result.trenches[k].span, t.span);
     s.edge_err.push_back(edge_error(t.edge, result.trenches[k].edge));
   }
-  if (std::getenv("PROBE"))
-    for (std::size_t i = 0; i < used_pos.size(); ++i)
-      if (!used_pos[i]) {
-        const auto& b = result.positives[i];
-        std::fprintf(stderr, "PROBE %s false box c %.2f %.2f %.2f size %.2f %.2f %.2f robot %.2f %.2f\n", type.c_str(),
-                     b.center.x(), b.center.y(), b.center.z(), b.length, b.width, b.height, robot_xy.x(), robot_xy.y());
-      }
   for (bool u : used_pos) s.false_obstacles += !u;
   for (bool u : used_neg) s.false_obstacles += !u;
   for (bool u : used_trench) s.false_obstacles += !u;
