@@ -17,12 +17,17 @@
 
 namespace relief {
 
-void mark_unseen_extents(const FrameLayers& frame, double gate, const std::vector<std::int32_t>& label,
+void mark_unseen_extents(const FrameLayers& frame, double gate, double vertical_resolution,
+                         const std::vector<std::int32_t>& label,
                          const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives) {
   if (positives.size() != roots.size()) return;  // one box per cluster, in the order of roots
-  // Per cluster, its cells and those of them that stand no lower than the sensor, within the gate:
-  // the top is out of view where most do (a pole 0.2 m from a hedge, in one cluster with it, is
-  // most of what the sensor saw of neither).
+  // Per cluster, its cells and those of them that stand no lower than the sensor, within the gate
+  // or within what the rings may pass over: the first beam below the horizontal may point down by
+  // as much as the largest angle between beams (sensor.vertical_resolution), and over a top less
+  // than that angle times its distance below the sensor it may pass (boxes seed 7: a top 1 cm
+  // under a sensor 0.8 m up, 3.6 m away, never hit; a VLP-16's 2° is 0.12 m at 3.5 m). The top is
+  // out of view where most do (a pole 0.2 m from a hedge, in one cluster with it, is most of what
+  // the sensor saw of neither).
   const Eigen::Vector3d sensor = frame.sensor();
   std::vector<int> cells(roots.size(), 0), high(roots.size(), 0);
   for (std::size_t i = 0; i < label.size(); ++i) {
@@ -31,7 +36,9 @@ void mark_unseen_extents(const FrameLayers& frame, double gate, const std::vecto
     if (it == roots.end() || *it != label[i]) continue;
     const std::size_t k = std::size_t(it - roots.begin());
     ++cells[k];
-    high[k] += frame.height[i] >= sensor.z() - gate * std::sqrt(double(frame.variance[i]));
+    const double d = (frame.grid.center(int(i)) - sensor.head<2>()).norm();
+    const double unseen_drop = std::max(gate * std::sqrt(double(frame.variance[i])), vertical_resolution * d);
+    high[k] += frame.height[i] >= sensor.z() - unseen_drop;
   }
   for (std::size_t k = 0; k < positives.size(); ++k) {
     PositiveObstacle& box = positives[k];

@@ -127,9 +127,11 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
                        const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
 // Flags the extents of each box that the map cannot show (src/geometry/unseen_extent.cpp): most of
-// its cluster's cells no lower than the sensor, by `gate` σ of their heights, and no face along
-// the axis in view. `positives` holds one box per root, in order.
-void mark_unseen_extents(const FrameLayers& frame, double gate, const std::vector<std::int32_t>& label,
+// its cluster's cells no lower than the sensor, by `gate` σ of their heights or by
+// `vertical_resolution` (rad, the largest angle between beams) times their distance, and no face
+// along the axis in view. `positives` holds one box per root, in order.
+void mark_unseen_extents(const FrameLayers& frame, double gate, double vertical_resolution,
+                         const std::vector<std::int32_t>& label,
                          const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
 
 // The cells of each reported hole, for the planner grid: per record of the frame's negatives and

@@ -628,9 +628,10 @@ TEST(PositiveObstacles, TwoPolesCutFromTheWallBehindThemAreTwoBoxes) {
 // A box 1.0 m tall, the sensor 0.8 m up at the origin, seen face-on: the map holds its near face,
 // a row of cells as high as the box, and its depth behind the face is unseen. Seen from beyond its
 // end, the end face would show the depth, but not from less than a cell beyond, where the face is
-// seen edge-on if at all; a box whose top is in view shows it too.
+// seen edge-on if at all; a box whose top is in view shows it too, unless the beams are so far
+// apart that they may all pass over it.
 TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBound) {
-  const auto flags = [](double top, const Eigen::Vector2d& robot, bool with_pole) {
+  const auto flags = [](double top, const Eigen::Vector2d& robot, bool with_pole, double vertical_resolution = 0) {
     Blocks blocks;
     blocks.frame.variance.assign(blocks.frame.height.size(), 1e-4f);
     blocks.frame.robot_xy = robot;
@@ -639,7 +640,7 @@ TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBoun
     std::vector<std::int32_t> label, roots;
     std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
     EXPECT_EQ(boxes.size(), 1u);
-    mark_unseen_extents(blocks.frame, 3.0, label, roots, boxes);
+    mark_unseen_extents(blocks.frame, 3.0, vertical_resolution, label, roots, boxes);
     return std::pair{boxes.at(0).length_is_lower_bound, boxes.at(0).width_is_lower_bound};
   };
   EXPECT_EQ(flags(1.0, {0, 0}, false), std::pair(false, true));   // face-on: its depth unseen
@@ -647,6 +648,8 @@ TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBoun
   EXPECT_EQ(flags(1.0, {0, 2.0}, false), std::pair(false, false));  // its end face in view
   EXPECT_EQ(flags(1.0, {0, 0.65}, false), std::pair(false, true));  // 0.05 m beyond its end
   EXPECT_EQ(flags(0.7, {0, 0}, false), std::pair(false, false));  // its top in view
+  // 0.1 m under the sensor, 3.1 m away: beams 2° apart (a VLP-16's) may all pass over that top.
+  EXPECT_EQ(flags(0.7, {0, 0}, false, 2 * std::numbers::pi / 180), std::pair(false, true));
   // A low box with a tall pole in its cluster: most of it is seen from above.
   EXPECT_EQ(flags(0.6, {0, 0}, true), std::pair(false, false));
 }
