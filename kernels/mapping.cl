@@ -22,9 +22,9 @@ __kernel void movement_update(__global float* variance, float growth, float cap,
 // Clears the world cells gx in [gx0, gx0 + width), gy in [gy0, gy0 + rows) except those with gx in
 // [skip_lo, skip_hi) (cleared by the previous launch), counting the known ones.
 __kernel void clear_cells(__global float* height, __global float* variance, __global float* free_height,
-                          __global float* free_crossing, __global float* offset_x, __global float* offset_y, __global float* moment_xx,
-                          __global float* moment_xy, __global float* moment_yy, int gx0, int gy0, int width,
-                          int rows, int skip_lo, int skip_hi, __global int* counters) {
+                          __global float* free_crossing, __global float* offset_x, __global float* offset_y,
+                          __global float* moment_xx, __global float* moment_xy, __global float* moment_yy, int gx0,
+                          int gy0, int width, int rows, int skip_lo, int skip_hi, __global int* counters) {
   const int k = get_global_id(0);
   if (k >= width * rows) return;
   const int gx = gx0 + k % width, gy = gy0 + k / width;

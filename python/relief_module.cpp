@@ -438,8 +438,8 @@ NB_MODULE(_relief, m) {
           "Runs only the detection stages on the current map, seen from the pose.")
       .def("map_layers", &map_layers,
            "The map's layers as (size, size) arrays indexed [iy, ix] (docs/python.md): height, variance, "
-           "free_height, free_crossing, offset_x, offset_y, moment_xx, moment_xy, moment_yy (float32, heights from "
-           "map_info()['height_origin'], NaN unknown), ground (float32), class (uint8: 0 unknown, 1 ground, "
+           "free_height, free_crossing, offset_x, offset_y, moment_xx, moment_xy, moment_yy (float32, heights "
+           "from map_info()['height_origin'], NaN unknown), ground (float32), class (uint8: 0 unknown, 1 ground, "
            "2 above, 3 below), label (int32 cluster, -1 none) and cost (int8, the planner grid: 0 free, 100 "
            "lethal, grid.crossable_cost, grid.unknown_cost for unseen cells).")
       .def("map_info", &map_info, "resolution, size, origin_index, height_origin, extent, known_cells")

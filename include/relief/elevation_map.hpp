@@ -21,8 +21,9 @@ enum class Layer : int {
                  // (0 for a pose without covariance); where the cell has a surface, exact only
                  // above it plus mapper.clear_margin and that allowance
   free_crossing,  // m, the same lowest crossing as the rays measured it, without that allowance (NaN:
-                  // none): where an edge of free space lies, not a proof; among the cells the walk
-                  // visits for free_height, so exact where free_height is
+                  // none): where an edge of free space lies, not a proof. Lowered where the walk
+                  // visits a cell for free_height: equal to it for a pose without covariance; with
+                  // one, a crossing that could lower no proof may go unrecorded
   offset_x,      // m, mean x of the top-surface points inside the cell, from the cell centre
   offset_y,      // m, same along y
   moment_xx,     // m², mean dx² of those points (dx, dy: offsets from the cell centre), fused as offset_x

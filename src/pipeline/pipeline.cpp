@@ -172,8 +172,8 @@ struct Pipeline::Impl {
                      gap_links, layers.label, roots, result.positives);
     merge_covered_boxes(config.ground.above_threshold, layers.label, roots, result.positives);
     // Before keep_standing_out, which drops boxes but keeps `roots`.
-    mark_unseen_extents(frame, config.mapper.mahalanobis_gate, config.sensor.vertical_resolution, layers.label, roots,
-                        result.positives);
+    mark_unseen_extents(frame, config.mapper.mahalanobis_gate, config.sensor.vertical_resolution, layers.label,
+                        roots, result.positives);
     keep_standing_out(frame, config.ground.above_threshold, ground_step_rise(config.ground, frame.grid.resolution),
                       config.mapper.mahalanobis_gate, layers.label, roots, result.positives);
     result.timing_ms.positive = ms_since(t);
@@ -181,8 +181,8 @@ struct Pipeline::Impl {
     t = Clock::now();
     HoleCells hole_cells;
     detect_holes(frame, config.negative, config.robot, result.negatives, result.trenches, &hole_cells);
-    keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, config.negative, result.negatives, result.trenches,
-                           hole_cells);
+    keep_deeper_than_noise(frame, config.mapper.mahalanobis_gate, config.negative, result.negatives,
+                           result.trenches, hole_cells);
     result.timing_ms.negative = ms_since(t);
 
     t = Clock::now();

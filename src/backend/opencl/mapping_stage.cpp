@@ -90,9 +90,9 @@ void MappingStage::movement_update(const Pose& pose) {
 
 void MappingStage::clear(int gx0, int gy0, int width, int rows, int skip_lo, int skip_hi) {
   const std::size_t count = std::size_t(width) * std::size_t(rows);
-  set_args(k_clear_.get(), height_.get(), variance_.get(), free_height_.get(), free_crossing_.get(), offset_x_.get(),
-           offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), gx0, gy0, width, rows, skip_lo,
-           skip_hi, counters_.get());
+  set_args(k_clear_.get(), height_.get(), variance_.get(), free_height_.get(), free_crossing_.get(),
+           offset_x_.get(), offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), gx0, gy0, width,
+           rows, skip_lo, skip_hi, counters_.get());
   q_.launch(k_clear_.get(), count, q_.wg());
 }
 
@@ -218,8 +218,9 @@ void MappingStage::move_height_origin(double origin) {
 const ElevationMap& MappingStage::map() {
   for (auto [layer, buffer] : {std::pair{Layer::height, &height_}, std::pair{Layer::variance, &variance_},
                                std::pair{Layer::free_height, &free_height_},
-                               std::pair{Layer::free_crossing, &free_crossing_}, std::pair{Layer::offset_x, &offset_x_},
-                               std::pair{Layer::offset_y, &offset_y_}, std::pair{Layer::moment_xx, &moment_xx_},
+                               std::pair{Layer::free_crossing, &free_crossing_},
+                               std::pair{Layer::offset_x, &offset_x_}, std::pair{Layer::offset_y, &offset_y_},
+                               std::pair{Layer::moment_xx, &moment_xx_},
                                std::pair{Layer::moment_xy, &moment_xy_}, std::pair{Layer::moment_yy, &moment_yy_}})
     q_.read(*buffer, mirror_.raw(layer), q_.cells() * sizeof(float), false);
   q_.finish();
@@ -231,8 +232,9 @@ void MappingStage::load(FrameBuffers& buffers, FrameLayers& frame) {
   frame.grid = {q_.n(), mirror_.resolution(), mirror_.origin_index()};
   frame.height_origin = mirror_.height_origin();
   const int ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
-  set_args(k_unwrap_.get(), height_.get(), variance_.get(), free_height_.get(), free_crossing_.get(), offset_x_.get(),
-           offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), ox, oy, buffers.height.get(),
+  set_args(k_unwrap_.get(), height_.get(), variance_.get(), free_height_.get(), free_crossing_.get(),
+           offset_x_.get(), offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), ox, oy,
+           buffers.height.get(),
            buffers.variance.get(), buffers.free_height.get(), buffers.free_crossing.get(), buffers.offset_x.get(),
            buffers.offset_y.get(), buffers.moment_xx.get(), buffers.moment_xy.get(), buffers.moment_yy.get());
   q_.launch(k_unwrap_.get(), cells, q_.wg());

@@ -41,7 +41,8 @@ class MappingStage {
       k_unwrap_;
   // The map (circular buffer, storage-slot order) and its host mirror, which keeps the origin
   // and receives the layers when map() is asked for.
-  Buffer height_, variance_, free_height_, free_crossing_, offset_x_, offset_y_, moment_xx_, moment_xy_, moment_yy_;
+  Buffer height_, variance_, free_height_, free_crossing_, offset_x_, offset_y_, moment_xx_, moment_xy_,
+      moment_yy_;
   ElevationMap& mirror_;
   detail::PoseHistory history_;
   // Per scan; they grow with the largest scan.
