@@ -234,9 +234,9 @@ void MappingStage::load(FrameBuffers& buffers, FrameLayers& frame) {
   const int ox = frame.grid.origin.x(), oy = frame.grid.origin.y();
   set_args(k_unwrap_.get(), height_.get(), variance_.get(), free_height_.get(), free_crossing_.get(),
            offset_x_.get(), offset_y_.get(), moment_xx_.get(), moment_xy_.get(), moment_yy_.get(), ox, oy,
-           buffers.height.get(),
-           buffers.variance.get(), buffers.free_height.get(), buffers.free_crossing.get(), buffers.offset_x.get(),
-           buffers.offset_y.get(), buffers.moment_xx.get(), buffers.moment_xy.get(), buffers.moment_yy.get());
+           buffers.height.get(), buffers.variance.get(), buffers.free_height.get(), buffers.free_crossing.get(),
+           buffers.offset_x.get(), buffers.offset_y.get(), buffers.moment_xx.get(), buffers.moment_xy.get(),
+           buffers.moment_yy.get());
   q_.launch(k_unwrap_.get(), cells, q_.wg());
   for (auto [out, buffer] : {std::pair{&frame.height, &buffers.height}, std::pair{&frame.variance, &buffers.variance},
                              std::pair{&frame.free_height, &buffers.free_height},
