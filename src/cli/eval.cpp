@@ -68,8 +68,28 @@ std::vector<std::int32_t> truth_objects(const sim::GroundTruth& truth) {
 
 }  // namespace
 
+void mark_seen(const sim::GroundTruth& truth, const sim::Scan& scan, const Eigen::Isometry3d& T_world_sensor,
+               std::vector<bool>& seen) {
+  seen.resize(truth.positives.size(), false);
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (scan.surface[i] != sim::Surface::obstacle && scan.surface[i] != sim::Surface::moving) continue;
+    const Eigen::Vector3d p = T_world_sensor * Eigen::Vector3d(scan.xyzi[4 * i], scan.xyzi[4 * i + 1],
+                                                               scan.xyzi[4 * i + 2]);
+    for (std::size_t t = 0; t < truth.positives.size(); ++t) {
+      const PositiveObstacle& box = truth.positives[t];
+      const Eigen::Vector3d d = p - box.center;
+      const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+      if (std::abs(c * d.x() + s * d.y()) <= 0.5 * box.length + kSeenMargin &&
+          std::abs(-s * d.x() + c * d.y()) <= 0.5 * box.width + kSeenMargin &&
+          std::abs(d.z()) <= 0.5 * box.height + kSeenMargin)
+        seen[t] = true;
+    }
+  }
+}
+
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
-                 const Eigen::Vector2d& robot_xy, double radius, double min_height) {
+                 const Eigen::Vector2d& robot_xy, double radius, double min_height,
+                 const std::vector<bool>* seen) {
   SceneScore s;
   s.type = type;
   std::vector<bool> used_pos(result.positives.size()), used_neg(result.negatives.size()),
@@ -96,10 +116,12 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
   // one of them was matched; the sizes are those of every box matched in range.
   const std::vector<std::int32_t> object = truth_objects(truth);
   std::vector<int> object_state(truth.positives.size(), 0);  // at its first box: 1 scored, 2 found
+  std::vector<bool> object_seen(truth.positives.size(), seen == nullptr);
   for (std::size_t t = 0; t < truth.positives.size(); ++t) {
     const PositiveObstacle& box = truth.positives[t];
     if (!in_range(box.center.head<2>()) || box.height < min_height) continue;
     object_state[object[t]] = std::max(object_state[object[t]], match[t] < 0 ? 1 : 2);
+    if (seen && t < seen->size() && (*seen)[t]) object_seen[object[t]] = true;
     if (match[t] < 0) continue;
     const PositiveObstacle& d = result.positives[std::size_t(match[t])];
     KindScore& kind = s.by_kind[t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""];
@@ -117,6 +139,10 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
   for (std::size_t t = 0; t < truth.positives.size(); ++t) {
     if (object_state[t] == 0) continue;
     KindScore& kind = s.by_kind[t < truth.positive_kinds.size() ? truth.positive_kinds[t] : ""];
+    if (object_state[t] == 1 && !object_seen[t]) {
+      ++s.hidden, ++kind.hidden;
+      continue;
+    }
     ++s.truths, ++kind.truths;
     if (object_state[t] == 2) ++s.found, ++kind.found;
   }

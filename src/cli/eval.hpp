@@ -6,13 +6,14 @@
 #include <vector>
 
 #include "relief/pipeline.hpp"
+#include "relief/sim/lidar.hpp"
 #include "relief/sim/scene.hpp"
 
 namespace relief::cli {
 
 // The boxes of one kind of truth obstacle (GroundTruth::positive_kinds).
 struct KindScore {
-  int truths = 0, found = 0;
+  int truths = 0, found = 0, hidden = 0;
   std::vector<double> length_err, width_err, height_err;  // |detected - truth|
 };
 
@@ -25,6 +26,9 @@ struct SceneScore {
   // pieces: detections beside the one matched that lie on a truth obstacle (an obstacle reported
   // in parts); false_obstacles: those that lie on none.
   int truths = 0, found = 0, pieces = 0, false_obstacles = 0;
+  // Truth obstacles in range that no return of the drive hit (mark_seen): not in `truths`, since no
+  // detector could report them (a low box wholly behind a taller one).
+  int hidden = 0;
   std::vector<double> length_err, width_err, height_err, depth_err, span_err;  // |detected - truth|
   std::vector<double> length_rel, width_rel, height_rel, depth_rel, span_rel;  // relative
   // Holes whose floor was not seen report the depth the rays prove, flagged as a lower bound:
@@ -54,7 +58,20 @@ struct SceneScore {
 // every hole or trench that matches none), wherever it lies. A truth box lower than `min_height`
 // (the detector's obstacle threshold) is ground the robot drives over: it is no truth to find,
 // and a detection on it is false.
+// A truth box of an obstacle whose every box `seen` leaves false (when given, one flag per
+// truth.positives) is hidden: counted in `hidden`, not in `truths`.
 SceneScore score(const std::string& type, const sim::GroundTruth& truth, const FrameResult& result,
-                 const Eigen::Vector2d& robot_xy, double radius, double min_height = 0);
+                 const Eigen::Vector2d& robot_xy, double radius, double min_height = 0,
+                 const std::vector<bool>* seen = nullptr);
+
+// Sets seen[t] for each truth box (truth.positives, the truth at the scan's time) that a return of
+// `scan` hit: a return off an obstacle or a moving object within kSeenMargin of the box. A box that
+// no return of a whole drive hit was out of every ray's sight.
+void mark_seen(const sim::GroundTruth& truth, const sim::Scan& scan, const Eigen::Isometry3d& T_world_sensor,
+               std::vector<bool>& seen);
+
+// How far (m) a return may lie outside a truth box and still have hit it: four σ of the range
+// noise of the noisiest simulated lidar (3 cm) and a little more.
+inline constexpr double kSeenMargin = 0.15;
 
 }  // namespace relief::cli

@@ -135,7 +135,7 @@ double mean(const std::vector<double>& v) {
 struct TypeSummary {
   std::vector<double> length, width, height, depth, span, length_rel, width_rel, height_rel, depth_rel, span_rel;
   std::vector<double> depth_bound_excess, extent_bound_excess, edge;
-  int truths = 0, found = 0, pieces = 0, false_obstacles = 0, scenes = 0;
+  int truths = 0, found = 0, hidden = 0, pieces = 0, false_obstacles = 0, scenes = 0;
   int holes_all_frames = 0, hole_free_scenes = 0;  // over the scenes without holes or trenches
   std::vector<double> frame_ms;
   std::map<std::string, KindScore> by_kind;  // errors appended over the scenes
@@ -149,12 +149,13 @@ struct TypeSummary {
     append(edge, s.edge_err);
     append(length_rel, s.length_rel), append(width_rel, s.width_rel), append(height_rel, s.height_rel);
     append(depth_rel, s.depth_rel), append(span_rel, s.span_rel);
-    truths += s.truths, found += s.found, pieces += s.pieces, false_obstacles += s.false_obstacles, ++scenes;
+    truths += s.truths, found += s.found, hidden += s.hidden, pieces += s.pieces;
+    false_obstacles += s.false_obstacles, ++scenes;
     if (s.holes_all_frames >= 0) holes_all_frames += s.holes_all_frames, ++hole_free_scenes;
     frame_ms.push_back(s.frame_ms);
     for (const auto& [name, k] : s.by_kind) {
       KindScore& to = by_kind[name];
-      to.truths += k.truths, to.found += k.found;
+      to.truths += k.truths, to.found += k.found, to.hidden += k.hidden;
       append(to.length_err, k.length_err), append(to.width_err, k.width_err), append(to.height_err, k.height_err);
     }
   }
@@ -251,8 +252,10 @@ int run_eval(const EvalOptions& o) {
       double total_ms = 0;
       const bool hole_free = scene.truth().negatives.empty() && scene.truth().trenches.empty();
       int holes_all_frames = 0;
+      std::vector<bool> seen;  // per truth box: hit by a return of some frame
       for (std::size_t f = 0; f < trajectory.poses.size(); ++f) {
         const sim::Scan scan = scanner.scan(trajectory.true_poses[f], seed, f);
+        mark_seen(scene.truth_at(double(f) / lidar.rotation_hz), scan, trajectory.true_poses[f], seen);
         result = pipeline.process(scan.view(), trajectory.poses[f]);
         total_ms += result.timing_ms.total;
         holes_all_frames += int(result.negatives.size() + result.trenches.size());
@@ -260,17 +263,18 @@ int run_eval(const EvalOptions& o) {
       const Eigen::Vector2d robot = trajectory.poses.back().T_world_sensor.translation().head<2>();
       const double last_time = double(trajectory.poses.size() - 1) / lidar.rotation_hz;
       SceneScore s = score(type.name, scene.truth_at(last_time), result, robot, config.negative.detection_radius,
-                           config.ground.above_threshold);
+                           config.ground.above_threshold, &seen);
       s.frame_ms = total_ms / double(trajectory.poses.size());
       if (hole_free) s.holes_all_frames = holes_all_frames;
       summary[type.name].add(s);
       nlohmann::json by_kind = nlohmann::json::object();
       for (const auto& [name, k] : s.by_kind)
         by_kind[name.empty() ? "unnamed" : name] = {{"truths", k.truths}, {"found", k.found},
-                                                   {"length_err", k.length_err}, {"width_err", k.width_err},
-                                                   {"height_err", k.height_err}};
+                                                   {"hidden", k.hidden}, {"length_err", k.length_err},
+                                                   {"width_err", k.width_err}, {"height_err", k.height_err}};
       per_scene.push_back({{"type", type.name}, {"seed", seed}, {"truths", s.truths}, {"found", s.found},
-                           {"pieces", s.pieces}, {"false", s.false_obstacles}, {"holes_all_frames", s.holes_all_frames},
+                           {"hidden", s.hidden}, {"pieces", s.pieces}, {"false", s.false_obstacles},
+                           {"holes_all_frames", s.holes_all_frames},
                            {"frame_ms", s.frame_ms}, {"length_err", s.length_err}, {"width_err", s.width_err},
                            {"height_err", s.height_err}, {"depth_err", s.depth_err}, {"span_err", s.span_err},
                            {"edge_err", s.edge_err},
@@ -278,9 +282,9 @@ int run_eval(const EvalOptions& o) {
                            {"extent_lower_bound_excess", s.extent_bound_excess}, {"by_kind", by_kind}});
     }
   }
-  std::printf("| Type | Mean error (m) | Error (%%) | Success | Pieces / scene | False obstacles / scene | "
-              "Holes, all frames / scene | Time per frame (ms) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("| Type | Mean error (m) | Error (%%) | Success | Never seen | Pieces / scene | "
+              "False obstacles / scene | Holes, all frames / scene | Time per frame (ms) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   int truths = 0, found = 0;
   for (const EvalType& type_info : types) {
     const std::string& type = type_info.name;
@@ -292,14 +296,14 @@ int run_eval(const EvalOptions& o) {
     // Holes and trenches over all frames, where the scenes have none (else "-").
     const std::string holes =
         t.hole_free_scenes == t.scenes ? format_fixed(double(t.holes_all_frames) / std::max(1, t.scenes), 2) : "-";
-    std::printf("| %s | %s | %s | %d/%d | %.2f | %.2f | %s | %.2f |\n", type.c_str(), abs_err.c_str(),
-                rel_err.c_str(), t.found, t.truths, double(t.pieces) / std::max(1, t.scenes),
+    std::printf("| %s | %s | %s | %d/%d | %d | %.2f | %.2f | %s | %.2f |\n", type.c_str(), abs_err.c_str(),
+                rel_err.c_str(), t.found, t.truths, t.hidden, double(t.pieces) / std::max(1, t.scenes),
                 double(t.false_obstacles) / std::max(1, t.scenes), holes.c_str(),
                 mean(t.frame_ms));
     truths += t.truths;
     found += t.found;
   }
-  std::printf("| Average | - | - | %.1f %% | - | - | - | - |\n", truths ? 100.0 * found / truths : 100.0);
+  std::printf("| Average | - | - | %.1f %% | - | - | - | - | - |\n", truths ? 100.0 * found / truths : 100.0);
   // Types whose scenes hold more than one kind of obstacle, by kind: a car's sizes apart from a
   // kerb's or a wall's, which run past the map and are scored against their whole length.
   bool header = false;
@@ -315,8 +319,9 @@ int run_eval(const EvalOptions& o) {
                                                    : "L " + format_fixed(mean(k.length_err), 3) + " W " +
                                                          format_fixed(mean(k.width_err), 3) + " H " +
                                                          format_fixed(mean(k.height_err), 3);
-      std::printf("| %s | %s | %d/%d | %s |\n", type_info.name.c_str(), name.empty() ? "unnamed" : name.c_str(),
-                  k.found, k.truths, err.c_str());
+      const std::string hidden = k.hidden ? " (" + std::to_string(k.hidden) + " never seen)" : "";
+      std::printf("| %s | %s | %d/%d%s | %s |\n", type_info.name.c_str(), name.empty() ? "unnamed" : name.c_str(),
+                  k.found, k.truths, hidden.c_str(), err.c_str());
     }
   }
   if (!o.json_out.empty()) {

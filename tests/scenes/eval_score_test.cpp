@@ -1,6 +1,7 @@
 // relief eval's scoring (src/cli/eval.cpp): each truth and each detection matched at most once,
 // truths beyond the radius not scored but not turning their detections false, sizes by kind,
-// overlapping truth boxes of one kind one obstacle, detections left over on a truth its pieces.
+// overlapping truth boxes of one kind one obstacle, detections left over on a truth its pieces,
+// truths that no return hit counted apart.
 #include <gtest/gtest.h>
 
 #include <numbers>
@@ -134,6 +135,36 @@ TEST(EvalScore, AnExtentFlaggedALowerBoundIsKeptApartFromTheSizes) {
   ASSERT_EQ(s.extent_bound_excess.size(), 1u);
   EXPECT_NEAR(s.extent_bound_excess[0], 0.1 - 1.2, 1e-9);
   EXPECT_EQ(s.by_kind.at("box").width_err.size(), 1u);
+}
+
+TEST(EvalScore, ATruthThatNoReturnHitIsNeverSeenAndNotMissed) {
+  sim::GroundTruth truth;
+  truth.add_positive(box_at(4.0, 0, 1.0, 1.0, 1.0), "box");
+  truth.add_positive(box_at(6.0, 0, 1.0, 1.0, 0.5), "box");  // behind the first, lower than its top
+  truth.add_positive(box_at(4.0, 3.0, 1.0, 1.0, 0.5), "box");
+  // Sensor 0.8 m up at the origin; returns off the first box's face, 0.1 m outside the third (range
+  // noise), and off the ground under the second, which does not count.
+  const Eigen::Isometry3d sensor(Eigen::Translation3d(0, 0, 0.8));
+  sim::Scan scan;
+  const auto add_return = [&](double x, double y, double z, sim::Surface surface) {
+    scan.xyzi.insert(scan.xyzi.end(), {float(x), float(y), float(z - 0.8), 0.5f});
+    scan.ring.push_back(0), scan.column.push_back(0), scan.surface.push_back(surface);
+  };
+  add_return(3.5, 0.1, 0.6, sim::Surface::obstacle);
+  add_return(4.0, 2.4, 0.3, sim::Surface::obstacle);
+  add_return(6.0, 0.0, 0.0, sim::Surface::terrain);
+  std::vector<bool> seen;
+  cli::mark_seen(truth, scan, sensor, seen);
+  EXPECT_EQ(seen, (std::vector<bool>{true, false, true}));
+  FrameResult result;
+  result.positives.push_back(box_at(4.0, 0, 1.0, 1.0, 1.0));
+  const cli::SceneScore s = cli::score("boxes", truth, result, {0, 0}, 8.0, 0, &seen);
+  EXPECT_EQ(s.truths, 2);  // the first, found, and the third, seen and missed
+  EXPECT_EQ(s.found, 1);
+  EXPECT_EQ(s.hidden, 1);
+  EXPECT_EQ(s.by_kind.at("box").hidden, 1);
+  // Without the flags every truth in range is scored.
+  EXPECT_EQ(cli::score("boxes", truth, result, {0, 0}, 8.0).truths, 3);
 }
 
 TEST(EvalScore, AHoleBeyondTheRadiusTakesItsDetection) {
