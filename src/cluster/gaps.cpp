@@ -71,10 +71,14 @@ class RingGapWalk {
   // Depression of the ray from the sensor to horizontal distance d (m) at height z.
   double depression(double d, double z) const { return std::atan2(sensor_.z() - z, d); }
 
-  // The member cells that member cell i reaches across ring gaps, nearest first. The walk runs out
-  // from i's returns along the bearing from the sensor (Amanatides and Woo's grid walk); member
-  // cells without a gap before them move the near end of the next gap along.
-  void partners(int i, std::vector<int>& out) const {
+  // The member cells of other clusters that member cell i reaches across ring gaps, nearest first,
+  // each one that `joins(j)` accepts. The walk runs out from i's returns along the bearing from
+  // the sensor (Amanatides and Woo's grid walk); member cells without a gap before them move the
+  // near end of the next gap along. It ends at a cluster that it does not join: what lies beyond
+  // is behind that cluster, not behind i's, and a gap from that cluster's cells is no gap of i's
+  // surface (a box's top seen past a lower box in front of it is no piece of the lower box).
+  template <class Joins>
+  void partners(int i, Joins joins, std::vector<int>& out) const {
     out.clear();
     const Grid& grid = frame_.grid;
     const Eigen::Vector2d a = returns(i), u = (a - sensor_local_).normalized();
@@ -109,7 +113,10 @@ class RingGapWalk {
       if (gap_start >= 0) {
         const double r = grid.resolution;
         if (!spans(near, j, (da + gap_start) * r, (da + t) * r, gap_free)) return;
-        out.push_back(j);
+        if (label_[j] != label_[i]) {
+          if (!joins(j)) return;
+          out.push_back(j);
+        }
         gap_start = -1;
         gap_free = std::numeric_limits<double>::infinity();
       }
@@ -388,16 +395,16 @@ std::vector<std::int32_t> join_across_gaps(const FrameLayers& frame, double spac
     const Bearings bearings(walk, label, members);
     std::vector<int> reached;
     for (const std::int32_t i : members) {
-      walk.partners(i, reached);
       // One cell at i's distance: how far a face's outermost returns may lie inside its ends.
       const double slack = frame.grid.resolution / walk.distance(i);
-      for (const int j : reached)
-        if (label[std::size_t(j)] != label[std::size_t(i)] &&
-            bearings.within(label[std::size_t(i)], label[std::size_t(j)], slack) &&
-            one_surface(frame.height, frame.ground, i, j, step_ratio)) {
-          link_cells(parent, i, j);
-          joined.emplace_back(i, j);
-        }
+      walk.partners(i, [&](int j) {
+        return bearings.within(label[std::size_t(i)], label[std::size_t(j)], slack) &&
+               one_surface(frame.height, frame.ground, i, j, step_ratio);
+      }, reached);
+      for (const int j : reached) {
+        link_cells(parent, i, j);
+        joined.emplace_back(i, j);
+      }
     }
   }
   // Across shadows, between the clusters that the ring gaps made.

@@ -144,6 +144,20 @@ TEST(ClusteringRingGaps, AnObstacleThatShowsBesideTheNearOneIsNotJoined) {
   EXPECT_EQ(s.clusters(2.0), 2u);
 }
 
+TEST(ClusteringRingGaps, AGapBehindAClusterThatIsNotJoinedIsNoGapOfTheNearOne) {
+  // A low box's top 0.45 m up at 6 m; behind it a second box, whose face is seen just over the
+  // first one's top (the rays that graze it hit the face at about the same height) and shows
+  // beside it, and whose far end, 7.6 m out, lies within the first box's bearings. The face is a
+  // ring gap from the first top's returns but another obstacle (it shows beside it); the far end
+  // is a ring gap from the face, not from the first top: the second box is one cluster, the
+  // first another.
+  RingScene s;
+  s.row(6.05, 6.05, 0.45f, true);
+  s.row(6.65, 6.65, 0.45f, true, -0.35, 0.95);
+  s.row(7.65, 7.65, 0.5f, true, -0.25, 0.25);
+  EXPECT_EQ(s.clusters(2.0), 2u);
+}
+
 TEST(ClusteringRingGaps, KnownGroundOrFreeSpaceBetweenEndsTheGap) {
   RingScene ground = box_face_and_top();
   ground.row(6.35, 6.35, 0.0f, false);  // ground seen between them: two obstacles
