@@ -351,6 +351,7 @@ NB_MODULE(_relief, m) {
       .def_prop_ro("ground_height", [](const PositiveObstacle& b) { return b.ground_height; })
       .def_prop_ro("length_is_lower_bound", [](const PositiveObstacle& b) { return b.length_is_lower_bound; })
       .def_prop_ro("width_is_lower_bound", [](const PositiveObstacle& b) { return b.width_is_lower_bound; })
+      .def_prop_ro("height_is_lower_bound", [](const PositiveObstacle& b) { return b.height_is_lower_bound; })
       .def("__repr__", [](const PositiveObstacle& b) {
         char text[160];
         std::snprintf(text, sizeof(text), "relief.Positive(center=(%.2f, %.2f, %.2f), %.2f x %.2f x %.2f m, yaw %.2f)",

@@ -25,6 +25,9 @@ struct PositiveObstacle {
   // extent is what its near face shows, and it may go on behind (a box taller than the sensor,
   // seen from the front).
   bool length_is_lower_bound = false, width_is_lower_bound = false;
+  // The obstacle's top reaches the sensor's highest beam (sensor.top_elevation): it may go on
+  // above, and `height` is what that beam shows (a pole, a wall or a person seen from nearby).
+  bool height_is_lower_bound = false;
   Crossing crossing;
 };
 

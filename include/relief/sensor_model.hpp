@@ -16,6 +16,10 @@ struct SensorModel {
   // between two rings, which clustering bridges (docs/algorithms.md, "Clustering"). 0: never.
   // The default is a dense sensor's (an OS1-64: 64 beams over 33.2 deg).
   double vertical_resolution = 0.0092;
+  // rad, elevation of the highest beam above the horizontal (negative: below it). An obstacle
+  // whose top reaches that beam may go on above it: its height is a lower bound
+  // (PositiveObstacle::height_is_lower_bound). The default is an OS1-64's (+16.6 deg).
+  double top_elevation = 0.2897;
 
   // Presets for common sensors (datasheet figures): "vlp16", "hdl32", "hdl64", "os1-64", "os1-128".
   // Throws relief::Error listing the known names for an unknown one.

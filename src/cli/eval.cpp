@@ -134,7 +134,7 @@ SceneScore score(const std::string& type, const sim::GroundTruth& truth, const F
     };
     extent(d.length_is_lower_bound, d.length, box.length, s.length_err, s.length_rel, kind.length_err);
     extent(d.width_is_lower_bound, d.width, box.width, s.width_err, s.width_rel, kind.width_err);
-    extent(false, d.height, box.height, s.height_err, s.height_rel, kind.height_err);
+    extent(d.height_is_lower_bound, d.height, box.height, s.height_err, s.height_rel, kind.height_err);
   }
   for (std::size_t t = 0; t < truth.positives.size(); ++t) {
     if (object_state[t] == 0) continue;

@@ -34,8 +34,9 @@ struct SceneScore {
   // Holes whose floor was not seen report the depth the rays prove, flagged as a lower bound:
   // those are kept apart from depth_err as detected - truth, which must not be positive.
   std::vector<double> depth_bound_excess;
-  // Likewise a box's length or width that the sensor could not see whole (length_is_lower_bound,
-  // width_is_lower_bound): kept apart from length_err and width_err.
+  // Likewise a box's length, width or height that the sensor could not see whole
+  // (length_is_lower_bound, width_is_lower_bound, height_is_lower_bound): kept apart from
+  // length_err, width_err and height_err.
   std::vector<double> extent_bound_excess;
   // Holes and trenches found: how far the detected near edge's centre lies from the true edge
   // line (m, along the true normal, either way).

@@ -25,6 +25,7 @@ nlohmann::json to_json(const PositiveObstacle& box) {
   for (const auto& c : box.footprint) j["footprint"].push_back(xy(c));
   j["length_is_lower_bound"] = box.length_is_lower_bound;
   j["width_is_lower_bound"] = box.width_is_lower_bound;
+  j["height_is_lower_bound"] = box.height_is_lower_bound;
   j["ground_height"] = box.ground_height;
   j["cells"] = box.cells;
   j["crossable"] = box.crossing.crossable;

@@ -166,8 +166,9 @@ std::string encode_png(const RenderInput& input, int max_ppc) {
       const auto a = px(box.footprint[k]), b = px(box.footprint[(k + 1) % 4]);
       canvas.line(a.x(), a.y(), b.x(), b.y(), red, 3);
     }
-    std::snprintf(label, sizeof(label), "%s%.2fx%s%.2fx%.2f", box.length_is_lower_bound ? ">=" : "", box.length,
-                  box.width_is_lower_bound ? ">=" : "", box.width, box.height);
+    const auto at_least = [](bool bound) { return bound ? ">=" : ""; };
+    std::snprintf(label, sizeof(label), "%s%.2fx%s%.2fx%s%.2f", at_least(box.length_is_lower_bound), box.length,
+                  at_least(box.width_is_lower_bound), box.width, at_least(box.height_is_lower_bound), box.height);
     const auto c = px(box.center.head<2>());
     canvas.text(to_pixel(c.x()) + 8, to_pixel(c.y()) - 8, label, red);
   }
@@ -295,6 +296,7 @@ FrameResult read_obstacles(const nlohmann::json& list, const std::string& name) 
       for (int k = 0; k < 4; ++k) b.footprint[k] = read_xy(o.at("footprint").at(k), name);
       b.length_is_lower_bound = o.value("length_is_lower_bound", false);
       b.width_is_lower_bound = o.value("width_is_lower_bound", false);
+      b.height_is_lower_bound = o.value("height_is_lower_bound", false);
       r.positives.push_back(b);
     } else if (type == "negative") {
       NegativeObstacle n;

@@ -174,16 +174,17 @@ std::string bounds_text(const std::vector<double>& excess) {
          format_fixed(*std::max_element(excess.begin(), excess.end()), 3) + " over the truth)";
 }
 
+// The mean of `v` times `scale`, or "-" for none (a size whose every extent was a lower bound).
+std::string mean_text(const std::vector<double>& v, double scale = 1, int digits = 3) {
+  return v.empty() ? std::string("-") : format_fixed(scale * mean(v), digits);
+}
+
 std::string sizes(const TypeSummary& t) {
   char buf[256];
-  if (!t.length.empty()) {
-    // A size whose every extent was a lower bound has no mean: "-".
-    const auto size = [](const std::vector<double>& v, double scale, int digits) {
-      return v.empty() ? std::string("-") : format_fixed(scale * mean(v), digits);
-    };
-    return "L " + size(t.length, 1, 3) + " W " + size(t.width, 1, 3) + " H " + size(t.height, 1, 3) +
-           bounds_text(t.extent_bound_excess) + " | " + size(t.length_rel, 100, 1) + " " +
-           size(t.width_rel, 100, 1) + " " + size(t.height_rel, 100, 1);
+  if (!t.length.empty() || !t.width.empty() || !t.height.empty()) {
+    return "L " + mean_text(t.length) + " W " + mean_text(t.width) + " H " + mean_text(t.height) +
+           bounds_text(t.extent_bound_excess) + " | " + mean_text(t.length_rel, 100, 1) + " " +
+           mean_text(t.width_rel, 100, 1) + " " + mean_text(t.height_rel, 100, 1);
   }
   const std::string edge = t.edge.empty() ? "" : " edge " + format_fixed(mean(t.edge), 3);
   if (!t.depth.empty() || !t.depth_bound_excess.empty()) {
@@ -315,10 +316,10 @@ int run_eval(const EvalOptions& o) {
       header = true;
     }
     for (const auto& [name, k] : t.by_kind) {
-      const std::string err = k.length_err.empty() ? "-"
-                                                   : "L " + format_fixed(mean(k.length_err), 3) + " W " +
-                                                         format_fixed(mean(k.width_err), 3) + " H " +
-                                                         format_fixed(mean(k.height_err), 3);
+      const std::string err = k.length_err.empty() && k.width_err.empty() && k.height_err.empty()
+                                  ? "-"
+                                  : "L " + mean_text(k.length_err) + " W " + mean_text(k.width_err) + " H " +
+                                        mean_text(k.height_err);
       const std::string hidden = k.hidden ? " (" + std::to_string(k.hidden) + " never seen)" : "";
       std::printf("| %s | %s | %d/%d%s | %s |\n", type_info.name.c_str(), name.empty() ? "unnamed" : name.c_str(),
                   k.found, k.truths, hidden.c_str(), err.c_str());

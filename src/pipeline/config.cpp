@@ -46,6 +46,7 @@ const std::vector<Entry>& entries() {
       {"sensor.min_range", RELIEF_FIELD(sensor.min_range), 0, 1e4, "m, closer returns are skipped"},
       {"sensor.max_range", RELIEF_FIELD(sensor.max_range), 0.01, 1e5, "m, farther returns are skipped"},
       {"sensor.vertical_resolution", RELIEF_FIELD(sensor.vertical_resolution), 0, 1.5, "rad, largest angle between adjacent beams: unknown cells of a surface between two rings, no wider than this seen from the sensor, join its obstacle cells (0: never); a top less than this times its distance under the sensor counts as unseen"},
+      {"sensor.top_elevation", RELIEF_FIELD(sensor.top_elevation), -1.5708, 1.5708, "rad, elevation of the highest beam above the horizontal: an obstacle whose top reaches it may go on above, and its height is flagged a lower bound"},
       {"ground.tile_size", RELIEF_FIELD(ground.tile_size), 0.1, 100, "m, side of one ground-plane segment"},
       {"ground.n_iter", RELIEF_FIELD(ground.n_iter), 1, 100, "GPF plane refinements per segment (N_iter)"},
       {"ground.n_lpr", RELIEF_FIELD(ground.n_lpr), 1, 1e6, "cells averaged into the lowest point representative (N_LPR)"},

@@ -172,8 +172,8 @@ struct Pipeline::Impl {
                      gap_links, layers.label, roots, result.positives);
     merge_covered_boxes(config.ground.above_threshold, layers.label, roots, result.positives);
     // Before keep_standing_out, which drops boxes but keeps `roots`.
-    mark_unseen_extents(frame, config.mapper.mahalanobis_gate, config.sensor.vertical_resolution, layers.label,
-                        roots, result.positives);
+    mark_unseen_extents(frame, config.mapper.mahalanobis_gate, config.sensor, layers.label, roots,
+                        result.positives);
     keep_standing_out(frame, config.ground.above_threshold, ground_step_rise(config.ground, frame.grid.resolution),
                       config.mapper.mahalanobis_gate, layers.label, roots, result.positives);
     result.timing_ms.positive = ms_since(t);

@@ -177,10 +177,11 @@ visualization_msgs::MarkerArray markers_msg(const std_msgs::Header& header, cons
     label.pose.position = point(box.center.x(), box.center.y(), box.center.z() + box.height / 2 + 0.3);
     label.scale.z = 0.3;
     // ">=" before an extent the sensor could not see whole (docs/algorithms.md, "Extents the map cannot show").
-    const char* pattern = box.length_is_lower_bound
-                              ? (box.width_is_lower_bound ? ">=%.2f x >=%.2f x %.2f m" : ">=%.2f x %.2f x %.2f m")
-                              : (box.width_is_lower_bound ? "%.2f x >=%.2f x %.2f m" : "%.2f x %.2f x %.2f m");
-    label.text = format(text, sizeof(text), pattern, box.length, box.width, box.height);
+    const auto at_least = [](bool bound) { return bound ? ">=" : ""; };
+    std::snprintf(text, sizeof(text), "%s%.2f x %s%.2f x %s%.2f m", at_least(box.length_is_lower_bound),
+                  box.length, at_least(box.width_is_lower_bound), box.width, at_least(box.height_is_lower_bound),
+                  box.height);
+    label.text = text;
   }
   const auto edge = [&](const char* ns, const HoleEdge& e, const Crossing& crossing, const std::string& words) {
     visualization_msgs::Marker& line = marker(ns, visualization_msgs::Marker::LINE_STRIP, crossing);

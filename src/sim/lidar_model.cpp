@@ -102,6 +102,8 @@ SensorModel LidarModel::sensor_model() const {
   sensor.min_range = min_range;
   sensor.max_range = max_range;
   sensor.vertical_resolution = largest_beam_gap(elevations_deg);
+  if (!elevations_deg.empty())
+    sensor.top_elevation = *std::max_element(elevations_deg.begin(), elevations_deg.end()) * std::numbers::pi / 180;
   return sensor;
 }
 

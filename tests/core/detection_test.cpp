@@ -640,7 +640,11 @@ TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBoun
     std::vector<std::int32_t> label, roots;
     std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
     EXPECT_EQ(boxes.size(), 1u);
-    mark_unseen_extents(blocks.frame, 3.0, vertical_resolution, label, roots, boxes);
+    SensorModel sensor;
+    sensor.vertical_resolution = vertical_resolution;
+    mark_unseen_extents(blocks.frame, 3.0, sensor, label, roots, boxes);
+    // The highest beam (+16.6°) reaches 1.7 m at 3 m: over the box, under the 2 m pole.
+    EXPECT_EQ(boxes.at(0).height_is_lower_bound, with_pole);
     return std::pair{boxes.at(0).length_is_lower_bound, boxes.at(0).width_is_lower_bound};
   };
   EXPECT_EQ(flags(1.0, {0, 0}, false), std::pair(false, true));   // face-on: its depth unseen
@@ -652,6 +656,28 @@ TEST(PositiveObstacles, ABoxTallerThanTheSensorSeenFaceOnHasItsDepthAsALowerBoun
   EXPECT_EQ(flags(0.7, {0, 0}, false, 2 * std::numbers::pi / 180), std::pair(false, true));
   // A low box with a tall pole in its cluster: most of it is seen from above.
   EXPECT_EQ(flags(0.6, {0, 0}, true), std::pair(false, false));
+}
+
+// A pole 4 m ahead of a sensor 1.73 m up whose highest beam points 2° up (an HDL-64E's): that
+// beam reaches 1.87 m there, and a pole whose cells stand that high may go on above it.
+TEST(PositiveObstacles, AnObstacleThatReachesTheHighestBeamHasItsHeightAsALowerBound) {
+  const auto flagged = [](float top, double top_elevation_deg) {
+    Blocks blocks;
+    blocks.frame.variance.assign(blocks.frame.height.size(), 1e-4f);
+    blocks.frame.sensor_height = 1.73;
+    blocks.add(4.0, -0.1, 4.2, 0.1, top);
+    std::vector<std::int32_t> label, roots;
+    std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+    EXPECT_EQ(boxes.size(), 1u);
+    SensorModel sensor;
+    sensor.top_elevation = top_elevation_deg * std::numbers::pi / 180;
+    mark_unseen_extents(blocks.frame, 3.0, sensor, label, roots, boxes);
+    return boxes.at(0).height_is_lower_bound;
+  };
+  EXPECT_TRUE(flagged(1.87f, 2.0));   // as high as the beam reaches
+  EXPECT_TRUE(flagged(1.85f, 2.0));   // 2 cm under it: within 3 σ of the cells' height (σ = 1 cm)
+  EXPECT_FALSE(flagged(1.70f, 2.0));  // under the beam: the beam passed over its top
+  EXPECT_FALSE(flagged(1.87f, 16.6));  // an OS1-64's +16.6° reaches 2.9 m there
 }
 
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {

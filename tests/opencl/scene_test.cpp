@@ -61,6 +61,7 @@ void expect_same_results(const FrameResult& a, const FrameResult& b) {
     EXPECT_EQ(p.cells, q.cells);
     EXPECT_EQ(p.length_is_lower_bound, q.length_is_lower_bound);
     EXPECT_EQ(p.width_is_lower_bound, q.width_is_lower_bound);
+    EXPECT_EQ(p.height_is_lower_bound, q.height_is_lower_bound);
     EXPECT_EQ(p.crossing.crossable, q.crossing.crossable);
   }
   ASSERT_EQ(a.negatives.size(), b.negatives.size());

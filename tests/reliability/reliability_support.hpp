@@ -57,7 +57,7 @@ inline FrameRecord record_frame(const Pipeline& pipeline, const FrameResult& res
   for (const PositiveObstacle& p : result.positives) {
     put_vec(p.center);
     put(p.length), put(p.width), put(p.height), put(p.yaw), put(p.ground_height), put(p.cells);
-    put(p.length_is_lower_bound), put(p.width_is_lower_bound);
+    put(p.length_is_lower_bound), put(p.width_is_lower_bound), put(p.height_is_lower_bound);
     for (const auto& corner : p.footprint) put_vec(corner);
     put(p.crossing.crossable);
   }

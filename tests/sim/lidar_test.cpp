@@ -290,8 +290,14 @@ TEST(Lidar, TheDetectorKnowsTheLargestAngleBetweenRings) {
         << name;
     EXPECT_DOUBLE_EQ(SensorModel::preset(name).beam_divergence, LidarModel::preset(name).sensor_model().beam_divergence)
         << name;
+    // The highest beam: above it an obstacle's height is a lower bound.
+    EXPECT_NEAR(SensorModel::preset(name).top_elevation, LidarModel::preset(name).sensor_model().top_elevation,
+                1e-9)
+        << name;
   }
+  EXPECT_NEAR(LidarModel::preset("hdl64").sensor_model().top_elevation, 2.0 * deg, 1e-12);
   EXPECT_EQ(ideal_model({-10}, 16).sensor_model().vertical_resolution, 0.0);  // one ring: no gap between rings
+  EXPECT_NEAR(ideal_model({-10}, 16).sensor_model().top_elevation, -10 * deg, 1e-12);
 }
 
 TEST(Lidar, InvalidModelsAndPosesAreRefused) {
