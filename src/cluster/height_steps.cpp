@@ -9,7 +9,8 @@
 // small share of the higher: a 0.13 m kerb beside a 2.7 m pole stands at 5 % of it, beside a
 // 1.5 m car at 9 %. So two cells link only where the lower stands at least `ratio` times as high
 // above its ground as the higher (cluster.step_ratio), and each cluster falls into the parts that
-// these links join. A part is an obstacle of its own when it
+// these links join (a part that the links chained across a step grown again, below). A part is
+// an obstacle of its own when it
 //  - stands higher than every part it touches (a pole, a car beside its kerb) and has min_cells
 //    cells, or
 //  - has min_cells cells that touch no other part at all (the kerb, running on past the pole).
@@ -69,8 +70,71 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
     });
   if (!any_step) return;  // the usual frame: no cluster holds a step
 
+  // Links chain across a step, through cells of every height between: a pole's fringe cell 0.40 m
+  // up links to a 0.13 m kerb and to the pole's 1.0 m, and made the kerb 2.07 m tall (street seed
+  // 7). A part whose lowest cell stands less than `ratio` times as high as its highest is grown
+  // again, from its top down. Each of its cells, in decreasing order of how high it stands, joins
+  // the parts of the higher cells within the radius that it links to, where it stands at least
+  // `ratio` times as high as their top. A cell that joins none, but links to a cell of the body of
+  // a part whose top is too high for it, is that part's fringe: in it, but no cell joins the part
+  // through it (the pole's 0.40 m cell, a car's rocker panel 0.26 m up 0.2 m from the kerb: the
+  // kerb beside them stays apart). Only parts that chained are grown again: grown so everywhere,
+  // the low fringe of every car would take its part apart.
+  std::vector<float>& lowest = scratch.lowest;
+  std::vector<float>& top = scratch.top;
+  std::vector<std::int32_t>& chained = scratch.chained;  // per cell: its part's root if grown again, else -1
+  std::vector<std::uint8_t>& body = scratch.body;        // per cell grown again: not a fringe
+  lowest.resize(cells);
+  top.resize(cells);
+  chained.resize(cells);
+  body.resize(cells);
+  for (const std::int32_t c : members) {
+    part[c] = find_root(part, c);
+    lowest[c] = INFINITY, top[c] = -INFINITY;
+  }
+  for (const std::int32_t c : members) {
+    lowest[part[c]] = std::min(lowest[part[c]], float(stand(c)));
+    top[part[c]] = std::max(top[part[c]], float(stand(c)));
+  }
+  std::vector<std::int32_t>& order = scratch.order;
+  order.clear();
+  for (const std::int32_t c : members) {
+    chained[c] = double(lowest[part[c]]) < ratio * double(top[part[c]]) ? part[c] : -1;
+    if (chained[c] >= 0) order.push_back(c);
+  }
+  // Decreasing height, ties by index: the cells placed before i are those before it here.
+  const auto before = [&](std::int32_t a, std::int32_t b) {
+    return stand(a) > stand(b) || (stand(a) == stand(b) && a < b);
+  };
+  std::sort(order.begin(), order.end(), before);
+  for (const std::int32_t c : order) part[c] = c, top[c] = float(stand(c));
+  for (const std::int32_t i : order) {
+    bool joined = false;
+    int refused = -1;  // the highest body cell whose part i could not join
+    each_neighbour(i % n, i / n, disc, [&](int j) {
+      if (chained[j] != chained[i] || !before(j, i) || !same_surface(i, j)) return;
+      const std::int32_t a = find_root(part, i), b = find_root(part, j);
+      if (a == b) {
+        joined = true;
+      } else if (stand(i) >= ratio * double(top[b])) {
+        const float highest = std::max(top[a], top[b]);
+        link_cells(part, a, b);
+        top[find_root(part, a)] = highest;
+        joined = true;
+      } else if (body[j] && (refused < 0 || before(j, refused))) {
+        refused = j;
+      }
+    });
+    body[i] = joined || refused < 0;
+    if (!body[i]) {
+      const float highest = std::max(top[find_root(part, i)], top[find_root(part, refused)]);
+      link_cells(part, i, refused);
+      top[find_root(part, i)] = highest;
+    }
+  }
+
   // Per part (at its root): cells, cells that touch no other part, and whether it stands lower
-  // than a part it touches. A touch is a link within the radius that same_surface refused.
+  // than a part it touches. A touch is a cell of another part within the radius.
   std::vector<std::int32_t>& size = scratch.size;
   std::vector<std::int32_t>& own = scratch.own;
   std::vector<std::uint8_t>& below = scratch.below;

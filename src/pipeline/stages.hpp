@@ -71,8 +71,9 @@ struct FrameLayers {
 struct HeightStepScratch {
   std::vector<Eigen::Vector2i> half, disc;  // the neighbour offsets, for `offsets_for`
   double offsets_for = -1;                  // the radius in cells they were made for
-  std::vector<std::int32_t> part, size, own, separate_count, owner, smallest, queue;
-  std::vector<std::uint8_t> below, separate;
+  std::vector<std::int32_t> part, size, own, separate_count, owner, smallest, queue, order, chained;
+  std::vector<std::uint8_t> below, separate, body;
+  std::vector<float> lowest, top;  // per part root: how high its lowest and highest cells stand
 };
 void split_at_height_steps(const FrameLayers& frame, double radius, double ratio, int min_cells,
                            std::vector<std::int32_t>& label, HeightStepScratch& scratch);

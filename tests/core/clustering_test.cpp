@@ -304,6 +304,22 @@ TEST(ClusteringHeightSteps, APoleBesideAKerbIsAnObstacleOfItsOwn) {
   EXPECT_EQ(s.split(0.0).second, 1u);
 }
 
+TEST(ClusteringHeightSteps, ACellBetweenAKerbAndAPoleDoesNotChainThem) {
+  // A kerb 0.13 m up and a pole 0.2 m beyond it, whose fringe holds a cell 1.0 m up and, beside the
+  // kerb, one 0.40 m up: the 0.40 links to the kerb (0.13 > 0.25 x 0.40) and to the 1.0 (0.40 >
+  // 0.25 x 1.0), and the 1.0 to the pole. The pole is an obstacle of its own with its fringe, and
+  // the kerb keeps its height.
+  StepScene s;
+  for (int ix = 5; ix < 55; ++ix) s.stand(ix, 20, 0.13f), s.stand(ix, 21, 0.13f);
+  s.stand(29, 23, 2.0f), s.stand(30, 23, 2.0f), s.stand(30, 24, 1.0f), s.stand(31, 23, 0.40f);
+  const auto [label, clusters] = s.split();
+  EXPECT_EQ(clusters, 2u);
+  const int pole = s.frame.grid.index(29, 23), kerb = s.frame.grid.index(5, 20);
+  EXPECT_EQ(label[s.frame.grid.index(30, 24)], pole);
+  EXPECT_EQ(label[s.frame.grid.index(31, 23)], pole);  // the fringe cell goes with the pole
+  EXPECT_EQ(label[s.frame.grid.index(31, 21)], kerb);
+}
+
 TEST(ClusteringHeightSteps, ACarBesideItsKerbAndTheKerbArePartedWhereverTheyTouch) {
   StepScene s;
   for (int ix = 0; ix < 60; ++ix) s.stand(ix, 10, 0.14f);  // kerb
