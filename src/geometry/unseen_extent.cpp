@@ -11,6 +11,13 @@
 // side of the true plane, and sees the face, if at all, edge-on, by returns that show no depth
 // (boxes-low seed 8: 3 cm beyond, 4.4 m away, a 0.75 m deep box reported 0.05 m deep).
 //
+// Nor does a box show where it ends when a nearer obstacle hides what lies beyond that end: the
+// cells one or two out show nothing (no return, no ray lower than half the box's height), and the
+// line of sight to the box's top over them passes under something else's cells. The extent across
+// that end is then a lower bound too (inclined seed 7: a box 1.25 m long, half of it behind a box
+// 0.95 m tall, reported 0.74 m). Where nothing hides the cells beyond, rays would have shown the
+// box going on, and it ends where it shows (the far end of a box whose top is in view).
+//
 // Nor does a lidar see above its highest beam: at horizontal distance d it reaches up to
 // d tan(sensor.top_elevation) over the sensor. An obstacle with a cell that stands that high,
 // within the gate in σ of its height, showed all that the beam could show of it there, and may go
@@ -24,6 +31,73 @@
 #include "pipeline/stages.hpp"
 
 namespace relief {
+
+namespace {
+
+// What the map shows just beyond one end of a box (`axis`: unit, out of that end; `half`: the
+// box's half extent along it, `half_across` across it), one or two cells out, the box's own
+// cells passed over: whether it shows where the box ends (a known cell, or a ray that crossed
+// lower than half the box's height: the box is not there), and whether the box could go on there
+// unseen (a cell that shows nothing, and the line of sight to the box's top over it passes under
+// a known cell of something else: a nearer obstacle hides it).
+struct EndView {
+  bool seen = false, hidden = false;
+};
+
+EndView view_beyond(const FrameLayers& frame, const std::vector<std::int32_t>& label, std::int32_t root,
+                    const PositiveObstacle& box, const Eigen::Vector2d& axis, double half, double half_across) {
+  const Grid& grid = frame.grid;
+  const double r = grid.resolution;
+  const Eigen::Vector2d across(-axis.y(), axis.x());
+  const double top = box.center.z() + 0.5 * box.height, low = box.center.z();
+  const Eigen::Vector3d sensor = frame.sensor();
+  const auto cell_at = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2i c = grid.cell_of(p);
+    return grid.contains(c.x(), c.y()) ? grid.index(c.x(), c.y()) : -1;
+  };
+  // The map's extent, in world xy: a line of sight is looked along only where it crosses the map
+  // (a sensor far off it, from a bad pose, would take as many steps as the line is long).
+  const Eigen::Vector2d map_lo = grid.origin.cast<double>() * r;
+  const Eigen::Vector2d map_hi = map_lo + Eigen::Vector2d::Constant(grid.size * r);
+  // Whether something else stands above the line of sight from the sensor to (p, top).
+  const auto hidden = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d = p - sensor.head<2>();
+    double u0 = 0, u1 = 1;  // the part of the line within the map
+    for (int a = 0; a < 2; ++a) {
+      if (d[a] == 0) continue;
+      const double ua = (map_lo[a] - sensor[a]) / d[a], ub = (map_hi[a] - sensor[a]) / d[a];
+      u0 = std::max(u0, std::min(ua, ub)), u1 = std::min(u1, std::max(ua, ub));
+    }
+    if (!(u0 < u1)) return false;
+    const int steps = int(std::ceil(2 * (u1 - u0) * d.norm() / r));
+    for (int k = 1; k < steps; ++k) {
+      const double u = u0 + (u1 - u0) * double(k) / steps;
+      const int i = cell_at(sensor.head<2>() + u * d);
+      if (i >= 0 && label[i] != root && frame.height[i] >= sensor.z() + u * (top - sensor.z())) return true;
+    }
+    return false;
+  };
+  EndView view;
+  const int samples = std::max(1, int(std::ceil(2 * half_across / r)));
+  for (int s = 0; s <= samples; ++s) {
+    const double t = -half_across + 2 * half_across * s / samples;
+    for (int out = 1; out <= 2; ++out) {
+      const Eigen::Vector2d p = box.center.head<2>() + (half + out * r) * axis + t * across;
+      const int j = cell_at(p);
+      if (j < 0) break;
+      if (label[j] == root) continue;  // its own spill: one cell farther
+      if (!std::isnan(frame.height[j]) || frame.free_height[j] < low) {
+        view.seen = true;
+        return view;
+      }
+      view.hidden = view.hidden || hidden(p);
+      break;
+    }
+  }
+  return view;
+}
+
+}  // namespace
 
 void mark_unseen_extents(const FrameLayers& frame, double gate, const SensorModel& sensor_model,
                          const std::vector<std::int32_t>& label,
@@ -59,16 +133,25 @@ void mark_unseen_extents(const FrameLayers& frame, double gate, const SensorMode
   }
   for (std::size_t k = 0; k < positives.size(); ++k) {
     PositiveObstacle& box = positives[k];
-    box.length_is_lower_bound = box.width_is_lower_bound = false;
-    box.height_is_lower_bound = above_beams[k];
-    if (cells[k] == 0 || 2 * high[k] < cells[k]) continue;  // its top in view
     const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
+    box.height_is_lower_bound = above_beams[k];
+    // An end that the map does not show, where a nearer obstacle hides what lies beyond it.
+    const auto occluded = [&](const Eigen::Vector2d& axis, double half, double half_across) {
+      for (const double sign : {1.0, -1.0}) {
+        const EndView view = view_beyond(frame, label, roots[k], box, sign * axis, half, half_across);
+        if (!view.seen && view.hidden) return true;
+      }
+      return false;
+    };
+    box.length_is_lower_bound = occluded(along, 0.5 * box.length, 0.5 * box.width);
+    box.width_is_lower_bound = occluded(across, 0.5 * box.width, 0.5 * box.length);
+    if (cells[k] == 0 || 2 * high[k] < cells[k]) continue;  // its top in view
     const Eigen::Vector2d to_sensor = sensor.head<2>() - box.center.head<2>();
     // Along the length, the faces across the width's ends show it when the sensor is beyond one,
     // by more than the cell that places it.
     const double beyond = frame.grid.resolution;
-    box.length_is_lower_bound = std::abs(to_sensor.dot(across)) <= 0.5 * box.width + beyond;
-    box.width_is_lower_bound = std::abs(to_sensor.dot(along)) <= 0.5 * box.length + beyond;
+    box.length_is_lower_bound |= std::abs(to_sensor.dot(across)) <= 0.5 * box.width + beyond;
+    box.width_is_lower_bound |= std::abs(to_sensor.dot(along)) <= 0.5 * box.length + beyond;
   }
 }
 

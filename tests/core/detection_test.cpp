@@ -680,6 +680,34 @@ TEST(PositiveObstacles, AnObstacleThatReachesTheHighestBeamHasItsHeightAsALowerB
   EXPECT_FALSE(flagged(1.87f, 16.6));  // an OS1-64's +16.6° reaches 2.9 m there
 }
 
+// A box 0.5 m tall 4 m ahead of the sensor (0.8 m up, at the origin), y from -0.7 m on, its part
+// beyond y = -0.5 m unknown. Where a nearer wall 1.0 m tall hides that part, the box may go on
+// there: its extent across is a lower bound. Without the wall the unknown cells are no shadow
+// of anything: rays would have shown the box there, and it ends where it shows.
+TEST(PositiveObstacles, AnEndThatANearerObstacleHidesIsALowerBound) {
+  const auto flags = [](bool wall) {
+    Blocks blocks;
+    blocks.frame.variance.assign(blocks.frame.height.size(), 1e-4f);
+    for_cells(blocks.frame, [&](int i, const Eigen::Vector2d& c) {
+      if (c.x() >= 3.5 && c.x() < 5.0 && c.y() >= -0.5 && c.y() < 0.7) {
+        blocks.frame.height[i] = NAN;
+        blocks.frame.cls[i] = CellClass::unknown;
+      }
+    });
+    blocks.add(4.0, -0.7, 4.6, -0.5, 0.5);
+    if (wall) blocks.add(2.0, -0.3, 2.3, 0.8, 1.0);
+    std::vector<std::int32_t> label, roots;
+    std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+    EXPECT_EQ(boxes.size(), wall ? 2u : 1u);
+    mark_unseen_extents(blocks.frame, 3.0, SensorModel{}, label, roots, boxes);
+    const PositiveObstacle& box = boxes.at(0).center.x() > 3 ? boxes.at(0) : boxes.at(1);
+    EXPECT_NEAR(box.width, 0.2, 0.02);
+    return std::pair{box.length_is_lower_bound, box.width_is_lower_bound};
+  };
+  EXPECT_EQ(flags(true), std::pair(false, true));
+  EXPECT_EQ(flags(false), std::pair(false, false));
+}
+
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
   Blocks blocks;
   blocks.add(-3.0, 2.0, 5.0, 2.2, 0.14);  // the kerb, 8 m
