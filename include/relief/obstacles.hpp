@@ -22,9 +22,9 @@ struct PositiveObstacle {
   double ground_height = 0;                           // m, ground under the box
   int cells = 0;
   // The obstacle's top is out of the sensor's view and no face along that axis is in it, or a
-  // nearer obstacle hides what lies beyond one of its ends along that axis: the extent is what the
-  // sensor saw, and it may go on behind (a box taller than the sensor seen from the front; a kerb
-  // behind a parked car).
+  // nearer obstacle hides what lies beyond one of its ends along that axis, or the map ends there:
+  // the extent is what the sensor saw, and it may go on (a box taller than the sensor seen from the
+  // front; a kerb behind a parked car, or running on past the map).
   bool length_is_lower_bound = false, width_is_lower_bound = false;
   // The obstacle's top reaches the sensor's highest beam (sensor.top_elevation): it may go on
   // above, and `height` is what that beam shows (a pole, a wall or a person seen from nearby).

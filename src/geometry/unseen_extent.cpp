@@ -13,10 +13,11 @@
 //
 // Nor does a box show where it ends when a nearer obstacle hides what lies beyond that end: the
 // cells one or two out show nothing (no return, no ray lower than half the box's height), and the
-// line of sight to the box's top over them passes under something else's cells. The extent across
-// that end is then a lower bound too (inclined seed 7: a box 1.25 m long, half of it behind a box
-// 0.95 m tall, reported 0.74 m). Where nothing hides the cells beyond, rays would have shown the
-// box going on, and it ends where it shows (the far end of a box whose top is in view).
+// line of sight to the box's top over them passes under something else's cells, or they lie off
+// the map (a kerb that runs on past it). The extent along that axis is then a lower bound too
+// (inclined seed 7: a box 1.25 m long, half of it behind a box 0.95 m tall, reported 0.74 m).
+// Where nothing hides the cells beyond, rays would have shown the box going on, and it ends where
+// it shows (the far end of a box whose top is in view).
 //
 // Nor does a lidar see above its highest beam: at horizontal distance d it reaches up to
 // d tan(sensor.top_elevation) over the sensor. An obstacle with a cell that stands that high,
@@ -39,7 +40,7 @@ namespace {
 // cells passed over: whether it shows where the box ends (a known cell, or a ray that crossed
 // lower than half the box's height: the box is not there), and whether the box could go on there
 // unseen (a cell that shows nothing, and the line of sight to the box's top over it passes under
-// a known cell of something else: a nearer obstacle hides it).
+// a known cell of something else: a nearer obstacle hides it; or a cell off the map).
 struct EndView {
   bool seen = false, hidden = false;
 };
@@ -84,7 +85,10 @@ EndView view_beyond(const FrameLayers& frame, const std::vector<std::int32_t>& l
     for (int out = 1; out <= 2; ++out) {
       const Eigen::Vector2d p = box.center.head<2>() + (half + out * r) * axis + t * across;
       const int j = cell_at(p);
-      if (j < 0) break;
+      if (j < 0) {
+        view.hidden = true;
+        break;
+      }
       if (label[j] == root) continue;  // its own spill: one cell farther
       if (!std::isnan(frame.height[j]) || frame.free_height[j] < low) {
         view.seen = true;
@@ -135,7 +139,8 @@ void mark_unseen_extents(const FrameLayers& frame, double gate, const SensorMode
     PositiveObstacle& box = positives[k];
     const Eigen::Vector2d along(std::cos(box.yaw), std::sin(box.yaw)), across(-along.y(), along.x());
     box.height_is_lower_bound = above_beams[k];
-    // An end that the map does not show, where a nearer obstacle hides what lies beyond it.
+    // An end that the map does not show, where a nearer obstacle hides what lies beyond it, or the
+    // map ends.
     const auto occluded = [&](const Eigen::Vector2d& axis, double half, double half_across) {
       for (const double sign : {1.0, -1.0}) {
         const EndView view = view_beyond(frame, label, roots[k], box, sign * axis, half, half_across);

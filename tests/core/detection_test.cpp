@@ -708,6 +708,22 @@ TEST(PositiveObstacles, AnEndThatANearerObstacleHidesIsALowerBound) {
   EXPECT_EQ(flags(false), std::pair(false, false));
 }
 
+// A kerb that runs off the map (x up to 6 m, the map's edge) goes on past it, for all the map can
+// tell: its length is a lower bound. One that ends 1 m before the edge is whole.
+TEST(PositiveObstacles, AnObstacleCutByTheMapsEdgeHasThatExtentAsALowerBound) {
+  for (const double end : {6.0, 5.0}) {
+    Blocks blocks;
+    blocks.frame.variance.assign(blocks.frame.height.size(), 1e-4f);
+    blocks.add(1.0, 2.0, end, 2.2, 0.13);
+    std::vector<std::int32_t> label, roots;
+    std::vector<PositiveObstacle> boxes = blocks.boxes(label, roots);
+    ASSERT_EQ(boxes.size(), 1u);
+    mark_unseen_extents(blocks.frame, 3.0, SensorModel{}, label, roots, boxes);
+    EXPECT_EQ(boxes[0].length_is_lower_bound, end == 6.0) << end;
+    EXPECT_FALSE(boxes[0].width_is_lower_bound) << end;
+  }
+}
+
 TEST(PositiveObstacles, AKerbBesideAParkedCarIsAKerbAndACar) {
   Blocks blocks;
   blocks.add(-3.0, 2.0, 5.0, 2.2, 0.14);  // the kerb, 8 m
