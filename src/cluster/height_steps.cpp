@@ -11,8 +11,10 @@
 // above its ground as the higher (cluster.step_ratio), and each cluster falls into the parts that
 // these links join (a part that the links chained across a step grown again, below). A part is
 // an obstacle of its own when it
-//  - stands higher than every part it touches (a pole, a car beside its kerb) and has min_cells
-//    cells, or
+//  - stands higher than every part it touches (a pole, a car beside its kerb), whatever its size:
+//    two cells of a pole that the map's edge cuts are no fringe of the kerb below them (street
+//    seed 16: the kerb was reported 2.10 m tall); a part smaller than min_cells is dropped with
+//    the small clusters after the joins across gaps, or
 //  - has min_cells cells that touch no other part at all (the kerb, running on past the pole).
 // The rest are fringes of a taller part, not objects: the noise spill in front of a box's face
 // whose few returns all came from low on it, the low rim of a rock around its flanks. They go
@@ -164,7 +166,7 @@ void split_at_height_steps(const FrameLayers& frame, double radius, double ratio
 
   // Parts of their own, counted per cluster (at the cluster's label).
   for (const std::int32_t c : members)
-    if (part[c] == c && ((!below[c] && size[c] >= min_cells) || own[c] >= min_cells)) {
+    if (part[c] == c && (!below[c] || own[c] >= min_cells)) {
       separate[c] = 1;
       ++separate_count[label[c]];
     }

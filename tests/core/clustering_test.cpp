@@ -320,6 +320,19 @@ TEST(ClusteringHeightSteps, ACellBetweenAKerbAndAPoleDoesNotChainThem) {
   EXPECT_EQ(label[s.frame.grid.index(31, 21)], kerb);
 }
 
+TEST(ClusteringHeightSteps, AFewCellsOfAPoleAreNoFringeOfTheKerbBelowThem) {
+  // Two cells of a pole (what the map's edge leaves of it) 0.2 m beyond a kerb: fewer than
+  // min_cells (3), but no part of the kerb either.
+  StepScene s;
+  for (int ix = 5; ix < 55; ++ix) s.stand(ix, 20, 0.13f), s.stand(ix, 21, 0.13f);
+  s.stand(30, 23, 2.0f), s.stand(30, 24, 2.1f);
+  const auto [label, clusters] = s.split();
+  EXPECT_EQ(clusters, 2u);
+  const int kerb = s.frame.grid.index(5, 20);
+  EXPECT_NE(label[s.frame.grid.index(30, 23)], kerb);
+  EXPECT_EQ(label[s.frame.grid.index(30, 23)], label[s.frame.grid.index(30, 24)]);
+}
+
 TEST(ClusteringHeightSteps, ACarBesideItsKerbAndTheKerbArePartedWhereverTheyTouch) {
   StepScene s;
   for (int ix = 0; ix < 60; ++ix) s.stand(ix, 10, 0.14f);  // kerb
