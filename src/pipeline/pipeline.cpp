@@ -1,5 +1,7 @@
 #include "relief/pipeline.hpp"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -115,6 +117,34 @@ std::string memory_context(const Config& config, std::size_t points) {
   return out;
 }
 
+// How far robot.sensor_height may be from where the ground lies before the first scan says so: twice
+// ground.seed_band's default, beyond which the tiles' seeds fall outside the band around the
+// predicted ground, and more than the ground 3 m away rises on a 10 % slope.
+constexpr double kSensorHeightTolerance = 0.3;  // m
+
+// How far below the sensor the ground around it lies, from one scan: the most crowded 5 cm band
+// of height (in the world's vertical, from the pose's rotation) among the returns 3-15 m away,
+// where a spinning lidar's lowest rings reach the ground from any common mount (an HDL-64E 1.73 m
+// up from 3.8 m, a VLP-16 0.8 m up from 3 m). None when fewer than 500 returns lie there, or the
+// band holds less than a fifth of them (no ground to speak of: a wall, a crowd).
+std::optional<double> ground_below_sensor(const PointCloudView& cloud, const Eigen::Matrix3d& rotation) {
+  constexpr double kBin = 0.05, kLowest = -5.0;  // m
+  constexpr int kBins = 100;                     // -5 to 0 m
+  std::array<int, kBins> count{};
+  int near = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d p = rotation * cloud[i].cast<double>();
+    const double range = p.head<2>().norm();
+    if (!p.allFinite() || range < 3 || range > 15) continue;
+    ++near;
+    const int bin = int(std::floor((p.z() - kLowest) / kBin));
+    if (bin >= 0 && bin < kBins) ++count[std::size_t(bin)];
+  }
+  const auto most = std::max_element(count.begin(), count.end());
+  if (near < 500 || 5 * *most < near) return std::nullopt;
+  return -(kLowest + (double(most - count.begin()) + 0.5) * kBin);
+}
+
 }  // namespace
 
 struct Pipeline::Impl {
@@ -127,6 +157,7 @@ struct Pipeline::Impl {
   std::optional<Pose> last_accepted;  // the motion check's reference
   detail::PoseHistory stamps;         // of the accepted poses
   int refused_in_a_row = 0;
+  bool sensor_height_checked = false;  // the first scan with ground in it was compared with the configuration
   std::atomic<bool> busy{false};  // set while process() or detect() runs (the two-thread guard)
 
   // The first frame allocates and touches what every later frame reuses: the frame's layers and
@@ -275,6 +306,20 @@ FrameResult Pipeline::Impl::process(const PointCloudView& cloud, const Pose& pos
       resets = 1;
     }
   }
+  // A sensor height far from where the ground is misplaces every tile's seed and the free-space
+  // proofs: said once, on the first scan that shows the ground.
+  if (!impl.sensor_height_checked)
+    if (const auto below = ground_below_sensor(cloud, pose.T_world_sensor.linear())) {
+      impl.sensor_height_checked = true;
+      if (std::abs(*below - impl.config.robot.sensor_height) > kSensorHeightTolerance) {
+        char text[256];
+        std::snprintf(text, sizeof(text),
+                      "robot.sensor_height is %.2f m, but most returns 3-15 m around the sensor lie %.2f m below "
+                      "it: if that is the ground, set robot.sensor_height (relief detect --sensor-height)",
+                      impl.config.robot.sensor_height, *below);
+        result.warnings.push_back(text);
+      }
+    }
   const IntegrateStats stats = impl.backend->integrate(cloud, pose);
   impl.last_accepted = pose;
   impl.stamps.accept(pose, 0);

@@ -291,6 +291,22 @@ TEST(BadPoses, AJumpFartherThanTheMapStartsAFreshMapOnceItPersists) {
   EXPECT_EQ(without_counters(record_frame(pipeline, jumped)), without_counters(record_frame(fresh, expected)));
 }
 
+// A sensor height far from where the ground lies (the drive's sensor is 0.8 m up) is said on the
+// first scan, once; the right one is not.
+TEST(BadConfig, ASensorHeightFarFromTheGroundIsSaidOnce) {
+  const Drive& drive = complex_drive();
+  Config wrong = drive.config;
+  wrong.robot.sensor_height = 1.73;
+  Pipeline pipeline(wrong);
+  const FrameResult first = pipeline.process(view(drive.clouds[0]), drive.poses[0]);
+  ASSERT_EQ(first.warnings.size(), 1u);
+  EXPECT_NE(first.warnings[0].find("robot.sensor_height is 1.73 m"), std::string::npos) << first.warnings[0];
+  EXPECT_NE(first.warnings[0].find("lie 0.8"), std::string::npos) << first.warnings[0];
+  EXPECT_TRUE(pipeline.process(view(drive.clouds[1]), drive.poses[1]).warnings.empty());
+  Pipeline right(drive.config);
+  EXPECT_TRUE(right.process(view(drive.clouds[0]), drive.poses[0]).warnings.empty());
+}
+
 // A first pose beyond what the map's indices address is refused with an error; later, the same
 // pose is a glitch: refused for its frame, the map untouched.
 TEST(BadPoses, APositionBeyondTheAddressableRangeIsRefused) {
