@@ -131,8 +131,8 @@ void keep_standing_out(const FrameLayers& frame, double above_threshold, double 
 // length or width where most of its cluster's cells stand no lower than the sensor, by `gate` σ of
 // their heights or by sensor.vertical_resolution (rad, the largest angle between beams) times
 // their distance, and no face along the axis is in view, or where a nearer obstacle hides what
-// lies beyond an end along it; its height where a cell reaches the highest beam
-// (sensor.top_elevation), within `gate` σ. `positives` holds one box per root, in order.
+// lies beyond an end along it, or the map ends there; its height where a cell reaches the highest
+// beam (sensor.top_elevation), within `gate` σ. `positives` holds one box per root, in order.
 void mark_unseen_extents(const FrameLayers& frame, double gate, const SensorModel& sensor,
                          const std::vector<std::int32_t>& label,
                          const std::vector<std::int32_t>& roots, std::vector<PositiveObstacle>& positives);
