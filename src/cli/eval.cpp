@@ -71,17 +71,16 @@ std::vector<std::int32_t> truth_objects(const sim::GroundTruth& truth) {
 void mark_seen(const sim::GroundTruth& truth, const sim::Scan& scan, const Eigen::Isometry3d& T_world_sensor,
                std::vector<bool>& seen) {
   seen.resize(truth.positives.size(), false);
+  std::vector<sim::Polygon> grown;  // each truth's footprint, kSeenMargin wider
+  for (const PositiveObstacle& box : truth.positives) grown.push_back(footprint(box, kSeenMargin));
   for (std::size_t i = 0; i < scan.size(); ++i) {
     if (scan.surface[i] != sim::Surface::obstacle && scan.surface[i] != sim::Surface::moving) continue;
     const Eigen::Vector3d p = T_world_sensor * Eigen::Vector3d(scan.xyzi[4 * i], scan.xyzi[4 * i + 1],
                                                                scan.xyzi[4 * i + 2]);
     for (std::size_t t = 0; t < truth.positives.size(); ++t) {
       const PositiveObstacle& box = truth.positives[t];
-      const Eigen::Vector3d d = p - box.center;
-      const double c = std::cos(box.yaw), s = std::sin(box.yaw);
-      if (std::abs(c * d.x() + s * d.y()) <= 0.5 * box.length + kSeenMargin &&
-          std::abs(-s * d.x() + c * d.y()) <= 0.5 * box.width + kSeenMargin &&
-          std::abs(d.z()) <= 0.5 * box.height + kSeenMargin)
+      if (std::abs(p.z() - box.center.z()) <= 0.5 * box.height + kSeenMargin &&
+          sim::contains_convex(grown[t], p.head<2>()))
         seen[t] = true;
     }
   }
